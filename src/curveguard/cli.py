@@ -1,0 +1,129 @@
+"""The ``curveguard`` command line: parse, call the library, map errors to exit codes.
+
+Every failure a user can cause is printed as one line, ``curveguard: error: …``, on stderr, with a
+non-zero exit status (2 for bad input, 3 for a solver that could not run).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from curveguard._io import atomic_open
+from curveguard.errors import CurveguardError
+from curveguard.planning import Planner, PlannerOptions, PlanProblem, PlanSolution
+from curveguard.planning.scenario import load_scenario_file, parse_scenario, solution_to_json
+
+app = typer.Typer(
+    name="curveguard",
+    help="Curve warning for motorcycles: plan the road ahead and warn when it needs hard braking now.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+err = Console(stderr=True)
+out = Console()
+
+_LEVEL_STYLE = {"safe": "bold green", "caution": "bold yellow", "danger": "bold red"}
+
+
+def _finite(obj: Any) -> Any:
+    """JSON has no NaN: non-finite numbers become null."""
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: _finite(v) for k, v in obj.items()}
+    if isinstance(obj, list):
+        return [_finite(v) for v in obj]
+    return obj
+
+
+def _summary(sol: PlanSolution, title: str) -> Table:
+    table = Table(title=title, show_header=False)
+    table.add_column("key", style="bold")
+    table.add_column("value")
+    level = str(sol.level)
+    table.add_row("level", f"[{_LEVEL_STYLE[level]}]{level}[/]")
+    table.add_row("status", sol.status)
+    table.add_row("jerk now j_x*(0)", f"{sol.jerk_now_mps3:+.3f} m/s³")
+    table.add_row("lowest jerk", f"{sol.jerk_min_mps3:+.3f} m/s³")
+    table.add_row("travel time", f"{sol.travel_time_s:.2f} s over {sol.s_m[-1]:.0f} m")
+    table.add_row("objective", f"{sol.objective:.4f}")
+    table.add_row("peak roll", f"{math.degrees(float(abs(sol.state('roll')).max())):.1f}°")
+    table.add_row("solve", f"{sol.solve_time_s * 1000:.0f} ms, {sol.iterations} iterations")
+    broken = {k: v for k, v in sol.violations.items() if v > 0}
+    table.add_row("limits broken", ", ".join(f"{k} by {v:.3g}" for k, v in broken.items()) or "none")
+    return table
+
+
+def _write_json(data: dict[str, Any], path: Path) -> None:
+    with atomic_open(path) as fh:
+        json.dump(_finite(data), fh, indent=1)
+        fh.write("\n")
+
+
+def _plot(sol: PlanSolution, path: Path, title: str) -> None:
+    from curveguard.report.plots import plan_figure, save_figure
+
+    save_figure(plan_figure(sol, title=title), path)
+
+
+@app.command()
+def plan(
+    scenario: Annotated[Path, typer.Option("--scenario", help="Scenario JSON (DESIGN §4).")],
+    as_json: Annotated[bool, typer.Option("--json", help="Print the result as one JSON object.")] = False,
+    plot: Annotated[Path | None, typer.Option("--plot", help="Write the plan's figure (PNG, SVG, PDF).")] = None,
+    solver: Annotated[str, typer.Option(help="NLP solver: ipopt or fatrop.")] = "ipopt",
+) -> None:
+    """Solve one optimal control problem and class its warning level."""
+    if solver not in ("ipopt", "fatrop"):
+        raise CurveguardError(f"unknown solver {solver!r}; choose ipopt or fatrop")
+    problem, options = parse_scenario(load_scenario_file(scenario), PlannerOptions(solver=solver))  # type: ignore[arg-type]
+    sol = Planner(options).solve(problem)
+    if plot is not None:
+        _plot(sol, plot, scenario.stem)
+    if as_json:
+        sys.stdout.write(json.dumps(_finite(solution_to_json(sol))) + "\n")
+    else:
+        out.print(_summary(sol, f"plan: {scenario}"))
+        if plot is not None:
+            out.print(f"figure written to {plot}")
+
+
+@app.command()
+def demo(
+    out_dir: Annotated[Path, typer.Option("--out", help="Folder for the results.")] = Path("out/demo"),
+) -> None:
+    """The main job on the embedded default: the paper's case study, at and above the limit."""
+    from curveguard.sim.roads import case_study
+
+    planner = Planner()
+    for kmh in (80, 100):
+        road, state = case_study(kmh)
+        sol = planner.solve(PlanProblem(road, state))
+        stem = f"case_study_{kmh}kmh"
+        _write_json(solution_to_json(sol), out_dir / f"{stem}.json")
+        _plot(sol, out_dir / f"{stem}.png", f"case study, start {kmh} km/h")
+        out.print(_summary(sol, f"case study, start at {kmh} km/h (limit 80 km/h)"))
+    out.print(f"results (JSON and figures) written to [bold]{out_dir}[/]")
+
+
+def main() -> None:
+    """Entry point: run the app, turning every user-facing error into one line and an exit code.
+    (Usage errors are reported by the command-line parser itself, with exit status 2.)"""
+    try:
+        app()
+    except CurveguardError as exc:
+        err.print(f"curveguard: error: {exc}", markup=False, highlight=False, soft_wrap=True)
+        sys.exit(exc.exit_code)
+
+
+if __name__ == "__main__":
+    main()

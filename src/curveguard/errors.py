@@ -1,0 +1,43 @@
+"""One hierarchy of user-facing errors.
+
+Every error a user can cause (a bad file, an impossible start state, a road that makes no sense) is a
+:class:`CurveguardError`. Its message is one line that says what is wrong and, where it helps, what to
+do; the command line prints exactly that line and exits with the error's ``exit_code``. Programming
+errors stay ordinary Python exceptions.
+"""
+
+from __future__ import annotations
+
+
+class CurveguardError(Exception):
+    """Base of every error curveguard reports to a user (one line, non-zero exit)."""
+
+    exit_code: int = 1
+
+    def __init__(self, message: str) -> None:
+        # A one-line message: collapse any newline a caller let through.
+        super().__init__(" ".join(str(message).split()))
+
+
+class InputError(CurveguardError):
+    """Input data that cannot be used: malformed, missing fields, out of range."""
+
+    exit_code = 2
+
+
+class ScenarioError(InputError):
+    """A planning scenario (DESIGN §4 JSON) that is malformed or inconsistent."""
+
+
+class RoadProfileError(InputError):
+    """Road arrays that are not finite, not aligned, or physically impossible."""
+
+
+class StartStateError(InputError):
+    """A start state outside the domain the motorcycle model is valid in."""
+
+
+class SolverError(CurveguardError):
+    """The optimisation could not be set up or run (not: it ran and did not converge)."""
+
+    exit_code = 3

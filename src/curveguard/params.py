@@ -1,0 +1,128 @@
+"""Parameters as frozen dataclasses, with units and ranges in their field docs.
+
+Defaults are those of DESIGN §3: a sport-tourer with its rider, the paper's cost weights and its
+warning thresholds. Every function that needs parameters takes them explicitly; there are no globals.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+from typing import Any, Self
+
+from curveguard.errors import InputError
+
+#: Standard gravity, m/s².
+GRAVITY_MPS2 = 9.81
+
+
+def _check_positive(obj: object, names: tuple[str, ...]) -> None:
+    for name in names:
+        value = getattr(obj, name)
+        if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+            raise InputError(f"{type(obj).__name__}.{name} must be a positive finite number, got {value!r}")
+
+
+def _check_nonnegative(obj: object, names: tuple[str, ...]) -> None:
+    for name in names:
+        value = getattr(obj, name)
+        if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0):
+            raise InputError(f"{type(obj).__name__}.{name} must be a finite number >= 0, got {value!r}")
+
+
+class _FromDict:
+    """Build a dataclass from a partial mapping: named fields override the defaults."""
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any] | None) -> Self:
+        if data is None:
+            return cls()
+        if not isinstance(data, dict):
+            raise InputError(f"{cls.__name__} must be an object of named fields, got {type(data).__name__}")
+        known = {f.name for f in fields(cls)}  # type: ignore[arg-type]
+        unknown = sorted(set(data) - known)
+        if unknown:
+            raise InputError(
+                f"unknown {cls.__name__} field(s) {', '.join(unknown)}; known: {', '.join(sorted(known))}"
+            )
+        values: dict[str, Any] = {}
+        for key, value in data.items():
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                raise InputError(f"{cls.__name__}.{key} must be a number, got {value!r}")
+            values[key] = float(value)
+        return cls(**values)
+
+    def to_dict(self) -> dict[str, float]:
+        return {f.name: getattr(self, f.name) for f in fields(self)}  # type: ignore[arg-type]
+
+
+@dataclass(frozen=True)
+class Vehicle(_FromDict):
+    """Motorcycle with rider (DESIGN §3). Field names are those of the scenario JSON."""
+
+    mass: float = 270.0
+    """Total mass m of bike and rider, kg (100 … 600)."""
+    cog_height: float = 0.64
+    """Height h of the centre of gravity above the ground, m (0.3 … 1.2)."""
+    roll_radius: float = 0.36
+    """Radius of gyration ρ_x about the roll axis, m (0.1 … 1.0)."""
+    wheel_radius: float = 0.30
+    """Wheel radius R, m (0.2 … 0.45)."""
+    tyre_radius: float = 0.07
+    """Tyre cross-section radius r, m (0 … 0.15)."""
+    wheel_inertia: float = 1.4
+    """Spin inertia I_w of the wheels, kg·m² (0 … 5)."""
+    rider_height: float = 1.5
+    """Height h_r of the rider's head above the ground, m (0.8 … 2.0); sets the roll-dependent lane limits."""
+    ax_max: float = 4.0
+    """Largest longitudinal acceleration a_x,max of the g-g ellipse, m/s² (0.5 … 12)."""
+    ay_max: float = 7.0
+    """Largest lateral acceleration a_y,max of the g-g ellipse, m/s² (0.5 … 12)."""
+    camera_height: float = 1.1
+    """Height h_c of the forward camera above the ground, m (0.3 … 2.0); not used by the planner."""
+
+    def __post_init__(self) -> None:
+        _check_positive(
+            self,
+            ("mass", "cog_height", "roll_radius", "wheel_radius", "rider_height", "ax_max", "ay_max",
+             "camera_height"),
+        )
+        _check_nonnegative(self, ("tyre_radius", "wheel_inertia"))
+
+
+@dataclass(frozen=True)
+class CostWeights(_FromDict):
+    """Weights of the planner's cost, each applied per metre of road (DESIGN §3)."""
+
+    time: float = 1.0
+    """q_t, weight of travel time, 1/m (cost per second of travel per metre of step) (>= 0)."""
+    accel: float = 0.1
+    """q_a, weight of the g-g usage (dimensionless ellipse value), per metre (>= 0)."""
+    jerk_x: float = 0.1
+    """r_x, weight of the squared longitudinal jerk, s⁶/m³ per metre (>= 0)."""
+    jerk_yaw: float = 1.0
+    """r_ψ, weight of the squared yaw jerk, s⁶ per metre (>= 0)."""
+
+    def __post_init__(self) -> None:
+        _check_nonnegative(self, ("time", "accel", "jerk_x", "jerk_yaw"))
+
+
+@dataclass(frozen=True)
+class WarningThresholds:
+    """Thresholds on the optimal longitudinal jerk now, j_x*(0) (DESIGN §3)."""
+
+    caution_mps3: float = -0.1
+    """At or above this j_x*(0) (m/s³, <= 0) the plan is safe; below it, caution."""
+    danger_mps3: float = -0.5
+    """At or below this j_x*(0) (m/s³, < caution_mps3) the plan is danger."""
+
+    def __post_init__(self) -> None:
+        for name in ("caution_mps3", "danger_mps3"):
+            value = getattr(self, name)
+            if not (isinstance(value, int | float) and math.isfinite(value) and value <= 0):
+                raise InputError(f"WarningThresholds.{name} must be a finite number <= 0, got {value!r}")
+        if not self.danger_mps3 < self.caution_mps3:
+            raise InputError(
+                f"the danger threshold ({self.danger_mps3} m/s³) must be below the caution threshold "
+                f"({self.caution_mps3} m/s³)"
+            )

@@ -1,0 +1,328 @@
+"""The optimal control problem of the paper (§III-D), declared apart from how it is solved.
+
+:class:`PlanProblem` is *what* to solve: the road ahead on a uniform grid, the rider's start state,
+the vehicle and the cost weights. :class:`Transcription` is *how*: the NLP of DESIGN §3 in CasADi,
+built once for a horizon length N, a step ds and the :class:`PlannerOptions`, with every number that
+changes from one solve to the next (road arrays, start state, vehicle, weights) a parameter.
+
+Transcription (DESIGN §3): space domain, forward Euler ``x_{k+1} = x_k + ds·x'(x_k, v_k)``, multiple
+shooting with every ``x_k`` and ``v_k`` a variable, ``x_0`` pinned to the start state by an equality.
+Stage costs, each per metre (weighted by ds)::
+
+    q_t (1 − n κ)/(u cos α)  +  q_a · gg  +  r_x j_x² + r_ψ j_ψ²  +  L1 penalties on slacks
+
+summed over k = 0 … N−1. Path constraints at k = 1 … N−1 are soft, an exact L1 penalty on a slack
+per constraint family (Fletcher, *Practical Methods of Optimization*, 1987, §12.3: the L1 penalty
+is exact once its weight exceeds the constraint's multiplier): speed limit; left and right lane
+limits (roll-dependent: ``max(0, −φ h_r) ≤ n ≤ min(b_r, b_r − φ h_r)``); g-g ellipse ``gg ≤ 1``. The
+first stages after the start are fixed by the start state alone, so a start over a limit still has
+a solution, and the size of the violation is reported. At the last stage k = N the same limits are
+hard (N stages later every limit can be met), together with the terminal set ``n = b_r/2, α = 0,
+w_φ = 0, a_x = 0, a_ψ = 0, w_ψ = κ u/(1 − κ b_r/2)``.
+
+Variables and constraints are ordered stage by stage (``x_k, v_k`` then ``x_{k+1}``; path
+constraints of stage k, then its dynamics gap), the layout FATROP's structure detection needs; IPOPT
+does not care.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import casadi as ca
+import numpy as np
+
+from curveguard.errors import StartStateError
+from curveguard.params import GRAVITY_MPS2, CostWeights, Vehicle
+from curveguard.planning import model
+from curveguard.road.profile import RoadProfile
+
+SLACK_NAMES = ("speed", "lane_left", "lane_right", "gg")
+"""The soft constraint families, in the order of their slacks in each stage's controls."""
+NV = model.NU + len(SLACK_NAMES)
+"""Controls per stage: the two jerks, then one slack per soft constraint family."""
+N_TERMINAL = 6
+
+
+@dataclass(frozen=True)
+class RiderState:
+    """The rider's state at s = 0 in the road frame (DESIGN §2); field names as the scenario JSON."""
+
+    n: float
+    """Lateral offset of the contact point from the lane's left boundary, m, positive right."""
+    heading: float = 0.0
+    """Local heading α (vehicle minus road heading), rad, positive right (|α| < 0.5)."""
+    roll: float = 0.0
+    """Roll φ, rad, positive leaning right (|φ| < 1.2)."""
+    speed: float = 20.0
+    """Speed u, m/s (2 … 90)."""
+    yaw_rate: float = 0.0
+    """Yaw rate w_ψ, rad/s, positive turning right."""
+    roll_rate: float = 0.0
+    """Roll rate w_φ, rad/s."""
+    accel: float = 0.0
+    """Longitudinal acceleration a_x, m/s²."""
+    yaw_accel: float = 0.0
+    """Yaw acceleration a_ψ, rad/s²."""
+
+    def as_array(self) -> np.ndarray:
+        return np.array([getattr(self, name) for name in model.STATE_NAMES], dtype=np.float64)
+
+
+@dataclass(frozen=True)
+class PlannerOptions:
+    """How the problem is transcribed and solved. Changing any of these builds a new NLP."""
+
+    slope: bool = True
+    """Model the road grade (off: the paper's ablation without slope)."""
+    roll_lane_limits: bool = True
+    """Lane limits depend on roll through the rider's head (off: plain 0 ≤ n ≤ b_r)."""
+    solver: Literal["ipopt", "fatrop"] = "ipopt"
+    """NLP solver: IPOPT with MUMPS, or FATROP (both ship in the CasADi wheel)."""
+    penalty_speed: float = 10.0
+    """L1 weight of speed over the limit, per (m/s) per metre; far above the limit's multiplier."""
+    penalty_lane: float = 1000.0
+    """L1 weight of the contact point (or head) outside the lane, per m per metre."""
+    penalty_gg: float = 1000.0
+    """L1 weight of g-g usage over 1, per unit per metre (tyre grip is no softer than the law)."""
+    jerk_x_max: float = 30.0
+    """Bound on |j_x|, m/s³."""
+    jerk_yaw_max: float = 30.0
+    """Bound on |j_ψ|, rad/s³."""
+    speed_min: float = 1.0
+    """Lowest speed the space-domain model admits, m/s."""
+    speed_max: float = 100.0
+    """Highest speed the model admits, m/s."""
+    heading_max: float = 1.0
+    """Largest |α| the model admits, rad."""
+    roll_max: float = 1.3
+    """Largest |φ| the model admits, rad."""
+    free_stages: int = 4
+    """Stages after the start (k < free_stages) where these model-domain bounds are not imposed: the
+    start state alone decides them."""
+    max_iter: int = 1000
+    """Iteration limit of the NLP solver."""
+    tol: float = 1e-8
+    """Convergence tolerance of the NLP solver."""
+    violation_tol: float = 1e-3
+    """Slack above which a soft limit counts as violated (m/s, m, or ellipse units)."""
+    extra: dict[str, Any] = field(default_factory=dict, hash=False, compare=False)
+    """Further solver options passed through as given (e.g. ``{"ipopt.mu_strategy": "adaptive"}``)."""
+
+    def key(self) -> tuple[Any, ...]:
+        return (
+            self.slope, self.roll_lane_limits, self.solver, self.penalty_speed, self.penalty_lane,
+            self.penalty_gg, self.jerk_x_max, self.jerk_yaw_max, self.speed_min, self.speed_max,
+            self.heading_max, self.roll_max, self.free_stages, self.max_iter, self.tol,
+            tuple(sorted(self.extra.items())),
+        )  # fmt: skip
+
+
+@dataclass(frozen=True)
+class PlanProblem:
+    """One planning problem: the road ahead (uniform grid from s = 0), start state, vehicle, weights."""
+
+    road: RoadProfile
+    state: RiderState
+    vehicle: Vehicle = Vehicle()
+    weights: CostWeights = CostWeights()
+
+    @property
+    def ds_m(self) -> float:
+        return float(self.road.s_m[1] - self.road.s_m[0])
+
+    @property
+    def n_steps(self) -> int:
+        return self.road.n_samples - 1
+
+
+def check_start_state(problem: PlanProblem, options: PlannerOptions) -> None:
+    """Refuse, with a clear line, a start state outside the model's domain (not: over a limit)."""
+    st = problem.state
+    x0 = st.as_array()
+    if not np.isfinite(x0).all():
+        bad = [name for name, v in zip(model.STATE_NAMES, x0, strict=True) if not math.isfinite(v)]
+        raise StartStateError(f"start state has non-finite {', '.join(bad)}")
+    if not 2.0 <= st.speed <= options.speed_max:
+        raise StartStateError(
+            f"start speed {st.speed:.2f} m/s is outside 2 … {options.speed_max:g} m/s, where the "
+            "space-domain model holds (below walking pace there is nothing to plan)"
+        )
+    if abs(st.heading) > 0.5:
+        raise StartStateError(f"start heading {st.heading:.3f} rad is not along the road (|α| ≤ 0.5 rad)")
+    if abs(st.roll) > 1.2:
+        raise StartStateError(f"start roll {st.roll:.3f} rad is beyond a motorcycle's lean (|φ| ≤ 1.2 rad)")
+    road = problem.road
+    if abs(1 - st.n * road.curvature[0]) < 0.1 or (st.n * road.curvature[0]) > 0.9:
+        raise StartStateError(f"start offset n = {st.n:.2f} m is at the centre of the road's curvature")
+    x1 = model.euler_step(
+        x0, np.zeros(model.NU), road.curvature[0], road.grade[0] if options.slope else 0.0,
+        model.vehicle_vector(problem.vehicle), problem.ds_m,
+    )  # fmt: skip
+    if not (np.isfinite(x1).all() and x1[3] >= options.speed_min):
+        raise StartStateError(
+            f"start state (speed {st.speed:.2f} m/s, accel {st.accel:.2f} m/s²) stops the bike within "
+            f"one step of {problem.ds_m:g} m"
+        )
+
+
+class Transcription:
+    """The NLP of DESIGN §3 for N steps of ds metres, built once (CasADi SX, exact Hessian)."""
+
+    def __init__(self, n_steps: int, ds_m: float, options: PlannerOptions) -> None:
+        if n_steps < 10:
+            raise StartStateError(f"a horizon needs at least 10 steps, got {n_steps}")
+        self.N, self.ds, self.options = n_steps, float(ds_m), options
+        N, ds, o = self.N, self.ds, options
+        g = GRAVITY_MPS2
+        nx, nv = model.NX, NV
+
+        # parameters: road (4 × (N+1)), start state, vehicle, weights
+        n_veh = len(model.VEHICLE_FIELDS)
+        P = ca.SX.sym("p", 4 * (N + 1) + nx + n_veh + 4)
+        kap, grd, wid, vlim = (P[i * (N + 1) : (i + 1) * (N + 1)].T for i in range(4))
+        off = 4 * (N + 1)
+        x_init = P[off : off + nx]
+        veh = P[off + nx : off + nx + n_veh]
+        wts = P[off + nx + n_veh :]
+        if not o.slope:
+            grd = ca.SX.zeros(1, N + 1)
+
+        # one stage, symbolically; mapped over the horizon below
+        x, v = ca.SX.sym("x", nx), ca.SX.sym("v", nv)
+        k_, g_, b_, vl_ = (ca.SX.sym(name) for name in ("kappa", "grade", "width", "vlim"))
+        vh, wt = ca.SX.sym("veh", n_veh), ca.SX.sym("w", 4)
+        slack = v[model.NU :]
+        gg = model.gg_usage(x, g_, vh, g)
+        rows = [x[3] - vl_ - slack[0], -x[0] - slack[1]]
+        if o.roll_lane_limits:
+            rows.append(-x[0] - x[2] * vh[6] - slack[1])
+        rows.append(x[0] - b_ - slack[2])
+        if o.roll_lane_limits:
+            rows.append(x[0] + x[2] * vh[6] - b_ - slack[2])
+        rows.append(gg - 1 - slack[3])
+        n_path = len(rows)
+        path_f = ca.Function("path", [x, v, k_, g_, b_, vl_, vh], [ca.vertcat(*rows)])
+        step_f = ca.Function("step", [x, v, k_, g_, vh], [x + ds * model.space_dynamics(x, v, k_, g_, vh, g)])
+        stage_cost = ds * (
+            wt[0] * (1 - x[0] * k_) / (x[3] * ca.cos(x[1]))
+            + wt[1] * gg
+            + wt[2] * v[0] ** 2
+            + wt[3] * v[1] ** 2
+            + o.penalty_speed * slack[0]
+            + o.penalty_lane * (slack[1] + slack[2])
+            + o.penalty_gg * slack[3]
+        )
+        cost_f = ca.Function("cost", [x, v, k_, g_, vh, wt], [stage_cost])
+
+        # variables, stage by stage: x_0, v_0, x_1, v_1, …, x_N
+        stage = nx + nv
+        self.n_w = N * stage + nx
+        W = ca.SX.sym("w", self.n_w)
+        M = ca.reshape(W[: N * stage], stage, N)
+        X = ca.horzcat(M[:nx, :], W[N * stage :])
+        V = M[nx:, :]
+        veh_N = ca.repmat(veh, 1, N)
+        gaps = X[:, 1:] - step_f.map(N)(X[:, :N], V, kap[:N], grd[:N], veh_N)
+        paths = path_f.map(N - 1)(X[:, 1:N], V[:, 1:], kap[1:N], grd[1:N], wid[1:N], vlim[1:N], veh_N[:, 1:])
+        path_N = path_f(X[:, N], ca.SX.zeros(nv), kap[N], grd[N], wid[N], vlim[N], veh)
+        J = ca.sum2(cost_f.map(N)(X[:, :N], V, kap[:N], grd[:N], veh_N, ca.repmat(wts, 1, N)))
+        half = wid[N] / 2
+        xN = X[:, N]
+        terminal = ca.vertcat(xN[0] - half, xN[1], xN[5], xN[6], xN[7], xN[4] * (1 - kap[N] * half) - kap[N] * xN[3])
+        # constraints, stage by stage as FATROP reads them: per stage k the gap x_{k+1} − (x_k + ds·x'_k),
+        # then the path constraints of stage k (at k = 0: x_0 = start); last stage: path, terminal set
+        G = ca.vertcat(gaps[:, 0], X[:, 0] - x_init, ca.vec(ca.vertcat(gaps[:, 1:], paths)), path_N, terminal)
+
+        block = nx + n_path
+        base = 2 * nx
+        self.n_path = n_path
+        self.gi_init = nx + np.arange(nx)
+        self.gi_gap = np.vstack([np.arange(nx), base + block * np.arange(N - 1)[:, None] + np.arange(nx)])
+        self.gi_path = np.vstack([
+            base + block * np.arange(N - 1)[:, None] + nx + np.arange(n_path),
+            base + block * (N - 1) + np.arange(n_path),
+        ])  # fmt: skip
+        self.gi_term = base + block * (N - 1) + n_path + np.arange(N_TERMINAL)
+        n_g = int(G.numel())
+        self.lbg, self.ubg = np.zeros(n_g), np.zeros(n_g)
+        self.lbg[self.gi_path] = -np.inf
+        self.wi_x = np.array([np.arange(nx) + k * stage for k in range(N + 1)])
+        self.wi_v = np.array([np.arange(nv) + k * stage + nx for k in range(N)])
+        self.n_p = int(P.numel())
+        self.lbw, self.ubw = self._variable_bounds()
+        self.nlp = {"x": W, "p": P, "f": J, "g": G}
+        self._solvers: dict[bool, ca.Function] = {}
+
+    def _variable_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        o, N = self.options, self.N
+        lbw, ubw = np.full(self.n_w, -np.inf), np.full(self.n_w, np.inf)
+        domain = {1: o.heading_max, 2: o.roll_max}
+        for k in range(max(1, o.free_stages), N + 1):
+            for i, lim in domain.items():
+                lbw[self.wi_x[k, i]], ubw[self.wi_x[k, i]] = -lim, lim
+            lbw[self.wi_x[k, 3]], ubw[self.wi_x[k, 3]] = o.speed_min, o.speed_max
+        lbw[self.wi_v[:, 0]], ubw[self.wi_v[:, 0]] = -o.jerk_x_max, o.jerk_x_max
+        lbw[self.wi_v[:, 1]], ubw[self.wi_v[:, 1]] = -o.jerk_yaw_max, o.jerk_yaw_max
+        lbw[self.wi_v[:, model.NU :]] = 0.0
+        ubw[self.wi_v[0, model.NU :]] = 0.0  # stage 0 has no path constraints: no slack
+        return lbw, ubw
+
+    def parameters(self, problem: PlanProblem) -> np.ndarray:
+        """The parameter vector of ``problem`` (whose grid must match this transcription)."""
+        r = problem.road
+        wts = problem.weights
+        return np.concatenate([
+            r.curvature, r.grade, r.width_m, r.speed_limit_mps, problem.state.as_array(),
+            model.vehicle_vector(problem.vehicle), [wts.time, wts.accel, wts.jerk_x, wts.jerk_yaw],
+        ])  # fmt: skip
+
+    def solver(self, warm: bool) -> ca.Function:
+        """The CasADi NLP solver (built on first use; IPOPT keeps a second one tuned for warm starts)."""
+        if self.options.solver == "fatrop":
+            warm = False
+        if warm not in self._solvers:
+            self._solvers[warm] = self._make_solver(warm)
+        return self._solvers[warm]
+
+    def _make_solver(self, warm: bool) -> ca.Function:
+        o = self.options
+        if o.solver == "ipopt":
+            opts: dict[str, Any] = {
+                "print_time": False,
+                "ipopt.print_level": 0,
+                "ipopt.sb": "yes",
+                "ipopt.linear_solver": "mumps",
+                "ipopt.max_iter": o.max_iter,
+                "ipopt.tol": o.tol,
+                "ipopt.mu_strategy": "adaptive",
+            }
+            if warm:
+                opts.update({
+                    "ipopt.warm_start_init_point": "yes",
+                    "ipopt.warm_start_bound_push": 1e-6,
+                    "ipopt.warm_start_slack_bound_push": 1e-6,
+                    "ipopt.warm_start_mult_bound_push": 1e-6,
+                    "ipopt.mu_init": 1e-4,
+                    "ipopt.mu_strategy": "monotone",
+                })  # fmt: skip
+            opts.update(o.extra)
+            return ca.nlpsol("curveguard_ocp", "ipopt", self.nlp, opts)
+        if o.solver == "fatrop":
+            N = self.N
+            opts = {
+                "print_time": False,
+                "structure_detection": "manual",
+                "N": N,
+                "nx": [model.NX] * (N + 1),
+                "nu": [NV] * N + [0],
+                "ng": [model.NX] + [self.n_path] * (N - 1) + [self.n_path + N_TERMINAL],
+                "fatrop.print_level": 0,
+                "fatrop.max_iter": o.max_iter,
+                "fatrop.tol": o.tol,
+            }
+            opts.update(o.extra)
+            return ca.nlpsol("curveguard_ocp", "fatrop", self.nlp, opts)
+        raise ValueError(f"unknown solver {o.solver!r}")

@@ -1,0 +1,242 @@
+"""Solve the planning problem: build once per grid and options, solve many, warm-start.
+
+:class:`Planner` keeps one :class:`~curveguard.planning.ocp.Transcription` per (N, ds) and reuses
+it, so a receding-horizon loop only pays CasADi's build once. A :class:`PlanSolution` carries the
+optimal trajectory, its warning level and everything needed to warm-start the next solve: the primal
+and dual solution, shifted along the road by the distance travelled since (linear interpolation
+between stages, the end held).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import sys
+import time
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+from curveguard.errors import SolverError
+from curveguard.params import GRAVITY_MPS2, WarningThresholds
+from curveguard.planning import model
+from curveguard.planning.ocp import (
+    SLACK_NAMES,
+    PlannerOptions,
+    PlanProblem,
+    Transcription,
+    check_start_state,
+)
+from curveguard.planning.warning import Level, classify
+
+_SUCCESS = {"Solve_Succeeded": "optimal", "Solved_To_Acceptable_Level": "acceptable"}
+
+
+@dataclass(frozen=True, eq=False)
+class PlanSolution:
+    """The result of one solve. Arrays are over stations ``s_m`` (inputs over the first N)."""
+
+    status: str
+    """"optimal", or the solver's own word for why it stopped (never "optimal" then)."""
+    objective: float
+    jerk_now_mps3: float
+    """j_x*(0), the optimal longitudinal jerk at the rider's position, m/s³."""
+    level: Level
+    s_m: np.ndarray
+    states: np.ndarray
+    """(N+1, 8) states in :data:`~curveguard.planning.model.STATE_NAMES` order."""
+    inputs: np.ndarray
+    """(N, 2) jerks ``[j_x, j_ψ]``."""
+    slacks: np.ndarray
+    """(N, 4) slacks of the soft limits in :data:`~curveguard.planning.ocp.SLACK_NAMES` order."""
+    travel_time_s: float
+    solve_time_s: float
+    iterations: int
+    problem: PlanProblem = field(repr=False)
+    lam_x: np.ndarray = field(repr=False)
+    lam_g: np.ndarray = field(repr=False)
+    w: np.ndarray = field(repr=False)
+
+    @property
+    def solved(self) -> bool:
+        return self.status in ("optimal", "acceptable")
+
+    @property
+    def violations(self) -> dict[str, float]:
+        """Largest excess over each soft limit (m/s, m, m, ellipse units); 0 where none."""
+        return {name: float(max(0.0, self.slacks[1:, i].max())) for i, name in enumerate(SLACK_NAMES)}
+
+    @property
+    def jerk_min_mps3(self) -> float:
+        return float(self.inputs[:, 0].min())
+
+    def state(self, name: str) -> np.ndarray:
+        return self.states[:, model.STATE_NAMES.index(name)]
+
+    def trajectory(self) -> dict[str, list[float]]:
+        """Arrays by state and input name plus ``s`` (inputs hold N values, at s[0 … N−1])."""
+        out = {"s": self.s_m.tolist()}
+        for i, name in enumerate(model.STATE_NAMES):
+            out[name] = self.states[:, i].tolist()
+        for i, name in enumerate(model.INPUT_NAMES):
+            out[name] = self.inputs[:, i].tolist()
+        return out
+
+
+def _shift_rows(a: np.ndarray, steps: float) -> np.ndarray:
+    """Rows of ``a`` moved forward by a (fractional) number of ``steps``, the last row held."""
+    n = a.shape[0]
+    pos = np.clip(np.arange(n) + steps, 0, n - 1)
+    lo = np.floor(pos).astype(int)
+    hi = np.minimum(lo + 1, n - 1)
+    frac = (pos - lo)[:, None]
+    return (1 - frac) * a[lo] + frac * a[hi]
+
+
+class Planner:
+    """Builds the NLP once per horizon and step and solves it many times.
+
+    >>> planner = Planner()
+    >>> planner.options.solver
+    'ipopt'
+    """
+
+    def __init__(
+        self, options: PlannerOptions = PlannerOptions(), thresholds: WarningThresholds = WarningThresholds()
+    ) -> None:
+        self.options, self.thresholds = options, thresholds
+        self._cache: dict[tuple[int, float], Transcription] = {}
+
+    def transcription(self, n_steps: int, ds_m: float) -> Transcription:
+        key = (n_steps, round(ds_m, 9))
+        if key not in self._cache:
+            self._cache[key] = Transcription(n_steps, ds_m, self.options)
+        return self._cache[key]
+
+    def build(self, n_steps: int, ds_m: float, warm: bool = False) -> float:
+        """Build (if not yet built) the solver for this grid; return the seconds it took."""
+        t0 = time.perf_counter()
+        self.transcription(n_steps, ds_m).solver(warm)
+        return time.perf_counter() - t0
+
+    def initial_guess(self, problem: PlanProblem, tr: Transcription) -> np.ndarray:
+        """A cold start from the road alone: lane centre, a speed every curve allows, steady lean."""
+        road, st, veh = problem.road, problem.state, problem.vehicle
+        kap = road.curvature
+        u_curve = np.sqrt(0.8 * veh.ay_max / np.maximum(np.abs(kap), 1e-6))
+        u = np.minimum.reduce([np.full_like(kap, st.speed), road.speed_limit_mps, u_curve])
+        u = np.maximum(u, tr.options.speed_min + 1.0)
+        w = np.zeros(tr.n_w)
+        xs = np.zeros((tr.N + 1, model.NX))
+        xs[:, 0] = road.width_m / 2
+        xs[:, 3] = u
+        xs[:, 4] = u * kap / (1 - kap * road.width_m / 2)
+        xs[:, 2] = np.arctan(u * xs[:, 4] / GRAVITY_MPS2)
+        xs[0] = st.as_array()
+        w[tr.wi_x] = xs
+        return w
+
+    def solve(
+        self, problem: PlanProblem, warm_start: PlanSolution | None = None, shift_m: float = 0.0
+    ) -> PlanSolution:
+        """Solve ``problem``; with ``warm_start``, start from that solution moved ``shift_m`` metres
+        ahead (primal and dual). A failure is returned as a solution with the solver's status and
+        level danger, not raised."""
+        check_start_state(problem, self.options)
+        tr = self.transcription(problem.n_steps, problem.ds_m)
+        p = tr.parameters(problem)
+        warm = warm_start is not None and warm_start.solved and self.options.solver == "ipopt"
+        args: dict[str, Any] = {"p": p, "lbx": tr.lbw, "ubx": tr.ubw, "lbg": tr.lbg, "ubg": tr.ubg}
+        if warm_start is not None and warm_start.w.size == tr.n_w:
+            args.update(self._shifted(warm_start, tr, shift_m / problem.ds_m, problem))
+        else:
+            warm = False
+            args["x0"] = self.initial_guess(problem, tr)
+        solver = tr.solver(warm)
+        t0 = time.perf_counter()
+        try:
+            with _native_stdout_to_stderr(self.options.solver == "fatrop"):
+                res = solver(**args)
+        except RuntimeError as exc:  # CasADi raises on evaluation errors (NaN in the model, …)
+            raise SolverError(f"the NLP solver stopped with an error: {_last_line(exc)}") from None
+        solve_time = time.perf_counter() - t0
+        stats = solver.stats()
+        return self._solution(problem, tr, res, stats, solve_time)
+
+    def _shifted(self, prev: PlanSolution, tr: Transcription, steps: float, problem: PlanProblem) -> dict[str, Any]:
+        w = np.asarray(prev.w)
+        x = _shift_rows(w[tr.wi_x], steps)
+        v = _shift_rows(w[tr.wi_v], steps)
+        x[0] = problem.state.as_array()
+        w_new = np.empty(tr.n_w)
+        w_new[tr.wi_x], w_new[tr.wi_v] = x, v
+        w_new[tr.wi_v[0, model.NU :]] = 0.0
+        lx = np.asarray(prev.lam_x)
+        lx_new = np.empty(tr.n_w)
+        lx_new[tr.wi_x] = _shift_rows(lx[tr.wi_x], steps)
+        lx_new[tr.wi_v] = _shift_rows(lx[tr.wi_v], steps)
+        lg = np.asarray(prev.lam_g)
+        lg_new = lg.copy()
+        lg_new[tr.gi_path] = _shift_rows(lg[tr.gi_path], steps)
+        lg_new[tr.gi_gap] = _shift_rows(lg[tr.gi_gap], steps)
+        return {"x0": w_new, "lam_x0": lx_new, "lam_g0": lg_new}
+
+    def _solution(
+        self, problem: PlanProblem, tr: Transcription, res: dict[str, ca.DM], stats: dict[str, Any], solve_time: float
+    ) -> PlanSolution:
+        w = np.asarray(res["x"]).ravel()
+        xs, vs = w[tr.wi_x], w[tr.wi_v]
+        raw = str(stats.get("return_status", "unknown"))
+        status = _SUCCESS.get(raw, "optimal" if stats.get("success") and raw != "unknown" else raw)
+        if self.options.solver == "fatrop" and stats.get("success"):
+            status = "optimal"
+        kap = problem.road.curvature[:-1]
+        dt = problem.ds_m * (1 - xs[:-1, 0] * kap) / (xs[:-1, 3] * np.cos(xs[:-1, 1]))
+        slacks = vs[:, model.NU :]
+        solved = status in ("optimal", "acceptable")
+        violated = bool((slacks[1:] > self.options.violation_tol).any())
+        jerk_now = float(vs[0, 0])
+        level = classify(jerk_now, solved=solved and status == "optimal", violated=violated, thresholds=self.thresholds)
+        return PlanSolution(
+            status=status,
+            objective=float(res["f"]),
+            jerk_now_mps3=jerk_now,
+            level=level,
+            s_m=np.asarray(problem.road.s_m),
+            states=xs,
+            inputs=vs[:, : model.NU],
+            slacks=slacks,
+            travel_time_s=float(dt.sum()),
+            solve_time_s=solve_time,
+            iterations=int(stats.get("iter_count", -1)),
+            problem=problem,
+            lam_x=np.asarray(res["lam_x"]).ravel(),
+            lam_g=np.asarray(res["lam_g"]).ravel(),
+            w=w,
+        )
+
+
+def _last_line(exc: Exception) -> str:
+    lines = [ln.strip() for ln in str(exc).splitlines() if ln.strip()]
+    return lines[-1] if lines else type(exc).__name__
+
+
+@contextlib.contextmanager
+def _native_stdout_to_stderr(active: bool) -> Iterator[None]:
+    """Send what native code prints to stdout (FATROP's banner) to stderr, so that stdout stays
+    clean for ``--json`` output."""
+    if not active:
+        yield
+        return
+    sys.stdout.flush()
+    saved = os.dup(1)
+    try:
+        os.dup2(2, 1)
+        yield
+    finally:
+        sys.stdout.flush()
+        os.dup2(saved, 1)
+        os.close(saved)

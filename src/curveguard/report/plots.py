@@ -1,0 +1,78 @@
+"""Figures of a plan, as the paper's Fig. 6 shows them: speed against the limit, roll, the lateral
+position between the roll-dependent lane limits, and the longitudinal jerk against the thresholds."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.figure import Figure
+
+from curveguard._io import atomic_path
+from curveguard.params import WarningThresholds
+from curveguard.planning.solver import PlanSolution
+
+_LEVEL_COLOURS = {"safe": "#2e7d32", "caution": "#f9a825", "danger": "#c62828"}
+
+
+def plan_figure(
+    sol: PlanSolution,
+    thresholds: WarningThresholds = WarningThresholds(),
+    title: str | None = None,
+    others: dict[str, PlanSolution] | None = None,
+) -> Figure:
+    """The four panels of a plan over s; ``others`` adds further plans (ablations) as thin lines."""
+    road = sol.problem.road
+    s = sol.s_m
+    fig, axes = plt.subplots(4, 1, figsize=(9, 10), sharex=True, constrained_layout=True)
+    plans = {"optimal": sol, **(others or {})}
+    for i, (label, p) in enumerate(plans.items()):
+        lw, alpha = (2.0, 1.0) if i == 0 else (1.0, 0.8)
+        axes[0].plot(p.s_m, p.state("speed") * 3.6, lw=lw, alpha=alpha, label=label)
+        axes[1].plot(p.s_m, np.degrees(p.state("roll")), lw=lw, alpha=alpha, label=label)
+        axes[2].plot(p.s_m, p.state("n"), lw=lw, alpha=alpha, label=label)
+        axes[3].plot(p.s_m[:-1], p.inputs[:, 0], lw=lw, alpha=alpha, label=label)
+    axes[0].plot(s, road.speed_limit_mps * 3.6, "k--", lw=1, label="speed limit")
+    axes[0].set_ylabel("speed (km/h)")
+    ax_k = axes[1].twinx()
+    ax_k.fill_between(s, 0, road.curvature, color="0.85", zorder=0)
+    ax_k.set_ylabel("curvature (1/m)", color="0.5")
+    axes[1].set_zorder(ax_k.get_zorder() + 1)
+    axes[1].patch.set_visible(False)
+    axes[1].set_ylabel("roll (deg, + right)")
+    h_r = sol.problem.vehicle.rider_height
+    phi = sol.state("roll")
+    lower = np.maximum(0.0, -phi * h_r)
+    upper = np.minimum(road.width_m, road.width_m - phi * h_r)
+    axes[2].fill_between(s, lower, upper, color="#bbdefb", alpha=0.6, label="lane limits at this roll")
+    axes[2].plot(s, np.zeros_like(s), "k-", lw=1)
+    axes[2].plot(s, road.width_m, "k-", lw=1)
+    axes[2].set_ylabel("n (m, + right)")
+    axes[2].invert_yaxis()
+    axes[3].axhline(thresholds.caution_mps3, color=_LEVEL_COLOURS["caution"], ls="--", label="caution")
+    axes[3].axhline(thresholds.danger_mps3, color=_LEVEL_COLOURS["danger"], ls="--", label="danger")
+    axes[3].set_ylabel("jerk j_x (m/s³)")
+    axes[3].set_xlabel("s (m)")
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="best", fontsize=8)
+    level = str(sol.level)
+    head = title or "optimal plan"
+    fig.suptitle(
+        f"{head}: {sol.status}, j_x*(0) = {sol.jerk_now_mps3:+.2f} m/s³ → {level}",
+        color=_LEVEL_COLOURS.get(level, "black"),
+    )
+    return fig
+
+
+def save_figure(fig: Figure, path: str | Path, dpi: int = 110) -> Path:
+    """Write ``fig`` atomically (format from the suffix) and close it."""
+    path = Path(path)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=dpi, format=path.suffix.lstrip(".") or "png")
+    plt.close(fig)
+    return path

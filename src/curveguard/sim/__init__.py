@@ -1,0 +1,1 @@
+"""The simulated world: procedural roads (and, later, camera rigs and rides)."""

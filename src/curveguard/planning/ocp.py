@@ -34,7 +34,7 @@ from typing import Any, Literal
 import casadi as ca
 import numpy as np
 
-from curveguard.errors import StartStateError
+from curveguard.errors import RoadProfileError, StartStateError
 from curveguard.params import GRAVITY_MPS2, CostWeights, Vehicle
 from curveguard.planning import model
 from curveguard.road.profile import RoadProfile
@@ -128,6 +128,14 @@ class PlanProblem:
     state: RiderState
     vehicle: Vehicle = Vehicle()
     weights: CostWeights = CostWeights()
+
+    def __post_init__(self) -> None:
+        steps = np.diff(self.road.s_m)
+        if not np.allclose(steps, steps[0], rtol=1e-9, atol=1e-9):
+            raise RoadProfileError(
+                "the planner needs the road on a uniform grid of steps ds; resample it first "
+                "(RoadProfile.resample or .ahead)"
+            )
 
     @property
     def ds_m(self) -> float:

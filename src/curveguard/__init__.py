@@ -6,7 +6,14 @@ sub-packages (``curveguard.road``, ``curveguard.planning``, …) and the ``curve
 
 from curveguard.errors import CurveguardError
 from curveguard.params import CostWeights, Vehicle, WarningThresholds
-from curveguard.planning import Level, Planner, PlannerOptions, PlanProblem, PlanSolution, RiderState
+from curveguard.planning import (
+    Level,
+    Planner,
+    PlannerOptions,
+    PlanProblem,
+    PlanSolution,
+    RiderState,
+)
 from curveguard.road import RoadProfile
 
 __version__ = "0.1.0"

@@ -79,7 +79,9 @@ def _plot(sol: PlanSolution, path: Path, title: str) -> None:
 def plan(
     scenario: Annotated[Path, typer.Option("--scenario", help="Scenario JSON (DESIGN §4).")],
     as_json: Annotated[bool, typer.Option("--json", help="Print the result as one JSON object.")] = False,
-    plot: Annotated[Path | None, typer.Option("--plot", help="Write the plan's figure (PNG, SVG, PDF).")] = None,
+    plot: Annotated[
+        Path | None, typer.Option("--plot", help="Write the plan's figure (PNG, SVG, PDF).")
+    ] = None,
     solver: Annotated[str, typer.Option(help="NLP solver: ipopt or fatrop.")] = "ipopt",
 ) -> None:
     """Solve one optimal control problem and class its warning level."""

@@ -84,8 +84,16 @@ class Vehicle(_FromDict):
     def __post_init__(self) -> None:
         _check_positive(
             self,
-            ("mass", "cog_height", "roll_radius", "wheel_radius", "rider_height", "ax_max", "ay_max",
-             "camera_height"),
+            (
+                "mass",
+                "cog_height",
+                "roll_radius",
+                "wheel_radius",
+                "rider_height",
+                "ax_max",
+                "ay_max",
+                "camera_height",
+            ),
         )
         _check_nonnegative(self, ("tyre_radius", "wheel_inertia"))
 

@@ -14,7 +14,14 @@ V = Vehicle()
 
 
 def roll_acc_numpy(phi, u, w_psi, w_phi, v=V, g=GRAVITY_MPS2):
-    h, rho, R, r, Iw, m = v.cog_height, v.roll_radius, v.wheel_radius, v.tyre_radius, v.wheel_inertia, v.mass
+    h, rho, R, r, Iw, m = (
+        v.cog_height,
+        v.roll_radius,
+        v.wheel_radius,
+        v.tyre_radius,
+        v.wheel_inertia,
+        v.mass,
+    )
     s, c = math.sin(phi), math.cos(phi)
     num = (
         h * (g * s - w_psi * u * c + w_psi**2 * h * s * c)

@@ -193,6 +193,11 @@ def test_planner_reuses_its_build(planner):
 
 
 def test_road_profile_must_be_uniform_for_the_planner():
-    road = RoadProfile(np.array([0.0, 1, 3, 4, 5, 6, 7, 8, 9, 10, 11]), *(np.zeros(11),) * 2, np.full(11, 3.5), np.full(11, 20.0))
+    road = RoadProfile(
+        np.array([0.0, 1, 3, 4, 5, 6, 7, 8, 9, 10, 11]),
+        *(np.zeros(11),) * 2,
+        np.full(11, 3.5),
+        np.full(11, 20.0),
+    )
     with pytest.raises(Exception, match="uniform"):
         Planner().solve(PlanProblem(road, RiderState(n=1.75)))

@@ -4,4 +4,12 @@ from curveguard.planning.ocp import PlannerOptions, PlanProblem, RiderState
 from curveguard.planning.solver import Planner, PlanSolution
 from curveguard.planning.warning import Level, classify
 
-__all__ = ["Level", "PlanProblem", "PlanSolution", "Planner", "PlannerOptions", "RiderState", "classify"]
+__all__ = [
+    "Level",
+    "PlanProblem",
+    "PlanSolution",
+    "Planner",
+    "PlannerOptions",
+    "RiderState",
+    "classify",
+]

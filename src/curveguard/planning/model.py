@@ -96,7 +96,9 @@ def gg_usage(x: Any, grade: Any, veh: Any, g: float = GRAVITY_MPS2) -> Any:
     return ((x[6] - g * grade * ca.cos(x[1])) / ax_max) ** 2 + (x[3] * x[4] / ay_max) ** 2
 
 
-def euler_step(x0: np.ndarray, v0: np.ndarray, kappa: float, grade: float, veh: np.ndarray, ds: float) -> np.ndarray:
+def euler_step(
+    x0: np.ndarray, v0: np.ndarray, kappa: float, grade: float, veh: np.ndarray, ds: float
+) -> np.ndarray:
     """One forward-Euler space step x₁ = x₀ + ds·x'(x₀), numerically (used to check start states)."""
     dx = space_dynamics(ca.DM(x0), ca.DM(v0), kappa, grade, ca.DM(veh))
     return np.asarray(x0, dtype=np.float64) + ds * np.asarray(dx, dtype=np.float64).ravel()

@@ -239,7 +239,9 @@ class Transcription:
         J = ca.sum2(cost_f.map(N)(X[:, :N], V, kap[:N], grd[:N], veh_N, ca.repmat(wts, 1, N)))
         half = wid[N] / 2
         xN = X[:, N]
-        terminal = ca.vertcat(xN[0] - half, xN[1], xN[5], xN[6], xN[7], xN[4] * (1 - kap[N] * half) - kap[N] * xN[3])
+        terminal = ca.vertcat(
+            xN[0] - half, xN[1], xN[5], xN[6], xN[7], xN[4] * (1 - kap[N] * half) - kap[N] * xN[3]
+        )
         # constraints, stage by stage as FATROP reads them: per stage k the gap x_{k+1} − (x_k + ds·x'_k),
         # then the path constraints of stage k (at k = 0: x_0 = start); last stage: path, terminal set
         G = ca.vertcat(gaps[:, 0], X[:, 0] - x_init, ca.vec(ca.vertcat(gaps[:, 1:], paths)), path_N, terminal)

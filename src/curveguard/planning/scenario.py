@@ -20,7 +20,12 @@ from curveguard.planning.ocp import PlannerOptions, PlanProblem, RiderState
 from curveguard.planning.solver import PlanSolution
 from curveguard.road.profile import RoadProfile
 
-_ROAD_KEYS = {"curvature": "curvature", "grade": "grade", "width": "width_m", "speed_limit": "speed_limit_mps"}
+_ROAD_KEYS = {
+    "curvature": "curvature",
+    "grade": "grade",
+    "width": "width_m",
+    "speed_limit": "speed_limit_mps",
+}
 _OPTION_KEYS = ("slope", "roll_lane_limits")
 _TOP_KEYS = {"ds", "road", "state", "vehicle", "weights", "options", "description", "name"}
 
@@ -49,7 +54,9 @@ def _number(value: Any, where: str) -> float:
     return float(value)
 
 
-def parse_scenario(data: dict[str, Any], base: PlannerOptions = PlannerOptions()) -> tuple[PlanProblem, PlannerOptions]:
+def parse_scenario(
+    data: dict[str, Any], base: PlannerOptions = PlannerOptions()
+) -> tuple[PlanProblem, PlannerOptions]:
     """The problem and planner options a scenario object describes."""
     unknown = sorted(set(data) - _TOP_KEYS)
     if unknown:
@@ -66,13 +73,15 @@ def parse_scenario(data: dict[str, Any], base: PlannerOptions = PlannerOptions()
     missing = [k for k in _ROAD_KEYS if k not in road]
     if missing:
         raise ScenarioError(f"scenario road is missing {', '.join(missing)}")
-    arrays = {}
+    arrays: dict[str, list[float]] = {}
     for key, field_name in _ROAD_KEYS.items():
         values = road[key]
         if not isinstance(values, list) or not all(
             isinstance(v, int | float) and not isinstance(v, bool) for v in values
         ):
-            raise ScenarioError(f"scenario road.{key} must be an array of numbers (null and NaN are not numbers)")
+            raise ScenarioError(
+                f"scenario road.{key} must be an array of numbers (null and NaN are not numbers)"
+            )
         arrays[field_name] = values
     lengths = {k: len(road[k]) for k in _ROAD_KEYS}
     if len(set(lengths.values())) != 1:
@@ -93,12 +102,16 @@ def parse_scenario(data: dict[str, Any], base: PlannerOptions = PlannerOptions()
         raise ScenarioError("scenario options must be an object")
     bad = sorted(set(options) - set(_OPTION_KEYS))
     if bad:
-        raise ScenarioError(f"scenario options has unknown key(s) {', '.join(bad)}; known: {', '.join(_OPTION_KEYS)}")
+        raise ScenarioError(
+            f"scenario options has unknown key(s) {', '.join(bad)}; known: {', '.join(_OPTION_KEYS)}"
+        )
     for key, value in options.items():
         if not isinstance(value, bool):
             raise ScenarioError(f"scenario options.{key} must be true or false, got {value!r}")
     try:
-        profile = RoadProfile.uniform(ds_m=ds, **arrays)
+        profile = RoadProfile.uniform(
+            ds, arrays["curvature"], arrays["grade"], arrays["width_m"], arrays["speed_limit_mps"]
+        )
         rider = RiderState(**{k: _number(state[k], f"state.{k}") for k in model.STATE_NAMES})
         vehicle = Vehicle.from_dict(data.get("vehicle"))
         weights = CostWeights.from_dict(data.get("weights"))
@@ -109,7 +122,10 @@ def parse_scenario(data: dict[str, Any], base: PlannerOptions = PlannerOptions()
     if profile.n_samples < 11:
         raise ScenarioError(f"scenario road needs at least 11 samples (10 steps), got {profile.n_samples}")
     opts = PlannerOptions(
-        **{**{f: getattr(base, f) for f in base.__dataclass_fields__}, **options}  # named options override
+        **{
+            **{f: getattr(base, f) for f in base.__dataclass_fields__},
+            **options,
+        }  # named options override
     )
     return PlanProblem(profile, rider, vehicle, weights), opts
 

@@ -105,7 +105,9 @@ class Planner:
     """
 
     def __init__(
-        self, options: PlannerOptions = PlannerOptions(), thresholds: WarningThresholds = WarningThresholds()
+        self,
+        options: PlannerOptions = PlannerOptions(),
+        thresholds: WarningThresholds = WarningThresholds(),
     ) -> None:
         self.options, self.thresholds = options, thresholds
         self._cache: dict[tuple[int, float], Transcription] = {}
@@ -166,7 +168,9 @@ class Planner:
         stats = solver.stats()
         return self._solution(problem, tr, res, stats, solve_time)
 
-    def _shifted(self, prev: PlanSolution, tr: Transcription, steps: float, problem: PlanProblem) -> dict[str, Any]:
+    def _shifted(
+        self, prev: PlanSolution, tr: Transcription, steps: float, problem: PlanProblem
+    ) -> dict[str, Any]:
         w = np.asarray(prev.w)
         x = _shift_rows(w[tr.wi_x], steps)
         v = _shift_rows(w[tr.wi_v], steps)
@@ -185,7 +189,12 @@ class Planner:
         return {"x0": w_new, "lam_x0": lx_new, "lam_g0": lg_new}
 
     def _solution(
-        self, problem: PlanProblem, tr: Transcription, res: dict[str, ca.DM], stats: dict[str, Any], solve_time: float
+        self,
+        problem: PlanProblem,
+        tr: Transcription,
+        res: dict[str, ca.DM],
+        stats: dict[str, Any],
+        solve_time: float,
     ) -> PlanSolution:
         w = np.asarray(res["x"]).ravel()
         xs, vs = w[tr.wi_x], w[tr.wi_v]
@@ -199,7 +208,12 @@ class Planner:
         solved = status in ("optimal", "acceptable")
         violated = bool((slacks[1:] > self.options.violation_tol).any())
         jerk_now = float(vs[0, 0])
-        level = classify(jerk_now, solved=solved and status == "optimal", violated=violated, thresholds=self.thresholds)
+        level = classify(
+            jerk_now,
+            solved=solved and status == "optimal",
+            violated=violated,
+            thresholds=self.thresholds,
+        )
         return PlanSolution(
             status=status,
             objective=float(res["f"]),

@@ -23,7 +23,9 @@ class Level(StrEnum):
     DANGER = "danger"
 
 
-def level_codes(jerk_now_mps3: ArrayLike, thresholds: WarningThresholds = WarningThresholds()) -> NDArray[np.int8]:
+def level_codes(
+    jerk_now_mps3: ArrayLike, thresholds: WarningThresholds = WarningThresholds()
+) -> NDArray[np.int8]:
     """Vectorised levels as codes 0 (safe), 1 (caution), 2 (danger); NaN jerk (no plan) is danger.
 
     >>> level_codes([0.0, -0.1, -0.2, -0.5, float("nan")]).tolist()

@@ -92,7 +92,9 @@ class RoadProfile:
             )
         if (np.abs(self.grade) >= 1).any():
             i = int(np.argmax(np.abs(self.grade) >= 1))
-            raise RoadProfileError(f"road grade is rise over run and must lie in (-1, 1); got {self.grade[i]}")
+            raise RoadProfileError(
+                f"road grade is rise over run and must lie in (-1, 1); got {self.grade[i]}"
+            )
         half = 0.5 * self.width_m
         if (np.abs(self.curvature) * half >= 1).any():
             i = int(np.argmax(np.abs(self.curvature) * half >= 1))
@@ -164,7 +166,7 @@ class RoadProfile:
         n = int(np.floor(self.length_m / ds_m + 1e-9))
         if n < 1:
             raise RoadProfileError(f"the road ({self.length_m:.2f} m) is shorter than one step of {ds_m} m")
-        s = self.s_m[0] + ds_m * np.arange(n + 1)
+        s = np.asarray(self.s_m[0] + ds_m * np.arange(n + 1), dtype=np.float64)
         return RoadProfile(s, **self.at(s))
 
     def ahead(self, s_from_m: float, length_m: float, ds_m: float, *, pad: bool = False) -> RoadProfile:
@@ -181,7 +183,7 @@ class RoadProfile:
         n = round(length_m / ds_m)
         if n < 1 or abs(n * ds_m - length_m) > 1e-6 * length_m:
             raise RoadProfileError(f"look-ahead {length_m} m is not a whole number of {ds_m} m steps")
-        s_rel = ds_m * np.arange(n + 1)
+        s_rel = np.asarray(ds_m * np.arange(n + 1), dtype=np.float64)
         s_abs = s_from_m + s_rel
         if pad:
             s_abs = np.minimum(s_abs, self.s_m[-1])

@@ -62,7 +62,7 @@ def road_from_segments(
     starts = np.concatenate([[0.0], np.cumsum(lengths)[:-1]])
     total = float(lengths.sum()) if length_m is None else float(length_m)
     n = round(total / ds_m)
-    s = ds_m * np.arange(n + 1)
+    s = np.asarray(ds_m * np.arange(n + 1), dtype=np.float64)
     kap = np.array([seg.curvature for seg in segments])
     grd = np.array([seg.grade for seg in segments])
     curvature = kap[0] + ramped(s, starts[1:], np.diff(kap), ramp_m)
@@ -102,7 +102,11 @@ def random_road(length_m: float, seed: int, ds_m: float = 1.0, width_m: float = 
             seg = Segment(float(rng.uniform(50, 300)), 0.0, float(rng.uniform(-0.05, 0.05)))
         else:
             radius = float(rng.uniform(40, 400))
-            seg = Segment(float(rng.uniform(30, 150)), float(rng.choice([-1, 1])) / radius, float(rng.uniform(-0.06, 0.06)))
+            seg = Segment(
+                float(rng.uniform(30, 150)),
+                float(rng.choice([-1, 1])) / radius,
+                float(rng.uniform(-0.06, 0.06)),
+            )
         segments.append(seg)
         total += seg.length_m
     road = road_from_segments(segments, ds_m=ds_m, width_m=width_m, ramp_m=30.0, length_m=length_m)

@@ -310,12 +310,14 @@ class Transcription:
                 "ipopt.mu_strategy": "adaptive",
             }
             if warm:
+                # start close to the central path of the shifted solution: a small barrier and
+                # hardly any push away from the bounds (measured in benchmarks/bench_planner.py)
                 opts.update({
                     "ipopt.warm_start_init_point": "yes",
-                    "ipopt.warm_start_bound_push": 1e-6,
-                    "ipopt.warm_start_slack_bound_push": 1e-6,
-                    "ipopt.warm_start_mult_bound_push": 1e-6,
-                    "ipopt.mu_init": 1e-4,
+                    "ipopt.warm_start_bound_push": 1e-9,
+                    "ipopt.warm_start_slack_bound_push": 1e-9,
+                    "ipopt.warm_start_mult_bound_push": 1e-9,
+                    "ipopt.mu_init": 1e-6,
                     "ipopt.mu_strategy": "monotone",
                 })  # fmt: skip
             opts.update(o.extra)

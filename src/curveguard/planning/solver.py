@@ -125,11 +125,20 @@ class Planner:
         return time.perf_counter() - t0
 
     def initial_guess(self, problem: PlanProblem, tr: Transcription) -> np.ndarray:
-        """A cold start from the road alone: lane centre, a speed every curve allows, steady lean."""
+        """A cold start from the road alone: lane centre, steady lean, and a speed profile that
+        every curve allows, reached from the start speed with half the braking and acceleration
+        the g-g ellipse gives (a forward-backward pass, as in lap-time simulation)."""
         road, st, veh = problem.road, problem.state, problem.vehicle
-        kap = road.curvature
+        kap, ds = road.curvature, problem.ds_m
         u_curve = np.sqrt(0.8 * veh.ay_max / np.maximum(np.abs(kap), 1e-6))
-        u = np.minimum.reduce([np.full_like(kap, st.speed), road.speed_limit_mps, u_curve])
+        u = np.minimum(road.speed_limit_mps, u_curve)
+        a = 0.5 * veh.ax_max
+        for k in range(u.size - 2, -1, -1):  # backward: brake in time for what follows
+            u[k] = min(u[k], np.sqrt(u[k + 1] ** 2 + 2 * a * ds))
+        u[0] = st.speed
+        for k in range(u.size - 1):  # forward: from the start speed, at most a_x,max/2 either way
+            lo = np.sqrt(max(u[k] ** 2 - 2 * a * ds, 0.0))
+            u[k + 1] = np.clip(u[k + 1], lo, np.sqrt(u[k] ** 2 + 2 * a * ds))
         u = np.maximum(u, tr.options.speed_min + 1.0)
         w = np.zeros(tr.n_w)
         xs = np.zeros((tr.N + 1, model.NX))
@@ -137,6 +146,7 @@ class Planner:
         xs[:, 3] = u
         xs[:, 4] = u * kap / (1 - kap * road.width_m / 2)
         xs[:, 2] = np.arctan(u * xs[:, 4] / GRAVITY_MPS2)
+        xs[:-1, 6] = np.diff(u**2) / (2 * ds)
         xs[0] = st.as_array()
         w[tr.wi_x] = xs
         return w

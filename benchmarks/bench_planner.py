@@ -13,9 +13,9 @@ import statistics
 import time
 
 import numpy as np
-from _common import machine, percentile_ms, write_result
 from rich.progress import track
 
+from _common import machine, percentile_ms, write_result
 from curveguard.planning import Planner, PlannerOptions, PlanProblem, RiderState
 from curveguard.planning.solver import PlanSolution
 from curveguard.sim.roads import case_study, random_road
@@ -130,7 +130,8 @@ def main() -> None:
         print(
             f"| {r['solver']} | {r['road_km']:g} km | {r['horizon_m']} m | {r['steps']} | {r['warm_median_ms']:.1f} | "
             f"{r['warm_p99_ms']:.1f} | {r['warm_max_ms']:.1f} | {r['warm_iterations_median']:.0f} | "
-            f"{r['cold_median_ms']:.1f} | {r['cold_iterations_median']:.0f} | {r['optimal_fraction']:.1%} | "
+            f"{r['cold_median_ms']:.1f} | {r['cold_iterations_median']:.0f} | "
+            f"{r['optimal_fraction']:.1%} | "
             f"{lv['safe']}/{lv['caution']}/{lv['danger']} |"
         )
     print(f"\nwritten to {path}")

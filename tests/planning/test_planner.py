@@ -8,6 +8,7 @@ import pytest
 from curveguard.errors import StartStateError
 from curveguard.params import GRAVITY_MPS2
 from curveguard.planning import Level, Planner, PlannerOptions, PlanProblem, RiderState
+from curveguard.planning.ocp import SLACK_NAMES, limit_excess
 from curveguard.road import RoadProfile
 from curveguard.sim.roads import Segment, case_study, road_from_segments
 from tests.conftest import uniform_road
@@ -90,6 +91,10 @@ def test_start_above_the_limit_and_accelerating_is_danger(planner):
     assert sol.violations["speed"] > 4.9
     assert sol.level is Level.DANGER
     assert sol.jerk_now_mps3 < -0.5
+    # the exact penalty: each slack is exactly the excess the trajectory has over its limit
+    excess = limit_excess(sol.problem, sol.states, PlannerOptions())
+    for i, name in enumerate(SLACK_NAMES):
+        np.testing.assert_allclose(sol.slacks[1:, i], excess[name][1:], atol=1e-6)
 
 
 def test_start_outside_the_lane_is_solved_and_danger(planner):
@@ -168,6 +173,7 @@ def test_a_failed_solve_is_never_safe():
         (RiderState(n=1.75, speed=20.0, heading=1.0), "heading"),
         (RiderState(n=1.75, speed=20.0, roll=1.4), "roll"),
         (RiderState(n=1.75, speed=2.5, accel=-6.0), "stops the bike"),
+        (RiderState(n=1.75, speed=5.0, roll=1.1, roll_rate=2.0), "leaves the model"),
         (RiderState(n=float("nan"), speed=20.0), "non-finite n"),
     ],
 )
@@ -201,3 +207,21 @@ def test_road_profile_must_be_uniform_for_the_planner():
     )
     with pytest.raises(Exception, match="uniform"):
         Planner().solve(PlanProblem(road, RiderState(n=1.75)))
+
+
+@pytest.mark.parametrize(
+    "state",
+    [
+        RiderState(n=1.75, speed=30.0, accel=2.0),  # far over the limit, still accelerating
+        RiderState(n=-0.5, speed=20.0, heading=-0.3),  # off the lane to the left, heading out
+        RiderState(n=3.9, speed=20.0, roll=-0.6, roll_rate=-0.5),  # off to the right, leaning left
+        RiderState(n=1.75, speed=20.0, yaw_rate=0.6, yaw_accel=1.0),  # turning hard on a straight
+        RiderState(n=1.75, speed=20.0, accel=-8.0),  # braking beyond the g-g ellipse
+    ],
+)
+def test_no_start_state_in_the_model_domain_is_infeasible(planner, state):
+    # on a short horizon (30 m) the limits cannot all be met again in time: still a plan, danger
+    sol = planner.solve(PlanProblem(uniform_road(30, limit=20.0), state))
+    assert sol.status == "optimal"
+    assert sol.level is Level.DANGER
+    assert max(sol.violations.values()) > 0

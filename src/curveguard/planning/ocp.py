@@ -11,18 +11,18 @@ Stage costs, each per metre (weighted by ds)::
 
     q_t (1 − n κ)/(u cos α)  +  q_a · gg  +  r_x j_x² + r_ψ j_ψ²  +  L1 penalties on slacks
 
-summed over k = 0 … N−1. Path constraints at k = 1 … N−1 are soft, an exact L1 penalty on a slack
-per constraint family (Fletcher, *Practical Methods of Optimization*, 1987, §12.3: the L1 penalty
-is exact once its weight exceeds the constraint's multiplier): speed limit; left and right lane
-limits (roll-dependent: ``max(0, −φ h_r) ≤ n ≤ min(b_r, b_r − φ h_r)``); g-g ellipse ``gg ≤ 1``. The
-first stages after the start are fixed by the start state alone, so a start over a limit still has
-a solution, and the size of the violation is reported. At the last stage k = N the same limits are
-hard (N stages later every limit can be met), together with the terminal set ``n = b_r/2, α = 0,
-w_φ = 0, a_x = 0, a_ψ = 0, w_ψ = κ u/(1 − κ b_r/2)``.
+summed over k = 0 … N−1 (plus the last stage's slacks). Path constraints at k = 1 … N are soft, an
+exact L1 penalty on one slack per constraint family (Fletcher, *Practical Methods of Optimization*,
+1987, §12.3: the L1 penalty is exact once its weight exceeds the constraint's multiplier): speed
+limit; left and right lane limits (roll-dependent: ``max(0, −φ h_r) ≤ n ≤ min(b_r, b_r − φ h_r)``);
+g-g ellipse ``gg ≤ 1``. The first stages after the start are fixed by the start state alone, so a
+start over a limit still has a solution, and the size of the violation is reported. The terminal set
+``n = b_r/2, α = 0, w_φ = 0, a_x = 0, a_ψ = 0, w_ψ = κ u/(1 − κ b_r/2)`` is hard, and so is the
+model's domain (speed, heading, roll) from stage ``free_stages`` on; :func:`check_start_state`
+refuses a start state that leaves that domain before the inputs can act.
 
-Variables and constraints are ordered stage by stage (``x_k, v_k`` then ``x_{k+1}``; path
-constraints of stage k, then its dynamics gap), the layout FATROP's structure detection needs; IPOPT
-does not care.
+Variables and constraints are ordered stage by stage (``x_k, v_k`` then ``x_{k+1}``; the dynamics
+gap of stage k, then its path constraints), the layout FATROP needs; IPOPT does not care.
 """
 
 from __future__ import annotations
@@ -87,10 +87,11 @@ class PlannerOptions:
     """L1 weight of the contact point (or head) outside the lane, per m per metre."""
     penalty_gg: float = 1000.0
     """L1 weight of g-g usage over 1, per unit per metre (tyre grip is no softer than the law)."""
-    jerk_x_max: float = 30.0
-    """Bound on |j_x|, m/s³."""
-    jerk_yaw_max: float = 30.0
-    """Bound on |j_ψ|, rad/s³."""
+    jerk_x_max: float = math.inf
+    """Bound on |j_x|, m/s³. None by default: the jerk cost keeps jerks small, and a bound can leave
+    a noisy start state (a yaw rate the road does not explain) without any plan."""
+    jerk_yaw_max: float = math.inf
+    """Bound on |j_ψ|, rad/s³ (none by default, as for j_x)."""
     speed_min: float = 1.0
     """Lowest speed the space-domain model admits, m/s."""
     speed_max: float = 100.0
@@ -165,15 +166,42 @@ def check_start_state(problem: PlanProblem, options: PlannerOptions) -> None:
     road = problem.road
     if abs(1 - st.n * road.curvature[0]) < 0.1 or (st.n * road.curvature[0]) > 0.9:
         raise StartStateError(f"start offset n = {st.n:.2f} m is at the centre of the road's curvature")
-    x1 = model.euler_step(
-        x0, np.zeros(model.NU), road.curvature[0], road.grade[0] if options.slope else 0.0,
-        model.vehicle_vector(problem.vehicle), problem.ds_m,
-    )  # fmt: skip
-    if not (np.isfinite(x1).all() and x1[3] >= options.speed_min):
-        raise StartStateError(
-            f"start state (speed {st.speed:.2f} m/s, accel {st.accel:.2f} m/s²) stops the bike within "
-            f"one step of {problem.ds_m:g} m"
-        )
+    # the first stages are fixed by the start state (the jerks act only through the accelerations):
+    # follow them with zero jerk and refuse a start that leaves the model's domain before the
+    # domain bounds begin (a bike that stops, turns across the road or falls over)
+    veh = model.vehicle_vector(problem.vehicle)
+    x = x0
+    for k in range(min(max(1, options.free_stages), problem.n_steps)):
+        grade = road.grade[k] if options.slope else 0.0
+        x = model.euler_step(x, np.zeros(model.NU), road.curvature[k], grade, veh, problem.ds_m)
+        where = f"within {(k + 1) * problem.ds_m:g} m of the start"
+        if not np.isfinite(x).all() or x[3] < options.speed_min:
+            raise StartStateError(
+                f"start state (speed {st.speed:.2f} m/s, accel {st.accel:.2f} m/s²) stops the bike {where}"
+            )
+        if abs(x[1]) > options.heading_max or abs(x[2]) > options.roll_max:
+            raise StartStateError(
+                f"start state (roll {st.roll:.2f} rad, roll rate {st.roll_rate:.2f} rad/s, heading "
+                f"{st.heading:.2f} rad, yaw rate {st.yaw_rate:.2f} rad/s) leaves the model's domain {where}"
+            )
+
+
+def limit_excess(problem: PlanProblem, states: np.ndarray, options: PlannerOptions) -> dict[str, np.ndarray]:
+    """How far each stage of a trajectory breaks each soft limit (0 where it keeps it), per
+    :data:`SLACK_NAMES`: speed over the limit (m/s), contact point or head beyond the lane's left
+    and right edges (m), g-g usage over 1. Stage 0 is the start state itself."""
+    road, veh = problem.road, problem.vehicle
+    n, alpha, phi, u, w_psi, a_x = (states[:, i] for i in (0, 1, 2, 3, 4, 6))
+    grade = road.grade if options.slope else np.zeros_like(road.grade)
+    head = phi * veh.rider_height if options.roll_lane_limits else np.zeros_like(phi)
+    gg = ((a_x - GRAVITY_MPS2 * grade * np.cos(alpha)) / veh.ax_max) ** 2 + (u * w_psi / veh.ay_max) ** 2
+    excess = {
+        "speed": u - road.speed_limit_mps,
+        "lane_left": np.maximum(-n, -n - head),
+        "lane_right": np.maximum(n - road.width_m, n + head - road.width_m),
+        "gg": gg - 1.0,
+    }
+    return {name: np.maximum(value, 0.0) for name, value in excess.items()}
 
 
 class Transcription:
@@ -181,7 +209,7 @@ class Transcription:
 
     def __init__(self, n_steps: int, ds_m: float, options: PlannerOptions) -> None:
         if n_steps < 10:
-            raise StartStateError(f"a horizon needs at least 10 steps, got {n_steps}")
+            raise RoadProfileError(f"a planning horizon needs at least 10 steps, got {n_steps}")
         self.N, self.ds, self.options = n_steps, float(ds_m), options
         N, ds, o = self.N, self.ds, options
         g = GRAVITY_MPS2
@@ -225,18 +253,27 @@ class Transcription:
         )
         cost_f = ca.Function("cost", [x, v, k_, g_, vh, wt], [stage_cost])
 
-        # variables, stage by stage: x_0, v_0, x_1, v_1, …, x_N
+        # variables, stage by stage: x_0, v_0, x_1, v_1, …, x_N, then the slacks of the last stage
         stage = nx + nv
-        self.n_w = N * stage + nx
+        n_slack = len(SLACK_NAMES)
+        self.n_w = N * stage + nx + n_slack
         W = ca.SX.sym("w", self.n_w)
         M = ca.reshape(W[: N * stage], stage, N)
-        X = ca.horzcat(M[:nx, :], W[N * stage :])
+        X = ca.horzcat(M[:nx, :], W[N * stage : N * stage + nx])
         V = M[nx:, :]
+        slack_N = W[N * stage + nx :]
         veh_N = ca.repmat(veh, 1, N)
         gaps = X[:, 1:] - step_f.map(N)(X[:, :N], V, kap[:N], grd[:N], veh_N)
         paths = path_f.map(N - 1)(X[:, 1:N], V[:, 1:], kap[1:N], grd[1:N], wid[1:N], vlim[1:N], veh_N[:, 1:])
-        path_N = path_f(X[:, N], ca.SX.zeros(nv), kap[N], grd[N], wid[N], vlim[N], veh)
+        path_N = path_f(
+            X[:, N], ca.vertcat(ca.SX.zeros(model.NU), slack_N), kap[N], grd[N], wid[N], vlim[N], veh
+        )
         J = ca.sum2(cost_f.map(N)(X[:, :N], V, kap[:N], grd[:N], veh_N, ca.repmat(wts, 1, N)))
+        J += ds * (
+            o.penalty_speed * slack_N[0]
+            + o.penalty_lane * (slack_N[1] + slack_N[2])
+            + o.penalty_gg * slack_N[3]
+        )
         half = wid[N] / 2
         xN = X[:, N]
         terminal = ca.vertcat(
@@ -261,6 +298,7 @@ class Transcription:
         self.lbg[self.gi_path] = -np.inf
         self.wi_x = np.array([np.arange(nx) + k * stage for k in range(N + 1)])
         self.wi_v = np.array([np.arange(nv) + k * stage + nx for k in range(N)])
+        self.wi_slack_N = N * stage + nx + np.arange(n_slack)
         self.n_p = int(P.numel())
         self.lbw, self.ubw = self._variable_bounds()
         self.nlp = {"x": W, "p": P, "f": J, "g": G}
@@ -277,6 +315,7 @@ class Transcription:
         lbw[self.wi_v[:, 0]], ubw[self.wi_v[:, 0]] = -o.jerk_x_max, o.jerk_x_max
         lbw[self.wi_v[:, 1]], ubw[self.wi_v[:, 1]] = -o.jerk_yaw_max, o.jerk_yaw_max
         lbw[self.wi_v[:, model.NU :]] = 0.0
+        lbw[self.wi_slack_N] = 0.0
         ubw[self.wi_v[0, model.NU :]] = 0.0  # stage 0 has no path constraints: no slack
         return lbw, ubw
 
@@ -329,7 +368,7 @@ class Transcription:
                 "structure_detection": "manual",
                 "N": N,
                 "nx": [model.NX] * (N + 1),
-                "nu": [NV] * N + [0],
+                "nu": [NV] * N + [len(SLACK_NAMES)],
                 "ng": [model.NX] + [self.n_path] * (N - 1) + [self.n_path + N_TERMINAL],
                 "fatrop.print_level": 0,
                 "fatrop.max_iter": o.max_iter,

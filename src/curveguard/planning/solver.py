@@ -24,11 +24,11 @@ from curveguard.errors import SolverError
 from curveguard.params import GRAVITY_MPS2, WarningThresholds
 from curveguard.planning import model
 from curveguard.planning.ocp import (
-    SLACK_NAMES,
     PlannerOptions,
     PlanProblem,
     Transcription,
     check_start_state,
+    limit_excess,
 )
 from curveguard.planning.warning import Level, classify
 
@@ -51,7 +51,7 @@ class PlanSolution:
     inputs: np.ndarray
     """(N, 2) jerks ``[j_x, j_ψ]``."""
     slacks: np.ndarray
-    """(N, 4) slacks of the soft limits in :data:`~curveguard.planning.ocp.SLACK_NAMES` order."""
+    """(N+1, 4) slacks of the soft limits (none at stage 0), in ``ocp.SLACK_NAMES`` order."""
     travel_time_s: float
     solve_time_s: float
     iterations: int
@@ -64,10 +64,9 @@ class PlanSolution:
     def solved(self) -> bool:
         return self.status in ("optimal", "acceptable")
 
-    @property
-    def violations(self) -> dict[str, float]:
-        """Largest excess over each soft limit (m/s, m, m, ellipse units); 0 where none."""
-        return {name: float(max(0.0, self.slacks[1:, i].max())) for i, name in enumerate(SLACK_NAMES)}
+    violations: dict[str, float] = field(default_factory=dict)
+    """Largest excess over each soft limit along the plan, start state included (m/s, m, m, g-g
+    usage over 1); 0 where the plan keeps the limit."""
 
     @property
     def jerk_min_mps3(self) -> float:
@@ -185,11 +184,11 @@ class Planner:
         x = _shift_rows(w[tr.wi_x], steps)
         v = _shift_rows(w[tr.wi_v], steps)
         x[0] = problem.state.as_array()
-        w_new = np.empty(tr.n_w)
+        w_new = w.copy()  # the last stage's slacks stay as they were
         w_new[tr.wi_x], w_new[tr.wi_v] = x, v
         w_new[tr.wi_v[0, model.NU :]] = 0.0
         lx = np.asarray(prev.lam_x)
-        lx_new = np.empty(tr.n_w)
+        lx_new = lx.copy()
         lx_new[tr.wi_x] = _shift_rows(lx[tr.wi_x], steps)
         lx_new[tr.wi_v] = _shift_rows(lx[tr.wi_v], steps)
         lg = np.asarray(prev.lam_g)
@@ -214,9 +213,11 @@ class Planner:
             status = "optimal"
         kap = problem.road.curvature[:-1]
         dt = problem.ds_m * (1 - xs[:-1, 0] * kap) / (xs[:-1, 3] * np.cos(xs[:-1, 1]))
-        slacks = vs[:, model.NU :]
+        slacks = np.vstack([vs[:, model.NU :], w[tr.wi_slack_N]])
         solved = status in ("optimal", "acceptable")
-        violated = bool((slacks[1:] > self.options.violation_tol).any())
+        excess = limit_excess(problem, xs, self.options)
+        violations = {name: float(e.max()) for name, e in excess.items()}
+        violated = max(violations.values()) > self.options.violation_tol
         jerk_now = float(vs[0, 0])
         level = classify(
             jerk_now,
@@ -240,6 +241,7 @@ class Planner:
             lam_x=np.asarray(res["lam_x"]).ravel(),
             lam_g=np.asarray(res["lam_g"]).ravel(),
             w=w,
+            violations=violations,
         )
 
 

@@ -144,8 +144,12 @@ def test_warm_start_reaches_the_cold_optimum_faster(planner):
     cold = planner.solve(problem)
     warm = planner.solve(problem, warm_start=first, shift_m=k)
     assert cold.status == warm.status == "optimal"
-    assert warm.objective == pytest.approx(cold.objective, rel=1e-6)
-    assert warm.jerk_now_mps3 == pytest.approx(cold.jerk_now_mps3, abs=1e-4)
+    # warm re-solves stop at the looser warm_tol (1e-6): the same optimum to a few 1e-5
+    assert warm.objective == pytest.approx(cold.objective, rel=1e-4)
+    assert warm.jerk_now_mps3 == pytest.approx(cold.jerk_now_mps3, abs=5e-4)
+    tight = Planner(PlannerOptions(warm_tol=1e-8)).solve(problem, warm_start=first, shift_m=k)
+    assert tight.objective == pytest.approx(cold.objective, rel=1e-6)
+    assert tight.jerk_now_mps3 == pytest.approx(cold.jerk_now_mps3, abs=1e-4)
     assert warm.iterations < cold.iterations
 
 

@@ -8,6 +8,7 @@ problem is reported as one :class:`~curveguard.errors.ScenarioError` line naming
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from pathlib import Path
@@ -121,12 +122,7 @@ def parse_scenario(
         raise ScenarioError(f"scenario: {exc}") from None
     if profile.n_samples < 11:
         raise ScenarioError(f"scenario road needs at least 11 samples (10 steps), got {profile.n_samples}")
-    opts = PlannerOptions(
-        **{
-            **{f: getattr(base, f) for f in base.__dataclass_fields__},
-            **options,
-        }  # named options override
-    )
+    opts = dataclasses.replace(base, **options)  # named options override
     return PlanProblem(profile, rider, vehicle, weights), opts
 
 

@@ -114,3 +114,45 @@ def random_road(length_m: float, seed: int, ds_m: float = 1.0, width_m: float = 
     starts = np.concatenate([[0.0], np.cumsum([seg.length_m for seg in segments])[:-1]])
     idx = np.searchsorted(starts, road.s_m, side="right") - 1
     return road.with_(speed_limit_mps=limits[idx])
+
+
+def centreline_xy(
+    curvature: np.ndarray, ds_m: float, heading0_rad: float = 0.0
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Plane coordinates (x east, y north, m) and heading (rad, counter-clockwise from east) of the
+    line whose signed curvature (DESIGN §2: right-hand > 0) is ``curvature`` every ``ds_m`` metres.
+    Integrates heading and position with the trapezoidal rule, starting at the origin."""
+    kappa = np.asarray(curvature, dtype=np.float64)
+    turn = -0.5 * (kappa[1:] + kappa[:-1]) * ds_m  # right-hand curvature turns clockwise
+    heading = heading0_rad + np.concatenate([[0.0], np.cumsum(turn)])
+    c, s = np.cos(heading), np.sin(heading)
+    x = np.concatenate([[0.0], np.cumsum(0.5 * (c[1:] + c[:-1]) * ds_m)])
+    y = np.concatenate([[0.0], np.cumsum(0.5 * (s[1:] + s[:-1]) * ds_m)])
+    return x, y, heading
+
+
+def osm_like_nodes(
+    road: RoadProfile,
+    rng: np.random.Generator,
+    jitter_m: float = 0.5,
+    min_spacing_m: float = 2.0,
+    max_spacing_m: float = 40.0,
+    degrees_per_node: float = 8.0,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Nodes as a mapper would draw this road: one every ``degrees_per_node`` of turning (clipped to
+    2–40 m, ±30 % at random), each displaced by Gaussian jitter of ``jitter_m`` metres. Returns
+    the nodes' x, y (m) and their true arc length s (m)."""
+    ds = float(road.s_m[1] - road.s_m[0])
+    x, y, _ = centreline_xy(road.curvature, ds)
+    radius = 1.0 / np.maximum(np.abs(road.curvature), 1e-9)
+    wanted = np.clip(np.radians(degrees_per_node) * radius, min_spacing_m, max_spacing_m)
+    s_nodes = [0.0]
+    end = float(road.s_m[-1] - road.s_m[0])
+    while s_nodes[-1] < end:
+        step = float(np.interp(s_nodes[-1], road.s_m - road.s_m[0], wanted)) * rng.uniform(0.7, 1.3)
+        s_nodes.append(min(s_nodes[-1] + max(step, min_spacing_m * 0.7), end))
+    s_arr = np.asarray(s_nodes)
+    rel = road.s_m - road.s_m[0]
+    xn = np.interp(s_arr, rel, x) + rng.normal(0, jitter_m, s_arr.size)
+    yn = np.interp(s_arr, rel, y) + rng.normal(0, jitter_m, s_arr.size)
+    return xn, yn, s_arr

@@ -1,0 +1,196 @@
+"""Road geometry from node chains: arc length, resampling and signed curvature.
+
+OSM stores a road as a chain of nodes: irregular (2–40 m apart, dense in curves), jittered (about
+0.5 m), sometimes with near-duplicate nodes where ways meet. The curvature of such a chain must not
+come from the circle through three raw nodes (:func:`curvature_three_point`, the baseline kept for
+comparison): that estimate divides the jitter by the square of the node spacing, invents sharp
+curves wherever two nodes lie close together, and has no value between nodes.
+
+:func:`smooth_centreline` fits cubic smoothing splines x(t), y(t) over the chord length t of the
+cleaned chain (Reinsch, "Smoothing by spline functions", Numer. Math. 10, 1967; computed with
+scipy's ``make_smoothing_spline``), with penalty λ = h⁴/Δ for a target smoothing length ``h``
+metres at the median node spacing Δ. By Silverman's equivalent kernel ("Spline smoothing: the
+equivalent variable kernel method", Ann. Statist. 12, 1984) the local smoothing length is then
+(λ·Δᵢ)^¼: short where mappers put nodes close together — in curves — and long on sparse straights.
+``h`` follows from the jitter σ and the spacing so that the curvature's noise stays near 1e-3 1/m:
+the noise of a second derivative smoothed over h scales as σ·√(Δ/h⁵). Curvature is then
+κ = (x′y″ − y′x″)/(x′² + y′²)^{3/2} of the fitted curve, sampled every ds of its own arc length,
+and its sign turned to DESIGN §2 (right-hand curve > 0, in x east / y north coordinates).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.interpolate import make_smoothing_spline
+
+from curveguard.errors import RoadProfileError
+
+FloatArray = NDArray[np.float64]
+
+
+def chord_length(x: ArrayLike, y: ArrayLike) -> FloatArray:
+    """Cumulative length along a polyline, m, starting at 0.
+
+    >>> chord_length([0, 3, 3], [0, 4, 10]).tolist()
+    [0.0, 5.0, 11.0]
+    """
+    x, y = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
+    return np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(x), np.diff(y)))])
+
+
+def drop_close_nodes(x: ArrayLike, y: ArrayLike, min_gap_m: float = 1.0) -> NDArray[np.intp]:
+    """Indices of the nodes to keep so that consecutive kept nodes are at least ``min_gap_m`` apart
+    (the first and last node always kept).
+
+    >>> drop_close_nodes([0, 0.2, 5, 5.3, 10], [0, 0, 0, 0, 0]).tolist()
+    [0, 2, 4]
+    """
+    x, y = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
+    keep = [0]
+    for i in range(1, x.size - 1):
+        if (
+            np.hypot(x[i] - x[keep[-1]], y[i] - y[keep[-1]]) >= min_gap_m
+            and np.hypot(x[-1] - x[i], y[-1] - y[i]) >= min_gap_m
+        ):
+            keep.append(i)
+    if x.size > 1:
+        keep.append(x.size - 1)
+    return np.asarray(keep, dtype=np.intp)
+
+
+def curvature_three_point(x: ArrayLike, y: ArrayLike) -> FloatArray:
+    """Signed curvature of the circle through each node and its two neighbours (1/m, right > 0);
+    NaN at the two ends. The naive baseline.
+
+    >>> t = np.radians([0, 10, 20]); k = curvature_three_point(100 * np.cos(t), 100 * np.sin(t))
+    >>> round(float(k[1]), 6)  # counter-clockwise: a left-hand curve of radius 100 m
+    -0.01
+    """
+    x, y = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
+    out = np.full(x.size, np.nan)
+    if x.size < 3:
+        return out
+    ax, ay = x[1:-1] - x[:-2], y[1:-1] - y[:-2]
+    bx, by = x[2:] - x[1:-1], y[2:] - y[1:-1]
+    cross = ax * by - ay * bx
+    a, b = np.hypot(ax, ay), np.hypot(bx, by)
+    c = np.hypot(x[2:] - x[:-2], y[2:] - y[:-2])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        out[1:-1] = -2.0 * cross / (a * b * c)
+    return out
+
+
+def smoothing_length_m(spacing_m: float, jitter_m: float, target_noise: float = 1e-3) -> float:
+    """The smoothing length h, m, at which the curvature's noise from node jitter ``jitter_m`` at
+    node spacing ``spacing_m`` is about ``target_noise`` 1/m (h ∝ (σ²Δ/noise²)^⅕), kept within
+    8 … 60 m.
+
+    >>> round(smoothing_length_m(5.0, 0.5), 1)
+    13.3
+    """
+    h = 0.8 * (jitter_m**2 * spacing_m / target_noise**2) ** 0.2
+    return float(np.clip(h, 8.0, 60.0))
+
+
+@dataclass(frozen=True)
+class Centreline:
+    """A smoothed road line sampled every ``ds`` metres of its own arc length."""
+
+    s_m: FloatArray
+    """Arc length of the smoothed line, m."""
+    x_m: FloatArray
+    y_m: FloatArray
+    curvature: FloatArray
+    """Signed curvature, 1/m, > 0 for a right-hand curve."""
+    heading_rad: FloatArray
+    """Direction of travel, rad, counter-clockwise from x (east)."""
+    node_s_m: FloatArray
+    """Arc length at each input node (nearest point of the smoothed line), m."""
+
+
+def smooth_centreline(
+    x: ArrayLike,
+    y: ArrayLike,
+    ds_m: float = 1.0,
+    jitter_m: float = 0.5,
+    smoothing_m: float | None = None,
+    adaptive: bool = True,
+    curve_fraction: float = 0.4,
+) -> Centreline:
+    """Fit the node chain (x, y), m, with smoothing splines and sample it every ``ds_m``.
+
+    ``jitter_m`` is the nodes' position noise (0.5 m for OSM traced from imagery); ``smoothing_m``
+    overrides the smoothing length h that would follow from it (see :func:`smoothing_length_m`).
+    With ``adaptive`` (and no override), a second pass shortens the smoothing length in curves to
+    ``curve_fraction`` times their radius, estimated by the first pass.
+    """
+    x, y = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
+    if x.shape != y.shape or x.ndim != 1:
+        raise RoadProfileError("a road line needs matching one-dimensional x and y")
+    if not (np.isfinite(x).all() and np.isfinite(y).all()):
+        raise RoadProfileError("a road line has non-finite coordinates")
+    keep = drop_close_nodes(x, y, min_gap_m=min(1.0, 0.5 * ds_m + 0.5))
+    xk, yk = x[keep], y[keep]
+    t = chord_length(xk, yk)
+    if t[-1] < 2 * ds_m:
+        raise RoadProfileError(f"the road line is only {t[-1]:.1f} m long")
+    gaps = np.diff(t)
+    spacing = float(np.median(gaps))
+    h0 = smoothing_length_m(spacing, jitter_m) if smoothing_m is None else float(smoothing_m)
+    if xk.size >= 5:
+        # local node spacing as weight: the smoothing length is h0 wherever the nodes lie
+        local = np.empty_like(t)
+        local[1:-1] = 0.5 * (gaps[1:] + gaps[:-1])
+        local[0], local[-1] = gaps[0], gaps[-1]
+        fx, fy = _fit(t, xk, yk, local, h0)
+        if adaptive and smoothing_m is None:
+            # second pass: in a curve of radius R smooth over at most curve_fraction·R, so that
+            # smoothing does not pull a tight curve inwards (a circle smoothed over h shrinks by
+            # about h²/2R)
+            kappa = np.abs(_kappa(fx, fy, t))
+            h_local = np.clip(curve_fraction / np.maximum(kappa, 1e-9), min(h0, 3.0), h0)
+            fx, fy = _fit(t, xk, yk, local * (h0 / h_local) ** 4, h0)
+    else:  # too few nodes to smooth: a straight or gently curved interpolant
+        from scipy.interpolate import make_interp_spline
+
+        k = min(3, xk.size - 1)
+        fx, fy = make_interp_spline(t, xk, k=k), make_interp_spline(t, yk, k=k)
+    # the fitted curve's own arc length on a fine grid of t
+    tf = np.linspace(0.0, t[-1], max(int(np.ceil(t[-1] / min(ds_m, 0.5))) + 1, 3))
+    dx, dy = fx(tf, 1), fy(tf, 1)
+    speed = np.hypot(dx, dy)
+    sf = np.concatenate([[0.0], np.cumsum(0.5 * (speed[1:] + speed[:-1]) * np.diff(tf))])
+    n = int(np.floor(sf[-1] / ds_m + 1e-9))
+    s = ds_m * np.arange(n + 1)
+    tq = np.interp(s, sf, tf)
+    x1, y1 = fx(tq, 1), fy(tq, 1)
+    kappa_ccw = _kappa(fx, fy, tq)
+    node_s = np.interp(chord_length(x, y), np.concatenate([t[:1], t[1:]]), np.interp(t, tf, sf))
+    return Centreline(
+        s_m=s,
+        x_m=fx(tq),
+        y_m=fy(tq),
+        curvature=-kappa_ccw,
+        heading_rad=np.arctan2(y1, x1),
+        node_s_m=np.asarray(node_s, dtype=np.float64),
+    )
+
+
+def _fit(t: FloatArray, x: FloatArray, y: FloatArray, weights: FloatArray, h_m: float) -> tuple[Any, Any]:
+    """Smoothing splines x(t), y(t) with per-node ``weights`` (m) and smoothing length ``h_m``: the
+    penalty λ = h⁴ against weighted residuals Σ wᵢ rᵢ² (weights in metres make it a per-metre fit)."""
+    lam = h_m**4
+    return (
+        make_smoothing_spline(t, x, w=weights, lam=lam),
+        make_smoothing_spline(t, y, w=weights, lam=lam),
+    )
+
+
+def _kappa(fx: Any, fy: Any, t: FloatArray) -> FloatArray:
+    """Counter-clockwise curvature of the parametric curve (fx(t), fy(t))."""
+    x1, y1, x2, y2 = fx(t, 1), fy(t, 1), fx(t, 2), fy(t, 2)
+    return np.asarray((x1 * y2 - y1 * x2) / np.maximum(np.hypot(x1, y1), 1e-9) ** 3, dtype=np.float64)

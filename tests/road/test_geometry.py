@@ -1,0 +1,88 @@
+"""Curvature from OSM-like node chains against roads of known geometry."""
+
+import numpy as np
+import pytest
+from scipy.spatial import cKDTree
+
+from curveguard.errors import RoadProfileError
+from curveguard.road.geometry import curvature_three_point, drop_close_nodes, smooth_centreline
+from curveguard.sim.roads import Segment, centreline_xy, osm_like_nodes, random_road, road_from_segments
+
+
+def fitted_against_truth(road, seed, jitter=0.5):
+    """Fit the nodes a mapper would draw; return the fit and the true curvature at its points."""
+    xn, yn, sn = osm_like_nodes(road, np.random.default_rng(seed), jitter_m=jitter)
+    fit = smooth_centreline(xn, yn, ds_m=1.0, jitter_m=0.5)
+    x, y, _ = centreline_xy(road.curvature, float(road.s_m[1] - road.s_m[0]))
+    _, j = cKDTree(np.c_[x, y]).query(np.c_[fit.x_m, fit.y_m])
+    return fit, road.curvature[j], (xn, yn, sn)
+
+
+def test_sign_follows_the_design():
+    # clockwise (right-hand) arc: positive; counter-clockwise: negative
+    t = np.linspace(0, np.pi / 2, 40)
+    cw = smooth_centreline(100 * np.sin(t), 100 * np.cos(t), jitter_m=0.0)
+    ccw = smooth_centreline(100 * np.sin(t), -100 * np.cos(t), jitter_m=0.0)
+    mid = slice(20, -20)
+    assert np.median(cw.curvature[mid]) == pytest.approx(0.01, rel=0.02)
+    assert np.median(ccw.curvature[mid]) == pytest.approx(-0.01, rel=0.02)
+    assert cw.s_m[-1] == pytest.approx(100 * np.pi / 2, rel=0.01)
+
+
+@pytest.mark.parametrize(
+    ("segments", "ramp"),
+    [
+        ([Segment(100), Segment(200, 1 / 100), Segment(100)], 30),
+        ([Segment(100), Segment(300, -1 / 300), Segment(100)], 30),
+        ([Segment(80), Segment(60, 1 / 60), Segment(60, -1 / 60), Segment(80)], 30),
+    ],
+)
+def test_arcs_and_s_bends_beat_the_three_point_baseline(segments, ramp):
+    road = road_from_segments(segments, ds_m=0.5, ramp_m=ramp)
+    fit, truth, (xn, yn, sn) = fitted_against_truth(road, seed=1)
+    rmse = np.sqrt(np.mean((fit.curvature - truth) ** 2))
+    naive = curvature_three_point(xn, yn)
+    rmse_naive = np.sqrt(np.nanmean((naive - np.interp(sn, road.s_m, road.curvature)) ** 2))
+    assert rmse < 0.003
+    assert rmse < rmse_naive
+    assert fit.s_m[-1] == pytest.approx(road.length_m, rel=0.01)
+
+
+def test_a_hairpin_comes_out_as_a_hairpin():
+    road = road_from_segments([Segment(100), Segment(np.pi * 15, 1 / 15), Segment(100)], ds_m=0.5, ramp_m=10)
+    radii = []
+    for seed in range(5):
+        fit, truth, _ = fitted_against_truth(road, seed)
+        core = truth > 0.999 / 15
+        radii.append(1 / np.mean(fit.curvature[core]))
+        # the whole turn: the heading changes by 180°
+        turn = np.unwrap(fit.heading_rad)[-1] - fit.heading_rad[0]
+        assert turn == pytest.approx(-np.pi, abs=0.1)
+    assert np.mean(radii) == pytest.approx(15.0, rel=0.15)
+
+
+def test_country_roads_meet_the_curvature_target():
+    errors = []
+    for seed in range(3):
+        road = random_road(2000, seed=seed, ds_m=0.5)
+        fit, truth, _ = fitted_against_truth(road, seed)
+        errors.append(np.sqrt(np.mean((fit.curvature - truth) ** 2)))
+        assert fit.s_m[-1] == pytest.approx(road.length_m, rel=0.01)
+    assert np.mean(errors) <= 0.002
+
+
+def test_near_duplicate_nodes_invent_no_curve():
+    # a straight road digitised with a node pair 0.2 m apart and a slight kink between them
+    x = np.array([0, 30, 60, 60.2, 90, 120.0])
+    y = np.array([0, 0, 0, 0.15, 0, 0.0])
+    assert np.nanmax(np.abs(curvature_three_point(x, y))) > 0.03  # the baseline invents a 25 m curve
+    fit = smooth_centreline(x, y, jitter_m=0.5)
+    assert np.abs(fit.curvature).max() < 2e-3
+    assert drop_close_nodes(x, y).tolist() == [0, 1, 2, 4, 5]
+
+
+def test_too_short_or_broken_lines_are_refused():
+    with pytest.raises(RoadProfileError, match="long"):
+        smooth_centreline([0, 0.5], [0, 0])
+    with pytest.raises(RoadProfileError, match="non-finite"):
+        smooth_centreline([0, np.nan, 2], [0, 0, 0])

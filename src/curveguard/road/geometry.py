@@ -165,7 +165,7 @@ def smooth_centreline(
     speed = np.hypot(dx, dy)
     sf = np.concatenate([[0.0], np.cumsum(0.5 * (speed[1:] + speed[:-1]) * np.diff(tf))])
     n = int(np.floor(sf[-1] / ds_m + 1e-9))
-    s = ds_m * np.arange(n + 1)
+    s = np.asarray(ds_m * np.arange(n + 1), dtype=np.float64)
     tq = np.interp(s, sf, tf)
     x1, y1 = fx(tq, 1), fy(tq, 1)
     kappa_ccw = _kappa(fx, fy, tq)

@@ -134,9 +134,9 @@ def parse_maxspeed(value: str | None) -> SpeedLimit | None:
         return SpeedLimit(round(number * factor, 6), "explicit")
     z = _ZONE.match(text)
     if z:
-        country, zone, number = z.group(1).split("-")[0], z.group(2), z.group(3)
-        if number is not None or zone.startswith("zone"):
-            digits = number or zone.removeprefix("zone")
+        country, zone, zone_number = z.group(1).split("-")[0], z.group(2), z.group(3)
+        if zone_number is not None or zone.startswith("zone"):
+            digits = zone_number or zone.removeprefix("zone")
             if digits.isdigit():
                 factor = MPH_KMH if country in ("GB", "US") else 1.0
                 return SpeedLimit(round(float(digits) * factor, 6), "implicit", country)

@@ -14,3 +14,14 @@ def test_an_interrupted_write_leaves_the_old_file_whole(tmp_path):
     with atomic_open(target) as fh:
         fh.write("new")
     assert target.read_text() == "new"
+
+
+def test_written_files_get_ordinary_permissions(tmp_path):
+    import os
+
+    target = tmp_path / "result.json"
+    with atomic_open(target) as fh:
+        fh.write("{}")
+    mask = os.umask(0)
+    os.umask(mask)
+    assert target.stat().st_mode & 0o777 == 0o666 & ~mask

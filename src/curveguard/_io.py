@@ -21,6 +21,7 @@ def atomic_path(target: str | Path) -> Iterator[Path]:
     fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp" + target.suffix, dir=target.parent)
     os.close(fd)
     tmp_path = Path(tmp)
+    os.chmod(tmp_path, 0o666 & ~_umask())  # mkstemp makes it private; a result file is not
     try:
         yield tmp_path
         os.replace(tmp_path, target)
@@ -36,3 +37,9 @@ def atomic_open(target: str | Path, mode: str = "w", encoding: str | None = "utf
         yield fh
         fh.flush()
         os.fsync(fh.fileno())
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask

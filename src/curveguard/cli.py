@@ -12,6 +12,7 @@ import sys
 from pathlib import Path
 from typing import Annotated, Any
 
+import numpy as np
 import typer
 from rich.console import Console
 from rich.table import Table
@@ -115,6 +116,78 @@ def demo(
         _plot(sol, out_dir / f"{stem}.png", f"case study, start {kmh} km/h")
         out.print(_summary(sol, f"case study, start at {kmh} km/h (limit 80 km/h)"))
     out.print(f"results (JSON and figures) written to [bold]{out_dir}[/]")
+
+
+def _parse_via(text: str) -> tuple[float, float]:
+    """``LAT,LON`` in degrees → (lon, lat)."""
+    try:
+        lat_s, lon_s = text.split(",")
+        lat, lon = float(lat_s), float(lon_s)
+    except ValueError:
+        raise CurveguardError(f"--via wants LAT,LON in degrees, got {text!r}") from None
+    if not (-90 <= lat <= 90 and -180 <= lon <= 180):
+        raise CurveguardError(f"--via {text!r} is not a position on Earth (LAT,LON in degrees)")
+    return lon, lat
+
+
+@app.command()
+def profile(
+    map_file: Annotated[
+        Path, typer.Option("--map", help="OSM file (.osm.pbf, .osm, .osm.bz2) or GIS line layer.")
+    ],
+    out_csv: Annotated[
+        Path, typer.Option("--out", help="CSV to write: s,lat,lon,curvature,grade,width,speed_limit,way_id.")
+    ],
+    via: Annotated[
+        list[str],
+        typer.Option("--via", help="A point the route passes, LAT,LON (give two or more, in order)."),
+    ],
+    dem: Annotated[
+        Path | None, typer.Option("--dem", help="Elevation model (GeoTIFF, ESRI ASCII, SRTM .hgt).")
+    ] = None,
+    ds: Annotated[float, typer.Option("--ds", help="Step between stations, m.")] = 1.0,
+    country: Annotated[
+        str | None, typer.Option(help="Country (ISO 3166-1 alpha-2) for default limits and traffic side.")
+    ] = None,
+    advisory: Annotated[
+        bool, typer.Option("--advisory", help="Use tagged advisory speeds where lower than the limit.")
+    ] = False,
+    plot: Annotated[
+        Path | None, typer.Option("--plot", help="Figure of the route and its profile (PNG, SVG, PDF).")
+    ] = None,
+) -> None:
+    """The road profile along a route through the given points (SI units in the CSV)."""
+    from curveguard.road.elevation import Dem
+    from curveguard.road.maps import load_map
+    from curveguard.road.route import profile_along, route_via
+
+    if not ds > 0:
+        raise CurveguardError(f"--ds must be a positive number of metres, got {ds}")
+    points = [_parse_via(v) for v in via]
+    net = load_map(map_file, country=country)
+    elevation = Dem.read(dem) if dem is not None else None
+    route = profile_along(net, route_via(net, points), ds_m=ds, dem=elevation, use_advisory=advisory)
+    table = route.table()
+    with atomic_open(out_csv) as fh:
+        fh.write(",".join(table) + "\n")
+        cols = list(table.values())
+        for i in range(len(cols[0])):
+            fh.write(
+                f"{cols[0][i]:.2f},{cols[1][i]:.7f},{cols[2][i]:.7f},{cols[3][i]:.6f},{cols[4][i]:.5f},"
+                f"{cols[5][i]:.2f},{cols[6][i]:.3f},{int(cols[7][i])}\n"
+            )
+    if plot is not None:
+        from curveguard.report.plots import profile_figure, save_figure
+
+        save_figure(profile_figure(route, title=map_file.name), plot)
+    p = route.profile
+    radius = 1 / max(float(np.abs(p.curvature).max()), 1e-9)
+    out.print(
+        f"{p.length_m:.0f} m, {p.n_samples} stations every {ds:g} m; tightest radius {radius:.0f} m; "
+        f"grade from {route.grade_source}"
+        f"{' (no elevation data: flat)' if route.grade_source == 'flat' else ''}"
+        f"{'; left-hand traffic, mirrored' if route.mirrored else ''} → {out_csv}"
+    )
 
 
 def main() -> None:

@@ -15,6 +15,7 @@ from matplotlib.figure import Figure
 from curveguard._io import atomic_path
 from curveguard.params import WarningThresholds
 from curveguard.planning.solver import PlanSolution
+from curveguard.road.route import RouteProfile
 
 _LEVEL_COLOURS = {"safe": "#2e7d32", "caution": "#f9a825", "danger": "#c62828"}
 
@@ -76,3 +77,39 @@ def save_figure(fig: Figure, path: str | Path, dpi: int = 110) -> Path:
         fig.savefig(tmp, dpi=dpi, format=path.suffix.lstrip(".") or "png")
     plt.close(fig)
     return path
+
+
+def profile_figure(route: RouteProfile, title: str = "road profile") -> Figure:
+    """A route on its map (coloured by curvature) and its curvature, grade and limit against s."""
+    p = route.profile
+    fig = plt.figure(figsize=(12, 7), constrained_layout=True)
+    grid = fig.add_gridspec(3, 2, width_ratios=[1, 1.4])
+    ax_map = fig.add_subplot(grid[:, 0])
+    lim = max(float(np.abs(p.curvature).max()), 1e-3)
+    points = ax_map.scatter(route.lon, route.lat, c=p.curvature, s=4, cmap="coolwarm", vmin=-lim, vmax=lim)
+    ax_map.plot(route.lon[0], route.lat[0], "k^", ms=8, label="start")
+    ax_map.plot(route.lon[-1], route.lat[-1], "ks", ms=7, label="end")
+    ax_map.set_aspect(1 / np.cos(np.radians(float(np.mean(route.lat)))))
+    ax_map.set_xlabel("longitude (°)")
+    ax_map.set_ylabel("latitude (°)")
+    ax_map.legend(fontsize=8)
+    fig.colorbar(points, ax=ax_map, label="curvature (1/m, + right)", shrink=0.6)
+    ax_k = fig.add_subplot(grid[0, 1])
+    ax_k.plot(p.s_m, p.curvature, lw=1)
+    ax_k.set_ylabel("curvature (1/m)")
+    ax_g = fig.add_subplot(grid[1, 1], sharex=ax_k)
+    ax_g.plot(p.s_m, 100 * p.grade, lw=1, color="tab:brown")
+    ax_g.set_ylabel(f"grade (%, {route.grade_source})")
+    ax_v = fig.add_subplot(grid[2, 1], sharex=ax_k)
+    ax_v.plot(p.s_m, p.speed_limit_mps * 3.6, lw=1, color="k", label="speed limit")
+    ax_v.set_ylabel("limit (km/h)")
+    ax_w = ax_v.twinx()
+    ax_w.plot(p.s_m, p.width_m, lw=1, color="tab:green")
+    ax_w.set_ylabel("lane width (m)", color="tab:green")
+    ax_v.set_xlabel("s (m)")
+    for ax in (ax_k, ax_g, ax_v):
+        ax.grid(True, alpha=0.3)
+    fig.suptitle(
+        f"{title}: {p.length_m / 1000:.2f} km" + (" (left-hand traffic, mirrored)" if route.mirrored else "")
+    )
+    return fig

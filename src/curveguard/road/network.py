@@ -1,0 +1,240 @@
+"""`RoadNetwork`: the drivable roads of a map as a directed graph of node-to-node segments.
+
+Every OSM node of a drivable way is a graph node (OSM ids kept); every pair of consecutive nodes of a
+way is a segment, once per allowed direction of travel. Segments carry their way, so each keeps the
+way's attributes (class, name, ref, speed limit per direction, lane width, incline). Positions are in
+a local azimuthal equidistant projection centred on the map (pyproj), in metres, where lengths and
+curvature are true to well under 0.1 % across a region.
+
+Queries: nearest segment of a point (shapely STRtree), shortest paths (scipy.sparse.csgraph
+Dijkstra). The network is built by the readers in ``osm.py`` (and ``gis.py``) and holds no I/O.
+"""
+
+from __future__ import annotations
+
+import functools
+import itertools
+from dataclasses import dataclass
+
+import numpy as np
+import pyproj
+import shapely
+from numpy.typing import NDArray
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import dijkstra
+
+from curveguard.errors import InputError
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+
+
+class NoRouteError(InputError):
+    """No drivable path joins the requested points."""
+
+
+def local_projection(lon0: float, lat0: float) -> pyproj.Transformer:
+    """A WGS84 → local azimuthal equidistant (metres) transformer centred at (lon0, lat0)."""
+    crs = pyproj.CRS.from_proj4(f"+proj=aeqd +lat_0={lat0:.7f} +lon_0={lon0:.7f} +datum=WGS84 +units=m")
+    return pyproj.Transformer.from_crs("EPSG:4326", crs, always_xy=True)
+
+
+@dataclass(frozen=True)
+class Way:
+    """A drivable way and the attributes the road profile needs."""
+
+    way_id: int
+    highway: str
+    name: str = ""
+    ref: str = ""
+    oneway: int = 0
+    """+1 travel only along the node order, −1 only against it, 0 both."""
+    limit_forward_kmh: float = 50.0
+    limit_backward_kmh: float = 50.0
+    limit_source: str = "default"
+    advisory_kmh: float | None = None
+    lane_width_m: float = 3.0
+    lane_width_source: str = "default"
+    incline: float | None = None
+    """Grade along the node order (rise over run) from OSM ``incline``, if tagged with a number."""
+    country: str | None = None
+
+
+@dataclass(frozen=True, eq=False)
+class RoadNetwork:
+    """Nodes, directed segments and ways of a road map."""
+
+    node_id: IntArray
+    """OSM node id of each node."""
+    lon: FloatArray
+    lat: FloatArray
+    x_m: FloatArray
+    """Position in the network's local projection, m (east)."""
+    y_m: FloatArray
+    """Position in the network's local projection, m (north)."""
+    seg_from: IntArray
+    """Start node (index) of each directed segment."""
+    seg_to: IntArray
+    seg_way: IntArray
+    """Way (index into ``ways``) of each segment."""
+    seg_forward: NDArray[np.bool_]
+    """Whether the segment runs along its way's node order."""
+    ways: tuple[Way, ...]
+    origin_lonlat: tuple[float, float]
+    country: str | None = None
+    """The map's main country (ISO 3166-1 alpha-2), if known."""
+
+    def __post_init__(self) -> None:
+        if self.seg_from.size == 0:
+            raise InputError("the map has no drivable roads")
+
+    # -- construction ------------------------------------------------------------------------------
+
+    @classmethod
+    def from_ways(
+        cls,
+        chains: list[tuple[Way, IntArray]],
+        node_lon: dict[int, float] | None = None,
+        node_lat: dict[int, float] | None = None,
+        coords: dict[int, tuple[float, float]] | None = None,
+        country: str | None = None,
+    ) -> RoadNetwork:
+        """Build from ways and their node-id chains; ``coords`` maps node id → (lon, lat)."""
+        if coords is None:
+            if node_lon is None or node_lat is None:
+                raise ValueError("give coords or node_lon and node_lat")
+            coords = {k: (node_lon[k], node_lat[k]) for k in node_lon}
+        chains = [(w, np.asarray(c, dtype=np.int64)) for w, c in chains if len(c) >= 2]
+        if not chains:
+            raise InputError("the map has no drivable roads")
+        ids = np.unique(np.concatenate([c for _, c in chains]))
+        missing = [int(i) for i in ids if int(i) not in coords]
+        if missing:
+            raise InputError(
+                f"the map references {len(missing)} node(s) without a position, e.g. {missing[0]}"
+            )
+        lon = np.array([coords[int(i)][0] for i in ids])
+        lat = np.array([coords[int(i)][1] for i in ids])
+        lon0, lat0 = float(np.median(lon)), float(np.median(lat))
+        x, y = local_projection(lon0, lat0).transform(lon, lat)
+        seg_from, seg_to, seg_way, seg_fwd = [], [], [], []
+        ways = []
+        for wi, (way, chain) in enumerate(chains):
+            idx = np.searchsorted(ids, chain)
+            ways.append(way)
+            a, b = idx[:-1], idx[1:]
+            keep = a != b
+            a, b = a[keep], b[keep]
+            for allowed, start, end, along in ((way.oneway >= 0, a, b, True), (way.oneway <= 0, b, a, False)):
+                if allowed:
+                    seg_from.append(start)
+                    seg_to.append(end)
+                    seg_way.append(np.full(a.size, wi))
+                    seg_fwd.append(np.full(a.size, along))
+        return cls(
+            node_id=ids,
+            lon=lon,
+            lat=lat,
+            x_m=np.asarray(x, dtype=np.float64),
+            y_m=np.asarray(y, dtype=np.float64),
+            seg_from=np.concatenate(seg_from).astype(np.int64),
+            seg_to=np.concatenate(seg_to).astype(np.int64),
+            seg_way=np.concatenate(seg_way).astype(np.int64),
+            seg_forward=np.concatenate(seg_fwd),
+            ways=tuple(ways),
+            origin_lonlat=(lon0, lat0),
+            country=country,
+        )  # fmt: skip
+
+    # -- geometry ------------------------------------------------------------------------------------
+
+    @property
+    def n_nodes(self) -> int:
+        return int(self.node_id.size)
+
+    @property
+    def n_segments(self) -> int:
+        return int(self.seg_from.size)
+
+    @functools.cached_property
+    def projection(self) -> pyproj.Transformer:
+        return local_projection(*self.origin_lonlat)
+
+    def to_xy(self, lon: np.ndarray, lat: np.ndarray) -> tuple[FloatArray, FloatArray]:
+        x, y = self.projection.transform(np.asarray(lon, dtype=np.float64), np.asarray(lat, dtype=np.float64))
+        return np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
+
+    def to_lonlat(self, x: np.ndarray, y: np.ndarray) -> tuple[FloatArray, FloatArray]:
+        lon, lat = self.projection.transform(
+            np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64), direction="INVERSE"
+        )
+        return np.asarray(lon, dtype=np.float64), np.asarray(lat, dtype=np.float64)
+
+    @functools.cached_property
+    def seg_length_m(self) -> FloatArray:
+        return np.hypot(
+            self.x_m[self.seg_to] - self.x_m[self.seg_from], self.y_m[self.seg_to] - self.y_m[self.seg_from]
+        )
+
+    @functools.cached_property
+    def _segment_lines(self) -> np.ndarray:
+        starts = np.c_[self.x_m[self.seg_from], self.y_m[self.seg_from]]
+        ends = np.c_[self.x_m[self.seg_to], self.y_m[self.seg_to]]
+        return shapely.linestrings(np.stack([starts, ends], axis=1))
+
+    @functools.cached_property
+    def _tree(self) -> shapely.STRtree:
+        return shapely.STRtree(self._segment_lines)
+
+    def nearest_segments(self, x: np.ndarray, y: np.ndarray) -> tuple[IntArray, FloatArray]:
+        """The nearest segment to each point (x, y), m, and its distance, m (vectorised)."""
+        pts = shapely.points(np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64))
+        (i_pt, i_seg), dist = self._tree.query_nearest(pts, return_distance=True, all_matches=False)
+        out_seg = np.empty(len(pts), dtype=np.int64)
+        out_dist = np.empty(len(pts))
+        out_seg[i_pt], out_dist[i_pt] = i_seg, dist
+        return out_seg, out_dist
+
+    def segments_within(self, x: float, y: float, radius_m: float) -> IntArray:
+        """Segments within ``radius_m`` of the point (x, y)."""
+        return np.asarray(
+            self._tree.query(shapely.points(x, y), predicate="dwithin", distance=radius_m), dtype=np.int64
+        )
+
+    # -- routing --------------------------------------------------------------------------------------
+
+    @functools.cached_property
+    def _graph(self) -> tuple[csr_matrix, dict[tuple[int, int], int]]:
+        """Sparse adjacency with segment lengths (the shortest of parallel segments) and the segment
+        of each node pair."""
+        order = np.argsort(-self.seg_length_m)  # later (shorter) ones win in the dict below
+        best = {(int(self.seg_from[i]), int(self.seg_to[i])): int(i) for i in order}
+        pairs = np.array(list(best.keys()), dtype=np.int64).reshape(-1, 2)
+        segs = np.array(list(best.values()), dtype=np.int64)
+        weights = np.maximum(self.seg_length_m[segs], 1e-3)  # zero would read as "no edge"
+        graph = csr_matrix((weights, (pairs[:, 0], pairs[:, 1])), shape=(self.n_nodes, self.n_nodes))
+        return graph, best
+
+    def shortest_path(self, source: int, target: int) -> IntArray:
+        """Node indices of the shortest drivable path from ``source`` to ``target`` (node indices)."""
+        if source == target:
+            return np.array([source], dtype=np.int64)
+        graph, _ = self._graph
+        dist, pred = dijkstra(graph, directed=True, indices=source, return_predecessors=True)
+        if not np.isfinite(dist[target]):
+            raise NoRouteError(
+                f"no drivable route from node {self.node_id[source]} to node {self.node_id[target]} "
+                "(one-way streets or a disconnected map)"
+            )
+        path = [target]
+        while path[-1] != source:
+            path.append(int(pred[path[-1]]))
+        return np.asarray(path[::-1], dtype=np.int64)
+
+    def path_segments(self, nodes: IntArray) -> IntArray:
+        """The directed segment between each pair of consecutive nodes of a path."""
+        _, best = self._graph
+        try:
+            return np.array([best[(int(a), int(b))] for a, b in itertools.pairwise(nodes)], dtype=np.int64)
+        except KeyError as exc:
+            raise NoRouteError(f"nodes {exc.args[0]} are not joined by a drivable segment") from None

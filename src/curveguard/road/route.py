@@ -1,0 +1,157 @@
+"""The road profile along a route: curvature, grade, lane width and speed limit against s.
+
+A route is a node path through a :class:`RoadNetwork` (from via points by shortest paths, or later
+from a matched GPS trace). Its node chain is smoothed as one line (:mod:`curveguard.road.geometry`),
+so junctions along the way invent no curves; each station s takes the attributes of the way it lies
+on, in the direction of travel. Grade comes from a DEM when one is given, else from the ways' OSM
+``incline``, else the road is taken as flat — and the result says which (``grade_source``).
+Left-hand-traffic countries are mirrored (κ → −κ, DESIGN §2).
+"""
+
+from __future__ import annotations
+
+import collections
+import itertools
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from curveguard.errors import InputError
+from curveguard.road.elevation import Dem, grade_from_dem
+from curveguard.road.geometry import smooth_centreline
+from curveguard.road.lanes import LEFT_HAND_TRAFFIC
+from curveguard.road.network import NoRouteError, RoadNetwork
+from curveguard.road.profile import RoadProfile
+
+FloatArray = NDArray[np.float64]
+
+MAX_CURVATURE = 0.5
+"""Largest |κ| kept, 1/m (radius 2 m): a corner tighter than that is a junction turn taken at walking
+pace, and a larger value would put the lane's far edge past the centre of curvature."""
+MAX_SNAP_M = 200.0
+"""A via point further than this from any drivable road is refused."""
+
+
+@dataclass(frozen=True, eq=False)
+class RouteProfile:
+    """A road profile with where each station lies (lat, lon, way)."""
+
+    profile: RoadProfile
+    lat: FloatArray
+    lon: FloatArray
+    way_id: NDArray[np.int64]
+    elevation_m: FloatArray | None
+    grade_source: str
+    """``dem``, ``incline`` (OSM tags) or ``flat`` (no elevation data: grade 0)."""
+    mirrored: bool
+    """Whether the route lies in a left-hand-traffic country and κ was mirrored."""
+    nodes: NDArray[np.int64]
+    """The route's node indices in the network."""
+
+    def table(self) -> dict[str, np.ndarray]:
+        """Columns of the ``curveguard profile`` CSV (DESIGN §5), SI units."""
+        p = self.profile
+        return {
+            "s": p.s_m, "lat": self.lat, "lon": self.lon, "curvature": p.curvature, "grade": p.grade,
+            "width": p.width_m, "speed_limit": p.speed_limit_mps, "way_id": self.way_id,
+        }  # fmt: skip
+
+
+def route_via(net: RoadNetwork, lonlat: list[tuple[float, float]]) -> NDArray[np.int64]:
+    """Node path through the via points (lon, lat) in order, by shortest drivable paths."""
+    if len(lonlat) < 2:
+        raise InputError("a route needs at least two via points")
+    lon, lat = np.array([p[0] for p in lonlat]), np.array([p[1] for p in lonlat])
+    x, y = net.to_xy(lon, lat)
+    seg, dist = net.nearest_segments(x, y)
+    far = np.nonzero(dist > MAX_SNAP_M)[0]
+    if far.size:
+        i = int(far[0])
+        raise InputError(
+            f"via point {i + 1} ({lat[i]:.6f}, {lon[i]:.6f}) is {dist[i]:.0f} m "
+            "from the nearest drivable road"
+        )
+    stops = []
+    for i, s in enumerate(seg):
+        a, b = int(net.seg_from[s]), int(net.seg_to[s])
+        if i == 0:
+            stops.append(a)
+        elif i == len(seg) - 1:
+            stops.append(b)
+        else:
+            da = np.hypot(net.x_m[a] - x[i], net.y_m[a] - y[i])
+            db = np.hypot(net.x_m[b] - x[i], net.y_m[b] - y[i])
+            stops.append(a if da <= db else b)
+    path = [stops[0]]
+    for a, b in itertools.pairwise(stops):
+        leg = net.shortest_path(a, b)
+        path.extend(int(n) for n in leg[1:])
+    if len(path) < 2:
+        raise NoRouteError("the via points snap to the same place: no route between them")
+    return np.asarray(path, dtype=np.int64)
+
+
+def profile_along(
+    net: RoadNetwork,
+    nodes: NDArray[np.int64],
+    ds_m: float = 1.0,
+    dem: Dem | None = None,
+    jitter_m: float = 0.5,
+    use_advisory: bool = False,
+) -> RouteProfile:
+    """The profile along a node path, every ``ds_m`` metres.
+
+    ``use_advisory`` takes the lower of the legal limit and a tagged advisory speed
+    (``maxspeed:advisory``/``:practical``), as curve warning signs give it.
+    """
+    segs = net.path_segments(nodes)
+    line = smooth_centreline(net.x_m[nodes], net.y_m[nodes], ds_m=ds_m, jitter_m=jitter_m)
+    s = line.s_m
+    # the segment each station lies on: between the stations of its end nodes
+    node_s = line.node_s_m
+    seg_at = np.clip(np.searchsorted(node_s, s, side="right") - 1, 0, segs.size - 1)
+    station_seg = segs[seg_at]
+    way_idx = net.seg_way[station_seg]
+    forward = net.seg_forward[station_seg]
+    ways = net.ways
+    limit_kmh = np.array(
+        [
+            ways[w].limit_forward_kmh if f else ways[w].limit_backward_kmh
+            for w, f in zip(way_idx, forward, strict=True)
+        ]
+    )
+    if use_advisory:
+        adv = np.array([ways[w].advisory_kmh or np.inf for w in way_idx])
+        limit_kmh = np.minimum(limit_kmh, adv)
+    width = np.array([ways[w].lane_width_m for w in way_idx])
+    lon, lat = net.to_lonlat(line.x_m, line.y_m)
+    elevation = None
+    if dem is not None:
+        elevation, grade = grade_from_dem(dem, lon, lat, s)
+        source = "dem"
+    else:
+        incl = np.array([ways[w].incline if ways[w].incline is not None else np.nan for w in way_idx])
+        if np.isfinite(incl).any():
+            grade = np.where(np.isfinite(incl), np.where(forward, incl, -incl), 0.0)
+            source = "incline"
+        else:
+            grade = np.zeros_like(s)
+            source = "flat"
+    countries = collections.Counter(ways[w].country for w in way_idx)
+    country = countries.most_common(1)[0][0] or net.country
+    mirrored = bool(country in LEFT_HAND_TRAFFIC)
+    kappa = np.clip(line.curvature, -MAX_CURVATURE, MAX_CURVATURE)
+    if mirrored:
+        kappa = -kappa
+    profile = RoadProfile(s, kappa, np.clip(grade, -0.5, 0.5), width, limit_kmh / 3.6)
+    return RouteProfile(
+        profile=profile,
+        lat=lat,
+        lon=lon,
+        way_id=np.array([ways[w].way_id for w in way_idx], dtype=np.int64),
+        elevation_m=elevation,
+        grade_source=source,
+        mirrored=mirrored,
+        nodes=np.asarray(nodes, dtype=np.int64),
+    )

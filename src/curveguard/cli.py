@@ -18,7 +18,7 @@ from rich.console import Console
 from rich.table import Table
 
 from curveguard._io import atomic_open
-from curveguard.errors import CurveguardError
+from curveguard.errors import CurveguardError, InputError
 from curveguard.planning import Planner, PlannerOptions, PlanProblem, PlanSolution
 from curveguard.planning.scenario import load_scenario_file, parse_scenario, solution_to_json
 
@@ -87,7 +87,7 @@ def plan(
 ) -> None:
     """Solve one optimal control problem and class its warning level."""
     if solver not in ("ipopt", "fatrop"):
-        raise CurveguardError(f"unknown solver {solver!r}; choose ipopt or fatrop")
+        raise InputError(f"unknown solver {solver!r}; choose ipopt or fatrop")
     problem, options = parse_scenario(load_scenario_file(scenario), PlannerOptions(solver=solver))  # type: ignore[arg-type]
     sol = Planner(options).solve(problem)
     if plot is not None:
@@ -124,9 +124,9 @@ def _parse_via(text: str) -> tuple[float, float]:
         lat_s, lon_s = text.split(",")
         lat, lon = float(lat_s), float(lon_s)
     except ValueError:
-        raise CurveguardError(f"--via wants LAT,LON in degrees, got {text!r}") from None
+        raise InputError(f"--via wants LAT,LON in degrees, got {text!r}") from None
     if not (-90 <= lat <= 90 and -180 <= lon <= 180):
-        raise CurveguardError(f"--via {text!r} is not a position on Earth (LAT,LON in degrees)")
+        raise InputError(f"--via {text!r} is not a position on Earth (LAT,LON in degrees)")
     return lon, lat
 
 
@@ -162,7 +162,7 @@ def profile(
     from curveguard.road.route import profile_along, route_via
 
     if not ds > 0:
-        raise CurveguardError(f"--ds must be a positive number of metres, got {ds}")
+        raise InputError(f"--ds must be a positive number of metres, got {ds}")
     points = [_parse_via(v) for v in via]
     net = load_map(map_file, country=country)
     elevation = Dem.read(dem) if dem is not None else None

@@ -94,27 +94,27 @@ class RoadNetwork:
     def from_ways(
         cls,
         chains: list[tuple[Way, IntArray]],
-        node_lon: dict[int, float] | None = None,
-        node_lat: dict[int, float] | None = None,
-        coords: dict[int, tuple[float, float]] | None = None,
+        node_ids: IntArray,
+        node_lon: FloatArray,
+        node_lat: FloatArray,
         country: str | None = None,
     ) -> RoadNetwork:
-        """Build from ways and their node-id chains; ``coords`` maps node id → (lon, lat)."""
-        if coords is None:
-            if node_lon is None or node_lat is None:
-                raise ValueError("give coords or node_lon and node_lat")
-            coords = {k: (node_lon[k], node_lat[k]) for k in node_lon}
+        """Build from ways and their node-id chains; ``node_ids``/``node_lon``/``node_lat`` give the
+        nodes' positions (repeats allowed: a node shared by two ways may be listed twice)."""
         chains = [(w, np.asarray(c, dtype=np.int64)) for w, c in chains if len(c) >= 2]
         if not chains:
             raise InputError("the map has no drivable roads")
+        known, first = np.unique(np.asarray(node_ids, dtype=np.int64), return_index=True)
         ids = np.unique(np.concatenate([c for _, c in chains]))
-        missing = [int(i) for i in ids if int(i) not in coords]
-        if missing:
+        pos = np.searchsorted(known, ids)
+        found = (pos < known.size) & (known[np.minimum(pos, known.size - 1)] == ids)
+        if not found.all():
+            missing = ids[~found]
             raise InputError(
-                f"the map references {len(missing)} node(s) without a position, e.g. {missing[0]}"
+                f"the map references {missing.size} node(s) without a position, e.g. {missing[0]}"
             )
-        lon = np.array([coords[int(i)][0] for i in ids])
-        lat = np.array([coords[int(i)][1] for i in ids])
+        lon = np.asarray(node_lon, dtype=np.float64)[first[pos]]
+        lat = np.asarray(node_lat, dtype=np.float64)[first[pos]]
         lon0, lat0 = float(np.median(lon)), float(np.median(lat))
         x, y = local_projection(lon0, lat0).transform(lon, lat)
         seg_from, seg_to, seg_way, seg_fwd = [], [], [], []

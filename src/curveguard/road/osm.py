@@ -15,6 +15,7 @@ the caller; it decides default speed limits and the traffic side.
 from __future__ import annotations
 
 import collections
+from array import array
 from pathlib import Path
 
 import numpy as np
@@ -120,11 +121,16 @@ def read_osm(path: str | Path, country: str | None = None) -> RoadNetwork:
     if not p.is_file():
         raise MapError(f"map file not found: {p}")
     chains: list[tuple[int, dict[str, str], list[int]]] = []
-    coords: dict[int, tuple[float, float]] = {}
+    refs, lons, lats = array("q"), array("d"), array("d")
     boundaries: list[tuple[str, shapely.Geometry]] = []
     addr: collections.Counter[str] = collections.Counter()
     try:
-        fp = osmium.FileProcessor(str(p)).with_locations().with_areas()
+        fp = (
+            osmium.FileProcessor(str(p))
+            .with_locations()
+            .with_areas(osmium.filter.TagFilter(("boundary", "administrative")))
+            .with_filter(osmium.filter.KeyFilter("highway", "boundary", "addr:country"))
+        )
         for obj in fp:
             if isinstance(obj, osmium.osm.Way):
                 tags = dict(obj.tags)
@@ -134,8 +140,11 @@ def read_osm(path: str | Path, country: str | None = None) -> RoadNetwork:
                     continue
                 ids = []
                 for n in obj.nodes:
-                    if n.location.valid():
-                        coords[n.ref] = (n.location.lon, n.location.lat)
+                    loc = n.location
+                    if loc.valid():
+                        refs.append(n.ref)
+                        lons.append(loc.lon)
+                        lats.append(loc.lat)
                         ids.append(n.ref)
                 chains.append((obj.id, tags, ids))
             elif (
@@ -155,14 +164,16 @@ def read_osm(path: str | Path, country: str | None = None) -> RoadNetwork:
     if not chains:
         raise MapError(f"map {p} has no drivable roads (motorway … residential)")
     main = country.upper() if country else (addr.most_common(1)[0][0] if addr else None)
-    countries = _way_countries(chains, coords, boundaries) if country is None else {}
+    ref_arr = np.frombuffer(refs, dtype=np.int64)
+    lon_arr, lat_arr = np.frombuffer(lons, dtype=np.float64), np.frombuffer(lats, dtype=np.float64)
+    countries = _way_countries(chains, ref_arr, lon_arr, lat_arr, boundaries) if country is None else {}
     if country is None and countries:
         main = collections.Counter(countries.values()).most_common(1)[0][0]
     ways = [
         (make_way(way_id, tags, countries.get(way_id, main)), np.asarray(ids, dtype=np.int64))
         for way_id, tags, ids in chains
     ]
-    return RoadNetwork.from_ways(ways, coords=coords, country=main)
+    return RoadNetwork.from_ways(ways, ref_arr, lon_arr, lat_arr, country=main)
 
 
 def _area_geometry(area: osmium.osm.Area) -> shapely.Geometry | None:
@@ -179,18 +190,22 @@ def _area_geometry(area: osmium.osm.Area) -> shapely.Geometry | None:
 
 def _way_countries(
     chains: list[tuple[int, dict[str, str], list[int]]],
-    coords: dict[int, tuple[float, float]],
+    refs: np.ndarray,
+    lon: np.ndarray,
+    lat: np.ndarray,
     boundaries: list[tuple[str, shapely.Geometry]],
 ) -> dict[int, str]:
+    """Country of each way's middle node, smaller countries first (an enclave such as Monaco lies
+    inside its neighbour's outer ring)."""
     if not boundaries:
         return {}
-    mids = [coords[ids[len(ids) // 2]] for _, _, ids in chains if ids]
+    known, first = np.unique(refs, return_index=True)
+    mids = np.array([ids[len(ids) // 2] for _, _, ids in chains if ids], dtype=np.int64)
     way_ids = [way_id for way_id, _, ids in chains if ids]
-    xy = np.asarray(mids)
+    at = first[np.searchsorted(known, mids)]
+    x, y = lon[at], lat[at]
     out: dict[int, str] = {}
-    # smaller countries first: an enclave (Monaco) lies inside its neighbour's outer bounding ring
     for iso, geom in sorted(boundaries, key=lambda b: b[1].area):
-        inside = shapely.contains_xy(geom, xy[:, 0], xy[:, 1])
-        for i in np.nonzero(inside)[0]:
+        for i in np.nonzero(shapely.contains_xy(geom, x, y))[0]:
             out.setdefault(way_ids[i], iso)
     return out

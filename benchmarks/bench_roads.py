@@ -1,0 +1,192 @@
+"""Road data quality and speed: curvature from OSM-like node chains (against the three-point
+baseline), grade from a DEM, explicit speed limits on the real Monaco extract, and how fast and how
+big the network build is.
+
+    python benchmarks/bench_roads.py [--seeds 10]
+
+Writes benchmarks/results/roads.json and prints Markdown tables (copied into BENCHMARKS.md).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from _common import machine, write_result
+from curveguard.road.elevation import bilinear, smoothed_grade
+from curveguard.road.geometry import curvature_three_point, smooth_centreline
+from curveguard.road.osm import read_osm
+from curveguard.road.route import profile_along
+from curveguard.sim.roads import Segment, centreline_xy, osm_like_nodes, random_road, road_from_segments
+
+MONACO = Path(__file__).resolve().parents[1] / "tests" / "data" / "monaco.osm.pbf"
+
+CASES = {
+    "arc R 100 m": ([Segment(100), Segment(200, 1 / 100), Segment(100)], 30.0),
+    "arc R 300 m, left": ([Segment(100), Segment(300, -1 / 300), Segment(100)], 30.0),
+    "S-bend R 60 m": ([Segment(80), Segment(60, 1 / 60), Segment(60, -1 / 60), Segment(80)], 30.0),
+    "hairpin R 25 m, left": ([Segment(100), Segment(np.pi * 25, -1 / 25), Segment(100)], 15.0),
+    "hairpin R 15 m": ([Segment(100), Segment(np.pi * 15, 1 / 15), Segment(100)], 10.0),
+}
+
+
+def curvature_case(road, seed: int, jitter: float) -> dict:
+    xn, yn, sn = osm_like_nodes(road, np.random.default_rng(seed), jitter_m=jitter)
+    fit = smooth_centreline(xn, yn, ds_m=1.0, jitter_m=0.5)
+    x, y, _ = centreline_xy(road.curvature, float(road.s_m[1] - road.s_m[0]))
+    _, j = cKDTree(np.c_[x, y]).query(np.c_[fit.x_m, fit.y_m])
+    truth = road.curvature[j]
+    naive = curvature_three_point(xn, yn)
+    naive_truth = np.interp(sn, road.s_m, road.curvature)
+    kmax = np.abs(road.curvature).max()
+    core = np.abs(truth) > 0.999 * kmax
+    return {
+        "rmse": float(np.sqrt(np.mean((fit.curvature - truth) ** 2))),
+        "rmse_naive": float(np.sqrt(np.nanmean((naive - naive_truth) ** 2))),
+        "radius_ratio": float(kmax / np.mean(np.abs(fit.curvature[core]))) if core.any() else float("nan"),
+        "radius_ratio_naive": float(kmax / np.nanmedian(np.abs(naive[np.abs(naive_truth) > 0.999 * kmax])))
+        if (np.abs(naive_truth) > 0.999 * kmax).any()
+        else float("nan"),
+        "length_ratio": float(fit.s_m[-1] / road.length_m),
+        "nodes": int(xn.size),
+    }
+
+
+def curvature_table(seeds: int, jitter: float) -> list[dict]:
+    rows = []
+    roads = {name: road_from_segments(segs, ds_m=0.5, ramp_m=ramp) for name, (segs, ramp) in CASES.items()}
+    for name, road in roads.items():
+        res = [curvature_case(road, s, jitter) for s in range(seeds)]
+        rows.append(_summary(name, res, road.length_m))
+    res = [curvature_case(random_road(3000, seed=s, ds_m=0.5), s, jitter) for s in range(seeds)]
+    rows.append(_summary("country road 3 km (random_road)", res, 3000.0))
+    return rows
+
+
+def _summary(name: str, res: list[dict], length: float) -> dict:
+    def med(key: str) -> float:
+        return float(np.nanmedian([r[key] for r in res]))
+
+    return {
+        "case": name, "length_m": length, "nodes": med("nodes"), "rmse": med("rmse"), "rmse_naive": med("rmse_naive"),
+        "radius_err": med("radius_ratio") - 1, "radius_err_naive": med("radius_ratio_naive") - 1,
+        "length_err": med("length_ratio") - 1,
+    }  # fmt: skip
+
+
+def grade_case(seeds: int) -> dict:
+    """A road over an analytic surface (5 % slope plus a 20 m hill) sampled as a 5 m DEM with 0.3 m
+    noise; grade along the road against the surface's exact gradient."""
+    rmses, naive = [], []
+    for seed in range(seeds):
+        rng = np.random.default_rng(seed)
+        road = random_road(2000, seed=seed, ds_m=1.0)
+        x, y, _ = centreline_xy(road.curvature, 1.0)
+
+        def z_of(xx, yy):
+            return 0.05 * xx + 20 * np.exp(-((xx - 500) ** 2 + (yy - 200) ** 2) / 300.0**2)
+
+        cell = 5.0
+        xs = np.arange(x.min() - 50, x.max() + 50, cell)
+        ys = np.arange(y.max() + 50, y.min() - 50, -cell)
+        grid = z_of(xs[None, :], ys[:, None]) + rng.normal(0, 0.3, (ys.size, xs.size))
+        col = (x - xs[0]) / cell
+        row = (ys[0] - y) / cell
+        z = bilinear(grid, row, col)
+        _, grade = smoothed_grade(road.s_m, z, 3 * cell)
+        eps = 0.01
+        dz = (z_of(x + eps * np.gradient(x), y + eps * np.gradient(y)) - z_of(x, y)) / eps
+        truth = dz / np.hypot(np.gradient(x), np.gradient(y))
+        inner = slice(30, -30)
+        rmses.append(np.sqrt(np.mean((grade[inner] - truth[inner]) ** 2)))
+        naive.append(np.sqrt(np.mean((np.gradient(z, road.s_m)[inner] - truth[inner]) ** 2)))
+    return {"grade_rmse": float(np.median(rmses)), "grade_rmse_unsmoothed": float(np.median(naive))}
+
+
+def explicit_limits() -> dict:
+    net = read_osm(MONACO)
+    right = total = 0
+    for wi, way in enumerate(net.ways):
+        if way.limit_source != "explicit":
+            continue
+        segs = np.nonzero(net.seg_way == wi)[0]
+        fwd = segs[net.seg_forward[segs]]
+        segs = fwd if fwd.size else segs[::-1]
+        nodes = np.r_[net.seg_from[segs][0], net.seg_to[segs]]
+        if net.seg_length_m[segs].sum() < 3.0:
+            continue
+        route = profile_along(net, nodes)
+        expected = way.limit_forward_kmh if net.seg_forward[segs[0]] else way.limit_backward_kmh
+        total += 1
+        right += bool(np.allclose(route.profile.speed_limit_mps * 3.6, expected))
+    return {"explicit_ways": total, "explicit_right": right}
+
+
+def build_speed(repeats: int) -> dict:
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        net = read_osm(MONACO)
+        times.append(time.perf_counter() - t0)
+    size_mb = MONACO.stat().st_size / 1e6
+    # peak memory of a fresh process that only builds the network: VmHWM (peak RSS) at the end
+    # against VmRSS once everything is imported (Linux /proc)
+    code = (
+        "import sys, pathlib; from curveguard.road.osm import read_osm\n"
+        "def kb(key):\n"
+        "    line = next(l for l in pathlib.Path('/proc/self/status').read_text().splitlines() if l.startswith(key))\n"
+        "    return int(line.split()[1])\n"
+        "before = kb('VmRSS'); n = read_osm(sys.argv[1]); print(before, kb('VmHWM'))"
+    )
+    before, after = map(
+        int,
+        subprocess.run(
+            [sys.executable, "-c", code, str(MONACO)], capture_output=True, text=True, check=True
+        ).stdout.split(),
+    )
+    median = statistics.median(times)
+    return {
+        "file_mb": size_mb, "build_median_s": median, "mb_per_s": size_mb / median, "nodes": net.n_nodes,
+        "segments": net.n_segments, "ways": len(net.ways), "peak_rss_increase_mb": (after - before) / 1024,
+        "rss_total_mb": after / 1024, "seconds_per_gb_extrapolated": 1000 / (size_mb / median),
+    }  # fmt: skip
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seeds", type=int, default=10)
+    args = ap.parse_args()
+    rows = curvature_table(args.seeds, jitter=0.5)
+    grade = grade_case(min(args.seeds, 5))
+    limits = explicit_limits()
+    build = build_speed(5)
+    result = {"machine": machine(), "curvature": rows, "grade": grade, "limits": limits, "build": build}
+    path = write_result("roads", result)
+    print(f"machine: {result['machine']}\n")
+    print(
+        "| case | nodes | curvature RMSE, spline (1/m) | RMSE, three-point (1/m) | radius error, spline | radius error, three-point | length error |"
+    )
+    print("| --- | ---: | ---: | ---: | ---: | ---: | ---: |")
+    for r in rows:
+        print(
+            f"| {r['case']} | {r['nodes']:.0f} | {r['rmse']:.4f} | {r['rmse_naive']:.4f} | "
+            f"{r['radius_err']:+.1%} | {r['radius_err_naive']:+.1%} | {r['length_err']:+.2%} |"
+        )
+    print(
+        f"\ngrade RMSE: smoothed {grade['grade_rmse']:.4f}, unsmoothed {grade['grade_rmse_unsmoothed']:.4f}"
+    )
+    print(f"explicit limits right on Monaco: {limits['explicit_right']}/{limits['explicit_ways']}")
+    print(f"\nbuild: {json.dumps(build)}")
+    print(f"\nwritten to {path}")
+
+
+if __name__ == "__main__":
+    main()

@@ -93,9 +93,9 @@ def read_gis(path: str | Path, country: str | None = None, layer: str | int | No
             chains.append((make_way(fid, tags, country), np.asarray(ids, dtype=np.int64)))
     if not chains:
         raise MapError(f"map layer {p} has no drivable road lines")
-    ids = np.fromiter(coords.keys(), dtype=np.int64, count=len(coords))
+    node_ids = np.fromiter(coords.keys(), dtype=np.int64, count=len(coords))
     lonlat = np.array(list(coords.values()), dtype=np.float64).reshape(-1, 2)
-    return RoadNetwork.from_ways(chains, ids, lonlat[:, 0], lonlat[:, 1], country=country)
+    return RoadNetwork.from_ways(chains, node_ids, lonlat[:, 0], lonlat[:, 1], country=country)
 
 
 def _tags(fields: list[np.ndarray], column: dict[str, int | None], fid: int) -> dict[str, str] | None:

@@ -204,6 +204,13 @@ class RoadNetwork:
     # -- routing --------------------------------------------------------------------------------------
 
     @functools.cached_property
+    def outgoing_segments(self) -> list[IntArray]:
+        """For each node, the segments that leave it."""
+        order = np.argsort(self.seg_from, kind="stable")
+        bounds = np.searchsorted(self.seg_from[order], np.arange(self.n_nodes + 1))
+        return [order[bounds[i] : bounds[i + 1]] for i in range(self.n_nodes)]
+
+    @functools.cached_property
     def _graph(self) -> tuple[csr_matrix, dict[tuple[int, int], int]]:
         """Sparse adjacency with segment lengths (the shortest of parallel segments) and the segment
         of each node pair."""

@@ -110,3 +110,30 @@ def test_esri_ascii_grid_reads_the_same(world, tmp_path):
     a, b = Dem.read(dem_path), Dem.read(asc)
     pts = (np.array([7.0, 7.005]), np.array([45.0, 45.002]))
     np.testing.assert_allclose(a.sample(*pts), b.sample(*pts), atol=1e-3)
+
+
+def test_srtm_hgt_tiles_read(tmp_path):
+    # an SRTM-3 tile (1201 × 1201 cells of 3", int16) of a plane rising 1 m per cell to the east
+    from rasterio.io import MemoryFile
+
+    n = 1201
+    z = np.tile(np.arange(n, dtype=np.int16), (n, 1))
+    transform = Affine(1 / 1200, 0.0, 7.0 - 0.5 / 1200, 0.0, -1 / 1200, 46.0 + 0.5 / 1200)
+    with MemoryFile() as mem:
+        with mem.open(
+            driver="GTiff", width=n, height=n, count=1, dtype="int16", crs="EPSG:4326", transform=transform
+        ) as ds:
+            ds.write(z, 1)
+        with mem.open() as src:
+            hgt = tmp_path / "N45E007.hgt"
+            with rasterio.open(
+                hgt,
+                "w",
+                driver="SRTMHGT",
+                **{k: src.profile[k] for k in ("width", "height", "count", "dtype", "crs", "transform")},
+            ) as dst:
+                dst.write(src.read(1), 1)
+    dem = Dem.read(hgt)
+    assert dem.cell_m == pytest.approx(111_320 / 1200, rel=1e-6)
+    got = dem.sample(np.array([7.25, 7.5]), np.array([45.5, 45.5]))
+    np.testing.assert_allclose(got, [300.0, 600.0], atol=1e-6)

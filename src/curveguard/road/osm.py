@@ -32,6 +32,9 @@ DRIVABLE = frozenset(
 )
 _CLOSED = {"no", "private", "agricultural", "forestry", "delivery", "emergency", "military"}
 _OPEN = {"yes", "permissive", "designated", "destination", "customers"}
+_KEPT = frozenset("highway name ref oneway junction lanes width est_width incline".split())
+_KEPT_PREFIXES = ("maxspeed", "width:lanes")
+"""The tags a way's attributes come from; the rest is dropped while reading (memory on big maps)."""
 OSM_SUFFIXES = (".osm.pbf", ".pbf", ".osm", ".osm.bz2", ".osm.gz", ".osm.xml")
 
 
@@ -138,6 +141,7 @@ def read_osm(path: str | Path, country: str | None = None) -> RoadNetwork:
                     addr[tags["addr:country"].upper()] += 1
                 if not is_drivable(tags):
                     continue
+                tags = {k: v for k, v in tags.items() if k in _KEPT or k.startswith(_KEPT_PREFIXES)}
                 ids = []
                 for n in obj.nodes:
                     loc = n.location

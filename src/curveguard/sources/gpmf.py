@@ -145,9 +145,15 @@ def read_gpmf(buf: bytes, payload_times_s: list[tuple[float, float]] | None = No
     payloads = [d for d in tree if d.key == "DEVC"]
     if not payloads:
         raise GpmfError("no GPMF device payload (DEVC) in the data")
-    gps_rows, gps_t, fixes, dops = [], [], [], []
+    # per GPS stream kind: rows, times, fixes, DOPs (HERO11 and later write both GPS5 and GPS9 of the
+    # same fixes: GPS9, which times every sample, is used where present)
+    kinds: dict[str, tuple[list[np.ndarray], list[np.ndarray], list[np.ndarray], list[np.ndarray]]] = {
+        "GPS5": ([], [], [], []),
+        "GPS9": ([], [], [], []),
+    }
     imu: dict[str, tuple[list[np.ndarray], list[np.ndarray]]] = {"ACCL": ([], []), "GYRO": ([], [])}
     utc0: dt.datetime | None = None
+    utc9: dt.datetime | None = None
     gpsu_first: list[dt.datetime | None] = []
     for p_index, devc in enumerate(payloads):
         start, duration = payload_times_s[p_index] if payload_times_s else (float(p_index), 1.0)
@@ -159,15 +165,15 @@ def read_gpmf(buf: bytes, payload_times_s: list[tuple[float, float]] | None = No
                     sticky[item.key] = item
                     continue
                 if item.key in ("GPS5", "GPS9"):
+                    gps_rows, gps_t, fixes, dops = kinds[item.key]
                     rows = values(item, text(sticky["TYPE"]) if "TYPE" in sticky else None)
                     rows = rows / _scales(sticky, rows.shape[1])
                     n = rows.shape[0]
                     if item.key == "GPS9":
                         days, secs = rows[:, 5], rows[:, 6]
                         stamps = [dt.datetime(2000, 1, 1, tzinfo=dt.UTC) + dt.timedelta(days=float(d), seconds=float(s)) for d, s in zip(days, secs, strict=True)]
-                        gpsu_here = gpsu_here or stamps[0]
-                        utc0 = utc0 or stamps[0]
-                        gps_t.append(np.array([(x - utc0).total_seconds() for x in stamps]))
+                        utc9 = utc9 or stamps[0]
+                        gps_t.append(np.array([(x - utc9).total_seconds() for x in stamps]))
                         dops.append(rows[:, 7])
                         fixes.append(rows[:, 8])
                     else:
@@ -185,6 +191,10 @@ def read_gpmf(buf: bytes, payload_times_s: list[tuple[float, float]] | None = No
                     imu[item.key][0].append(start + duration * np.arange(n) / n)
                     imu[item.key][1].append(rows[:, :3])
         gpsu_first.append(gpsu_here)
+    kind = "GPS9" if kinds["GPS9"][0] else "GPS5"
+    gps_rows, gps_t, fixes, dops = kinds[kind]
+    if kind == "GPS9":
+        utc0 = utc9
     gps = np.vstack(gps_rows) if gps_rows else np.zeros((0, 5))
     t_gps = np.concatenate(gps_t) if gps_t else np.zeros(0)
     if gps_rows and payload_times_s is None and utc0 is None:

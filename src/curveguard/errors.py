@@ -41,3 +41,27 @@ class SolverError(CurveguardError):
     """The optimisation could not be set up or run (not: it ran and did not converge)."""
 
     exit_code = 3
+
+
+class MapError(InputError):
+    """A map file that cannot be read or holds no drivable road."""
+
+
+class NoRouteError(InputError):
+    """No drivable path joins the requested points."""
+
+
+class DemError(InputError):
+    """An elevation model that cannot be read or does not cover the road."""
+
+
+class GpsError(InputError):
+    """A GPS file that cannot be read, or holds no usable fix."""
+
+
+class GpmfError(GpsError):
+    """GoPro telemetry that is not a readable GPMF stream."""
+
+
+class MatchError(InputError):
+    """A GPS trace that cannot be matched to the map (off the map, too few fixes)."""

@@ -6,7 +6,8 @@ import pytest
 import rasterio
 from affine import Affine
 
-from curveguard.road.elevation import Dem, DemError, grade_from_dem
+from curveguard.errors import DemError
+from curveguard.road.elevation import Dem, grade_from_dem
 from curveguard.road.osm import read_osm
 from curveguard.road.route import profile_along, route_via
 from curveguard.sim.roads import Segment, centreline_xy, road_from_segments

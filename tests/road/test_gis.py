@@ -7,9 +7,9 @@ import pyogrio
 import pytest
 import shapely
 
+from curveguard.errors import MapError
 from curveguard.road.gis import read_gis
 from curveguard.road.maps import load_map
-from curveguard.road.osm import MapError
 from curveguard.road.route import profile_along, route_via
 
 

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
-from curveguard.road.network import NoRouteError
-from curveguard.road.osm import MapError, read_osm
+from curveguard.errors import MapError, NoRouteError
+from curveguard.road.osm import read_osm
 from curveguard.road.route import profile_along, route_via
 from curveguard.sim.roads import Segment, centreline_xy, osm_like_nodes, road_from_segments
 from tests.conftest import write_osm_xml, xy_to_lonlat

@@ -18,13 +18,9 @@ import pyproj
 from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import make_smoothing_spline
 
-from curveguard.errors import InputError
+from curveguard.errors import DemError
 
 FloatArray = NDArray[np.float64]
-
-
-class DemError(InputError):
-    """An elevation model that cannot be read or does not cover the road."""
 
 
 @dataclass(frozen=True, eq=False)

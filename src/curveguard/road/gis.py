@@ -26,8 +26,9 @@ import numpy as np
 import pyproj
 import shapely
 
+from curveguard.errors import MapError
 from curveguard.road.network import RoadNetwork
-from curveguard.road.osm import MapError, is_drivable, make_way
+from curveguard.road.osm import is_drivable, make_way
 
 FIELD_MAP: dict[str, tuple[str, ...]] = {
     "highway": ("highway", "fclass", "class", "type", "nature", "classe"),

@@ -23,14 +23,10 @@ from numpy.typing import NDArray
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from curveguard.errors import InputError
+from curveguard.errors import InputError, NoRouteError
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
-
-
-class NoRouteError(InputError):
-    """No drivable path joins the requested points."""
 
 
 def local_projection(lon0: float, lat0: float) -> pyproj.Transformer:

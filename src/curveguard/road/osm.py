@@ -22,7 +22,7 @@ import numpy as np
 import osmium
 import shapely
 
-from curveguard.errors import InputError
+from curveguard.errors import MapError
 from curveguard.road import lanes, speed
 from curveguard.road.network import RoadNetwork, Way
 
@@ -36,10 +36,6 @@ _KEPT = frozenset("highway name ref oneway junction lanes width est_width inclin
 _KEPT_PREFIXES = ("maxspeed", "width:lanes")
 """The tags a way's attributes come from; the rest is dropped while reading (memory on big maps)."""
 OSM_SUFFIXES = (".osm.pbf", ".pbf", ".osm", ".osm.bz2", ".osm.gz", ".osm.xml")
-
-
-class MapError(InputError):
-    """A map file that cannot be read or holds no drivable road."""
 
 
 def is_osm_file(path: str | Path) -> bool:

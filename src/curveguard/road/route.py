@@ -17,11 +17,11 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from curveguard.errors import InputError
+from curveguard.errors import InputError, NoRouteError
 from curveguard.road.elevation import Dem, grade_from_dem
 from curveguard.road.geometry import smooth_centreline
 from curveguard.road.lanes import LEFT_HAND_TRAFFIC
-from curveguard.road.network import NoRouteError, RoadNetwork
+from curveguard.road.network import RoadNetwork
 from curveguard.road.profile import RoadProfile
 
 FloatArray = NDArray[np.float64]

@@ -20,12 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from curveguard.errors import InputError
-
-
-class GpmfError(InputError):
-    """Telemetry that is not a readable GPMF stream."""
-
+from curveguard.errors import GpmfError
 
 _NUMERIC = {
     "b": ">i1", "B": ">u1", "s": ">i2", "S": ">u2", "l": ">i4", "L": ">u4", "f": ">f4", "d": ">f8",
@@ -96,7 +91,18 @@ def values(item: Klv, type_hint: str | None = None) -> np.ndarray:
 
 
 def _struct_char(c: str) -> str:
-    mapping = {"b": "b", "B": "B", "s": "h", "S": "H", "l": "i", "L": "I", "f": "f", "d": "d", "j": "q", "J": "Q"}
+    mapping = {
+        "b": "b",
+        "B": "B",
+        "s": "h",
+        "S": "H",
+        "l": "i",
+        "L": "I",
+        "f": "f",
+        "d": "d",
+        "j": "q",
+        "J": "Q",
+    }
     if c not in mapping:
         raise GpmfError(f"unsupported GPMF complex field type {c!r}")
     return mapping[c]
@@ -171,7 +177,11 @@ def read_gpmf(buf: bytes, payload_times_s: list[tuple[float, float]] | None = No
                     n = rows.shape[0]
                     if item.key == "GPS9":
                         days, secs = rows[:, 5], rows[:, 6]
-                        stamps = [dt.datetime(2000, 1, 1, tzinfo=dt.UTC) + dt.timedelta(days=float(d), seconds=float(s)) for d, s in zip(days, secs, strict=True)]
+                        stamps = [
+                            dt.datetime(2000, 1, 1, tzinfo=dt.UTC)
+                            + dt.timedelta(days=float(d), seconds=float(s))
+                            for d, s in zip(days, secs, strict=True)
+                        ]
                         utc9 = utc9 or stamps[0]
                         gps_t.append(np.array([(x - utc9).total_seconds() for x in stamps]))
                         dops.append(rows[:, 7])

@@ -18,16 +18,12 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from curveguard.errors import InputError
+from curveguard.errors import GpsError
 from curveguard.sources.gpmf import GpmfStreams, read_gpmf
 
 FloatArray = NDArray[np.float64]
 KNOT_MPS = 1852.0 / 3600.0
 SEMICIRCLE_DEG = 180.0 / 2**31
-
-
-class GpsError(InputError):
-    """A GPS file that cannot be read, or holds no usable fix."""
 
 
 @dataclass(frozen=True)
@@ -69,10 +65,16 @@ class GpsTrace:
     def take(self, keep: NDArray[np.bool_] | NDArray[np.intp]) -> GpsTrace:
         """The fixes at ``keep`` (a mask or indices), times still from the original first fix."""
         return replace(
-            self, time_s=self.time_s[keep], lat=self.lat[keep], lon=self.lon[keep], ele_m=self.ele_m[keep],
-            speed_mps=self.speed_mps[keep], course_deg=self.course_deg[keep], hdop=self.hdop[keep],
+            self,
+            time_s=self.time_s[keep],
+            lat=self.lat[keep],
+            lon=self.lon[keep],
+            ele_m=self.ele_m[keep],
+            speed_mps=self.speed_mps[keep],
+            course_deg=self.course_deg[keep],
+            hdop=self.hdop[keep],
             fix=self.fix[keep],
-        )  # fmt: skip
+        )
 
 
 def _trace(
@@ -98,10 +100,18 @@ def _trace(
 
     t = np.asarray(times, dtype=np.float64)
     return GpsTrace(
-        time_s=t - t[0], lat=col(lat), lon=col(lon), ele_m=col(ele), speed_mps=col(speed), course_deg=col(course),
-        hdop=col(hdop), fix=np.full(n, -1, np.int8) if fix is None else np.asarray(fix, dtype=np.int8),
-        utc0=(utc0 + dt.timedelta(seconds=float(t[0]))) if utc0 is not None else None, source=source, imu=imu,
-    )  # fmt: skip
+        time_s=t - t[0],
+        lat=col(lat),
+        lon=col(lon),
+        ele_m=col(ele),
+        speed_mps=col(speed),
+        course_deg=col(course),
+        hdop=col(hdop),
+        fix=np.full(n, -1, np.int8) if fix is None else np.asarray(fix, dtype=np.int8),
+        utc0=(utc0 + dt.timedelta(seconds=float(t[0]))) if utc0 is not None else None,
+        source=source,
+        imu=imu,
+    )
 
 
 def _utc_seconds(stamps: list[dt.datetime]) -> tuple[list[float], dt.datetime]:
@@ -118,9 +128,10 @@ def read_gpx(path: Path) -> GpsTrace:
         gpx = gpxpy.parse(path.read_text(encoding="utf-8", errors="replace"))
     except (gpxpy.gpx.GPXException, ValueError) as exc:
         raise GpsError(f"{path.name}: not a readable GPX file ({str(exc).splitlines()[0]})") from None
-    points = [p for trk in gpx.tracks for seg in trk.segments for p in seg.points] or [
-        p for rte in gpx.routes for p in rte.points
+    points: list[gpxpy.gpx.GPXTrackPoint | gpxpy.gpx.GPXRoutePoint] = [
+        p for trk in gpx.tracks for seg in trk.segments for p in seg.points
     ]
+    points = points or [p for rte in gpx.routes for p in rte.points]
     if not points:
         raise GpsError(f"{path.name}: the GPX file has no track points")
     if any(p.time is None for p in points):
@@ -131,12 +142,20 @@ def read_gpx(path: Path) -> GpsTrace:
         return float(v) if v is not None else math.nan
 
     return _trace(
-        times, [p.latitude for p in points], [p.longitude for p in points], source=path.name, utc0=utc0,
-        ele=[opt(p.elevation) for p in points], speed=[opt(p.speed) for p in points],
+        times,
+        [p.latitude for p in points],
+        [p.longitude for p in points],
+        source=path.name,
+        utc0=utc0,
+        ele=[opt(p.elevation) for p in points],
+        speed=[opt(getattr(p, "speed", None)) for p in points],
         course=[opt(getattr(p, "course", None)) for p in points],
         hdop=[opt(p.horizontal_dilution) for p in points],
-        fix=[{"none": 0, "2d": 2, "3d": 3, "dgps": 3, "pps": 3}.get(p.type_of_gpx_fix or "", -1) for p in points],
-    )  # fmt: skip
+        fix=[
+            {"none": 0, "2d": 2, "3d": 3, "dgps": 3, "pps": 3}.get(p.type_of_gpx_fix or "", -1)
+            for p in points
+        ],
+    )
 
 
 def read_fit(path: Path) -> GpsTrace:
@@ -160,10 +179,15 @@ def read_fit(path: Path) -> GpsTrace:
         return math.nan
 
     return _trace(
-        times, [r["position_lat"] * SEMICIRCLE_DEG for r in rows], [r["position_long"] * SEMICIRCLE_DEG for r in rows],
-        source=path.name, utc0=utc0, ele=[pick(r, "enhanced_altitude", "altitude") for r in rows],
-        speed=[pick(r, "enhanced_speed", "speed") for r in rows], course=[pick(r, "heading") for r in rows],
-    )  # fmt: skip
+        times,
+        [r["position_lat"] * SEMICIRCLE_DEG for r in rows],
+        [r["position_long"] * SEMICIRCLE_DEG for r in rows],
+        source=path.name,
+        utc0=utc0,
+        ele=[pick(r, "enhanced_altitude", "altitude") for r in rows],
+        speed=[pick(r, "enhanced_speed", "speed") for r in rows],
+        course=[pick(r, "heading") for r in rows],
+    )
 
 
 def read_nmea(path: Path) -> GpsTrace:
@@ -210,9 +234,17 @@ def read_nmea(path: Path) -> GpsTrace:
     times, utc0 = _utc_seconds(stamps)
     pick = lambda v: [v[i] for i in order]  # noqa: E731
     return _trace(
-        times, pick(lat), pick(lon), source=path.name, utc0=utc0, ele=pick(ele), speed=pick(speed),
-        course=pick(course), hdop=pick(hdop), fix=pick(fix),
-    )  # fmt: skip
+        times,
+        pick(lat),
+        pick(lon),
+        source=path.name,
+        utc0=utc0,
+        ele=pick(ele),
+        speed=pick(speed),
+        course=pick(course),
+        hdop=pick(hdop),
+        fix=pick(fix),
+    )
 
 
 def read_csv(path: Path) -> GpsTrace:
@@ -226,7 +258,9 @@ def read_csv(path: Path) -> GpsTrace:
         raise GpsError(f"{path.name}: the CSV file has no rows")
     missing = {"time", "lat", "lon"} - set(rows[0])
     if missing:
-        raise GpsError(f"{path.name}: the CSV needs columns time,lat,lon; missing {', '.join(sorted(missing))}")
+        raise GpsError(
+            f"{path.name}: the CSV needs columns time,lat,lon; missing {', '.join(sorted(missing))}"
+        )
 
     def num(r: dict[str, str], k: str, line: int) -> float:
         v = (r.get(k) or "").strip()
@@ -248,10 +282,14 @@ def read_csv(path: Path) -> GpsTrace:
             raise GpsError(f"{path.name}: time {first!r} is neither seconds nor ISO 8601") from None
         times, utc0 = _utc_seconds(stamps)
     return _trace(
-        times, [num(r, "lat", i + 2) for i, r in enumerate(rows)], [num(r, "lon", i + 2) for i, r in enumerate(rows)],
-        source=path.name, utc0=utc0, ele=[num(r, "ele", i + 2) for i, r in enumerate(rows)],
+        times,
+        [num(r, "lat", i + 2) for i, r in enumerate(rows)],
+        [num(r, "lon", i + 2) for i, r in enumerate(rows)],
+        source=path.name,
+        utc0=utc0,
+        ele=[num(r, "ele", i + 2) for i, r in enumerate(rows)],
         speed=[num(r, "speed", i + 2) for i, r in enumerate(rows)],
-    )  # fmt: skip
+    )
 
 
 def _from_gpmf(streams: GpmfStreams, source: str) -> GpsTrace:
@@ -260,9 +298,17 @@ def _from_gpmf(streams: GpmfStreams, source: str) -> GpsTrace:
     imu = ImuSamples(streams.accl_time_s, streams.accl, streams.gyro_time_s, streams.gyro)
     g = streams.gps
     return _trace(
-        streams.gps_time_s, g[:, 0], g[:, 1], source=source, ele=g[:, 2], speed=g[:, 3],
-        hdop=streams.gps_dop, fix=streams.gps_fix.astype(np.int8), utc0=streams.utc0, imu=imu,
-    )  # fmt: skip
+        streams.gps_time_s,
+        g[:, 0],
+        g[:, 1],
+        source=source,
+        ele=g[:, 2],
+        speed=g[:, 3],
+        hdop=streams.gps_dop,
+        fix=streams.gps_fix.astype(np.int8),
+        utc0=streams.utc0,
+        imu=imu,
+    )
 
 
 def read_gpmf_raw(path: Path) -> GpsTrace:
@@ -276,9 +322,7 @@ def read_gopro_mp4(path: Path) -> GpsTrace:
 
     try:
         with av.open(str(path)) as container:
-            data = [s for s in container.streams if s.type == "data" and (s.codec_context is None or True)]
-            gpmd = [s for s in data if (s.metadata.get("handler_name", "") + str(getattr(s, "codec_tag", ""))).lower().find("gopro met") >= 0 or str(getattr(s, "codec_tag", "")) == "gpmd"]
-            stream = (gpmd or data or [None])[0]
+            stream = next((s for s in container.streams if s.type == "data" and _is_gpmf(s)), None)
             if stream is None:
                 raise GpsError(f"{path.name}: no GoPro telemetry (GPMF) track in the video")
             chunks, times = [], []
@@ -296,9 +340,24 @@ def read_gopro_mp4(path: Path) -> GpsTrace:
     return _from_gpmf(read_gpmf(b"".join(chunks), payload_times_s=times), path.name)
 
 
-READERS = {".gpx": read_gpx, ".fit": read_fit, ".nmea": read_nmea, ".nma": read_nmea, ".txt": read_nmea,
-           ".csv": read_csv, ".raw": read_gpmf_raw, ".bin": read_gpmf_raw, ".mp4": read_gopro_mp4,
-           ".mov": read_gopro_mp4}  # fmt: skip
+def _is_gpmf(stream: object) -> bool:
+    """GoPro names its telemetry track "GoPro MET" and tags it ``gpmd``."""
+    handler = str(getattr(stream, "metadata", {}).get("handler_name", "")).lower()
+    return "gopro met" in handler or str(getattr(stream, "codec_tag", "")) == "gpmd"
+
+
+READERS = {
+    ".gpx": read_gpx,
+    ".fit": read_fit,
+    ".nmea": read_nmea,
+    ".nma": read_nmea,
+    ".txt": read_nmea,
+    ".csv": read_csv,
+    ".raw": read_gpmf_raw,
+    ".bin": read_gpmf_raw,
+    ".mp4": read_gopro_mp4,
+    ".mov": read_gopro_mp4,
+}
 
 
 def read_gps(path: str | Path) -> GpsTrace:
@@ -308,7 +367,9 @@ def read_gps(path: str | Path) -> GpsTrace:
         raise GpsError(f"GPS file not found: {p}")
     reader = READERS.get(p.suffix.lower())
     if reader is None:
-        raise GpsError(f"{p.name}: unknown GPS format; use GPX, FIT, NMEA, CSV, a GoPro MP4 or a raw GPMF stream")
+        raise GpsError(
+            f"{p.name}: unknown GPS format; use GPX, FIT, NMEA, CSV, a GoPro MP4 or a raw GPMF stream"
+        )
     if p.stat().st_size == 0:
         raise GpsError(f"{p.name}: the file is empty")
     return reader(p)
@@ -341,7 +402,9 @@ class CleanReport:
             if v:
                 parts.append(f"{v} {name.replace('_', ' ')}")
         if self.gaps:
-            parts.append(f"{len(self.gaps)} gap(s) over the limit, longest {max(b - a for a, b in self.gaps):.0f} s")
+            parts.append(
+                f"{len(self.gaps)} gap(s) over the limit, longest {max(b - a for a, b in self.gaps):.0f} s"
+            )
         return "; ".join(parts)
 
 
@@ -369,7 +432,10 @@ def clean(trace: GpsTrace, max_hdop: float = 20.0, gap_s: float = 5.0) -> tuple[
         else:
             last = t
     if not keep.any():
-        raise GpsError(f"{trace.source}: no usable GPS fix ({int(invalid.sum())} invalid, {int(bad.sum())} without a fix)")
+        raise GpsError(
+            f"{trace.source}: no usable GPS fix "
+            f"({int(invalid.sum())} invalid, {int(bad.sum())} without a fix)"
+        )
     out = trace.take(keep)
     dt_s = np.diff(out.time_s)
     gaps = [(float(out.time_s[i]), float(out.time_s[i + 1])) for i in np.nonzero(dt_s > gap_s)[0]]

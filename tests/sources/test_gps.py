@@ -1,0 +1,183 @@
+"""GPS readers on real files (a Garmin GPX, GoPro GPMF streams) and on files written by the tests in
+each format's own specification (NMEA 0183 with checksums, FIT with its CRC, CSV)."""
+
+import datetime as dt
+import struct
+
+import numpy as np
+import pytest
+
+from curveguard.errors import GpsError
+from curveguard.sources.gps import clean, read_gps
+from tests.conftest import DATA
+
+GPMF = DATA / "gpmf"
+
+
+def test_real_gpx_drive():
+    trace = read_gps(DATA / "gps" / "around-visnjan-with-car.gpx")
+    assert len(trace) == 104
+    assert trace.utc0 == dt.datetime(2020, 12, 18, 6, 15, 50, tzinfo=dt.UTC)
+    assert np.nanmin(trace.ele_m) == pytest.approx(196, abs=1) and np.nanmax(trace.ele_m) == pytest.approx(
+        242, abs=1
+    )
+    assert np.all(np.diff(trace.time_s) > 0)
+    # 2.7 km along the fixes
+    lat, lon = np.radians(trace.lat), np.radians(trace.lon)
+    d = 6371e3 * np.hypot(np.diff(lat), np.diff(lon) * np.cos(lat[:-1]))
+    assert d.sum() == pytest.approx(2700, rel=0.05)
+
+
+@pytest.mark.parametrize(
+    ("name", "n", "seconds", "lat"),
+    [("hero5.raw", 18, 0.94, 33.1265), ("hero7.raw", 308, 16.9, 42.3426), ("hero11.raw", 110, 10.9, 42.4262)],
+)
+def test_gopro_gpmf_streams(name, n, seconds, lat):
+    trace = read_gps(GPMF / name)
+    assert len(trace) == n
+    assert trace.time_s[-1] == pytest.approx(seconds, abs=0.05)
+    assert trace.lat[0] == pytest.approx(lat, abs=1e-4)
+    assert np.all(np.diff(trace.time_s) > 0)
+    assert trace.imu is not None and trace.imu.accel.shape[0] > 100
+    # gravity dominates the accelerometer of a camera at rest or riding: |a| near 9.8 m/s²
+    assert np.median(np.linalg.norm(trace.imu.accel, axis=1)) == pytest.approx(9.81, rel=0.15)
+    assert trace.utc0 is not None and trace.utc0.year >= 2017
+
+
+def test_gpmf_without_gps_or_fix():
+    with pytest.raises(GpsError, match="no GPS samples"):
+        read_gps(GPMF / "karma.raw")
+    trace = read_gps(GPMF / "hero6.raw")  # the camera had no satellite lock
+    with pytest.raises(GpsError, match="no usable GPS fix"):
+        clean(trace)
+
+
+def nmea(body: str) -> str:
+    checksum = 0
+    for ch in body:
+        checksum ^= ord(ch)
+    return f"${body}*{checksum:02X}"
+
+
+def test_nmea_rmc_and_gga(tmp_path):
+    lines = []
+    for k in range(5):
+        t = f"1200{k:02d}.00"
+        lat_min = 45 * 60 + 0.001 * k  # 45° + k·1.85 m north
+        pos = f"{int(lat_min // 60):02d}{lat_min % 60:07.4f},N,00700.0000,E"
+        lines.append(nmea(f"GPGGA,{t},{pos},1,08,0.9,{500 + k}.0,M,47.0,M,,"))
+        lines.append(nmea(f"GPRMC,{t},A,{pos},{10 + k:.1f},90.0,131226,,,A"))
+    lines.insert(3, "$GPRMC,garbage*00")  # a bad checksum is skipped
+    path = tmp_path / "ride.nmea"
+    path.write_text("\n".join(lines) + "\n")
+    trace = read_gps(path)
+    assert len(trace) == 5
+    assert trace.utc0 == dt.datetime(2026, 12, 13, 12, 0, 0, tzinfo=dt.UTC)
+    np.testing.assert_allclose(trace.time_s, np.arange(5))
+    np.testing.assert_allclose(trace.speed_mps, (10 + np.arange(5)) * 1852 / 3600)
+    np.testing.assert_allclose(trace.ele_m, 500 + np.arange(5))
+    np.testing.assert_allclose(trace.hdop, 0.9)
+    assert trace.lat[1] - trace.lat[0] == pytest.approx(0.001 / 60)
+
+
+def _fit_crc(data: bytes, crc: int = 0) -> int:
+    table = [0x0000, 0xCC01, 0xD801, 0x1400, 0xF001, 0x3C00, 0x2800, 0xE401,
+             0xA001, 0x6C00, 0x7800, 0xB401, 0x5000, 0x9C01, 0x8801, 0x4400]  # fmt: skip
+    for byte in data:
+        for nibble in (byte & 0xF, byte >> 4):
+            tmp = table[crc & 0xF]
+            crc = ((crc >> 4) & 0x0FFF) ^ tmp ^ table[nibble]
+    return crc
+
+
+def write_fit(path, fixes):
+    """A FIT activity file (Garmin FIT SDK protocol 1.0): one 'record' definition, then one data
+    message per fix (time, lat, lon in semicircles, altitude scale 5 offset 500, speed mm/s)."""
+    epoch = dt.datetime(1989, 12, 31, tzinfo=dt.UTC)
+    fields = [(253, 4, 0x86), (0, 4, 0x85), (1, 4, 0x85), (2, 2, 0x84), (6, 2, 0x84)]
+    body = bytes([0x40, 0, 0]) + struct.pack("<HB", 20, len(fields))
+    body += b"".join(struct.pack("<BBB", *f) for f in fields)
+    for when, lat, lon, alt, speed in fixes:
+        body += bytes([0x00]) + struct.pack(
+            "<IiiHH",
+            int((when - epoch).total_seconds()),
+            round(lat * 2**31 / 180),
+            round(lon * 2**31 / 180),
+            round((alt + 500) * 5),
+            round(speed * 1000),
+        )
+    header = struct.pack("<BBHI4s", 14, 0x10, 2093, len(body), b".FIT")
+    header += struct.pack("<H", _fit_crc(header))
+    data = header + body
+    path.write_bytes(data + struct.pack("<H", _fit_crc(data)))
+    return path
+
+
+def test_fit_records(tmp_path):
+    t0 = dt.datetime(2026, 6, 1, 8, 0, tzinfo=dt.UTC)
+    fixes = [(t0 + dt.timedelta(seconds=k), 46.0 + 1e-4 * k, 8.0, 400.0 + k, 12.5) for k in range(10)]
+    trace = read_gps(write_fit(tmp_path / "ride.fit", fixes))
+    assert len(trace) == 10 and trace.utc0 == t0
+    np.testing.assert_allclose(trace.lat, [f[1] for f in fixes], atol=1e-7)
+    np.testing.assert_allclose(trace.ele_m, [f[3] for f in fixes], atol=0.2)
+    np.testing.assert_allclose(trace.speed_mps, 12.5, atol=1e-3)
+
+
+def test_csv_seconds_and_iso(tmp_path):
+    a = tmp_path / "a.csv"
+    a.write_text("time,lat,lon,ele,speed\n0,45.0,7.0,100,10\n1.5,45.0001,7.0,101,11\n")
+    t = read_gps(a)
+    assert t.time_s.tolist() == [0.0, 1.5] and t.utc0 is None and t.speed_mps.tolist() == [10.0, 11.0]
+    b = tmp_path / "b.csv"
+    b.write_text("time,lat,lon\n2026-01-01T10:00:00Z,45,7\n2026-01-01T10:00:02Z,45.0001,7\n")
+    t = read_gps(b)
+    assert t.time_s.tolist() == [0.0, 2.0] and t.utc0 == dt.datetime(2026, 1, 1, 10, tzinfo=dt.UTC)
+
+
+def test_clean_reports_what_it_drops(tmp_path):
+    path = tmp_path / "messy.csv"
+    rows = [
+        "time,lat,lon",
+        "0,45,7",
+        "1,45.0001,7",
+        "1,45.0001,7",
+        "0.5,45.0002,7",
+        "2,nan,7",
+        "3,0,0",
+        "20,45.0003,7",
+    ]
+    path.write_text("\n".join(rows) + "\n")
+    trace, report = clean(read_gps(path), gap_s=5.0)
+    assert len(trace) == 3
+    assert (report.invalid, report.duplicates, report.backwards) == (2, 1, 1)
+    assert report.gaps == [(1.0, 20.0)]
+    assert "3 of 7 fixes kept" in report.summary()
+
+
+@pytest.mark.parametrize(
+    ("name", "content", "needle"),
+    [
+        (
+            "truncated.gpx",
+            '<?xml version="1.0"?><gpx version="1.1"><trk><trkseg><trkpt lat="45" lon="7"><time>2020',
+            "not a readable GPX",
+        ),
+        (
+            "notime.gpx",
+            '<gpx version="1.1" creator="t"><trk><trkseg><trkpt lat="45" lon="7"/></trkseg></trk></gpx>',
+            "no <time>",
+        ),
+        ("empty.csv", "", "empty"),
+        ("cols.csv", "t,x,y\n0,1,2\n", "needs columns"),
+        ("ride.xyz", "data", "unknown GPS format"),
+        ("noise.nmea", "hello\nworld\n", "no valid NMEA"),
+        ("broken.fit", "\x0e\x10garbage", "not a readable FIT"),
+        ("broken.raw", "DEVC\x00\x01\xff\xffshort", "truncated"),
+    ],
+)
+def test_bad_files_are_one_clear_error(tmp_path, name, content, needle):
+    path = tmp_path / name
+    path.write_bytes(content.encode("latin-1"))
+    with pytest.raises(GpsError, match=needle) as err:
+        read_gps(path)
+    assert "\n" not in str(err.value)

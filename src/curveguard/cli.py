@@ -190,6 +190,48 @@ def profile(
     )
 
 
+@app.command("match")
+def match_cmd(
+    gps_files: Annotated[
+        list[Path], typer.Argument(help="GPS files (GPX, FIT, NMEA, CSV, GoPro MP4 or raw GPMF).")
+    ],
+    map_file: Annotated[Path, typer.Option("--map", help="OSM file or GIS line layer.")],
+    out_dir: Annotated[
+        Path, typer.Option("--out", help="Folder for <stem>.csv, <stem>.route.csv, <stem>.geojson.")
+    ],
+    country: Annotated[str | None, typer.Option(help="Country (ISO alpha-2) for default limits.")] = None,
+    sigma: Annotated[
+        float | None, typer.Option(help="GPS noise σ, m (estimated from each trace if not given).")
+    ] = None,
+    radius: Annotated[float, typer.Option(help="Search radius for candidate roads, m.")] = 50.0,
+) -> None:
+    """Map-match GPS traces: per trace the matched edge of every fix and the route in travel order."""
+    from curveguard.matching.hmm import MatchParams
+    from curveguard.matching.output import write_match
+    from curveguard.road.maps import load_map
+
+    net = load_map(map_file, country=country)
+    params = MatchParams(radius_m=radius, sigma_m=sigma)
+    failures = 0
+    summary = [("trace", "status", "fixes", "matched", "message")]
+    for path in gps_files:
+        try:
+            fixes, matched, note = write_match(net, path, out_dir, params)
+            summary.append((path.name, "ok", str(fixes), str(matched), note))
+            out.print(f"{path.name}: {matched} of {fixes} fixes matched; {note} → {out_dir / path.stem}.csv")
+        except CurveguardError as exc:
+            failures += 1
+            summary.append((path.name, "failed", "", "", str(exc)))
+            err.print(f"curveguard: error: {exc}", markup=False, highlight=False, soft_wrap=True)
+    if len(gps_files) > 1:
+        import csv as _csv
+
+        with atomic_open(out_dir / "summary.csv") as fh:
+            _csv.writer(fh, lineterminator="\n").writerows(summary)
+    if failures:
+        raise typer.Exit(2)
+
+
 def main() -> None:
     """Entry point: run the app, turning every user-facing error into one line and an exit code.
     (Usage errors are reported by the command-line parser itself, with exit status 2.)"""

@@ -1,0 +1,309 @@
+"""Match GPS traces to a :class:`RoadNetwork`: batch (a whole trace) and online (fixed lag).
+
+Both use the HMM of :mod:`.hmm` and the decoder of :mod:`.viterbi`. A batch match returns, per fix,
+the matched directed segment (its way and end nodes), the matched position and its arc length along
+the matched route, and the route itself as a sequence of segments in travel order.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.sparse.csgraph import dijkstra
+
+from curveguard.errors import MatchError
+from curveguard.matching.hmm import (
+    Candidates,
+    MatchParams,
+    emission_log,
+    estimate_sigma,
+    find_candidates,
+    route_distances,
+    transition_log,
+)
+from curveguard.matching.viterbi import decode
+from curveguard.road.network import RoadNetwork
+from curveguard.sources.gps import GpsTrace
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+MAX_LIMIT_M = 10_000.0
+
+
+@dataclass(frozen=True, eq=False)
+class MatchResult:
+    """Per fix: matched segment (−1 unmatched), fraction along it, position; and the route."""
+
+    seg: IntArray
+    t: FloatArray
+    lat: FloatArray
+    lon: FloatArray
+    s_along_m: FloatArray
+    """Arc length of the matched position along ``route`` (NaN where unmatched)."""
+    route: IntArray
+    """Directed segments of the matched route in travel order (across all chains)."""
+    chains: list[tuple[int, int]]
+    """(first fix, last fix) of each independently matched stretch."""
+    sigma_m: float
+
+    @property
+    def matched(self) -> NDArray[np.bool_]:
+        return self.seg >= 0
+
+
+def _bearing_deg(net: RoadNetwork, seg: IntArray) -> FloatArray:
+    dx = net.x_m[net.seg_to[seg]] - net.x_m[net.seg_from[seg]]
+    dy = net.y_m[net.seg_to[seg]] - net.y_m[net.seg_from[seg]]
+    return np.degrees(np.arctan2(dx, dy)) % 360.0
+
+
+def _emissions(
+    net: RoadNetwork, trace: GpsTrace, c: Candidates, sigma: float, params: MatchParams
+) -> FloatArray:
+    e = emission_log(c.dist_m, sigma)
+    if params.heading_sigma_deg > 0:
+        course, speed = trace.course_deg[c.fix], trace.speed_mps[c.fix]
+        use = np.isfinite(course) & np.isfinite(speed) & (speed > 3.0)
+        if use.any():
+            diff = np.abs((_bearing_deg(net, c.seg[use]) - course[use] + 180.0) % 360.0 - 180.0)
+            e[use] += -0.5 * (diff / params.heading_sigma_deg) ** 2
+    return e
+
+
+def _transitions(
+    net: RoadNetwork, c: Candidates, x: FloatArray, y: FloatArray, time_s: FloatArray, params: MatchParams
+) -> list[FloatArray | None]:
+    n = x.size
+    counts = np.diff(c.start)
+    gc = np.hypot(np.diff(x), np.diff(y))
+    dt = np.diff(time_s)
+    steps = [i for i in range(n - 1) if counts[i] and counts[i + 1] and dt[i] <= params.gap_s]
+    out: list[FloatArray | None] = [None] * max(n - 1, 0)
+    if not steps:
+        return out
+    a_parts, b_parts, lim_parts = [], [], []
+    for i in steps:
+        a = np.arange(c.start[i], c.start[i + 1])
+        b = np.arange(c.start[i + 1], c.start[i + 2])
+        a_parts.append(np.repeat(a, b.size))
+        b_parts.append(np.tile(b, a.size))
+        lim_parts.append(np.full(a.size * b.size, params.route_factor * gc[i] + 2 * params.radius_m))
+    pa, pb, lim = np.concatenate(a_parts), np.concatenate(b_parts), np.concatenate(lim_parts)
+    route = route_distances(net, c, pa, pb, min(float(lim.max()), MAX_LIMIT_M))
+    route[route > lim] = np.inf
+    pos = 0
+    for i in steps:
+        na, nb = counts[i], counts[i + 1]
+        beta = params.beta_m * max(1.0, math.sqrt(max(dt[i], 0.0)))
+        block = route[pos : pos + na * nb].reshape(na, nb)
+        out[i] = transition_log(block, gc[i], beta)
+        pos += na * nb
+    return out
+
+
+def _route_between(
+    net: RoadNetwork, pairs: list[tuple[int, int]], limit_m: float
+) -> dict[tuple[int, int], IntArray]:
+    """Shortest node paths for (source node, target node) pairs, by bounded Dijkstra per source."""
+    paths: dict[tuple[int, int], IntArray] = {}
+    if not pairs:
+        return paths
+    graph, _ = net._graph
+    sources = sorted({a for a, _ in pairs})
+    pred_rows: dict[int, NDArray[np.int32]] = {}
+    for lo in range(0, len(sources), 128):
+        chunk = sources[lo : lo + 128]
+        _, pred = dijkstra(graph, directed=True, indices=chunk, limit=limit_m, return_predecessors=True)
+        for k, s in enumerate(chunk):
+            pred_rows[s] = pred[k]
+    for a, b in pairs:
+        row = pred_rows[a]
+        nodes = [b]
+        while nodes[-1] != a:
+            p = int(row[nodes[-1]])
+            if p < 0:
+                break
+            nodes.append(p)
+        paths[(a, b)] = np.asarray(nodes[::-1], dtype=np.int64)
+    return paths
+
+
+def match(net: RoadNetwork, trace: GpsTrace, params: MatchParams = MatchParams()) -> MatchResult:
+    """Match a (cleaned) trace to the network."""
+    if len(trace) < 2:
+        raise MatchError(f"{trace.source}: a trace needs at least two fixes to match, got {len(trace)}")
+    x, y = net.to_xy(trace.lon, trace.lat)
+    c = find_candidates(net, x, y, params)
+    if c.seg.size == 0:
+        raise MatchError(
+            f"{trace.source}: no fix lies within {params.radius_m:.0f} m of a drivable road of the map"
+        )
+    sigma = params.sigma_m if params.sigma_m is not None else estimate_sigma(c, x.size)
+    emission = _emissions(net, trace, c, sigma, params)
+    trans = _transitions(net, c, x, y, trace.time_s, params)
+    best, chains = decode(c.start, emission, trans)
+    n = x.size
+    seg = np.where(best >= 0, c.seg[np.maximum(best, 0)], -1)
+    t = np.where(best >= 0, c.t[np.maximum(best, 0)], np.nan)
+    px = np.where(best >= 0, c.x_m[np.maximum(best, 0)], np.nan)
+    py = np.where(best >= 0, c.y_m[np.maximum(best, 0)], np.nan)
+    lon, lat = net.to_lonlat(np.nan_to_num(px), np.nan_to_num(py))
+    lon, lat = np.where(best >= 0, lon, np.nan), np.where(best >= 0, lat, np.nan)
+    # the route: the matched segments, joined by the shortest paths between them
+    needed = []
+    for first, last in chains:
+        for i in range(first, last):
+            a, b = seg[i], seg[i + 1]
+            if a != b and net.seg_to[a] != net.seg_from[b]:
+                needed.append((int(net.seg_to[a]), int(net.seg_from[b])))
+    gc_max = float(np.hypot(np.diff(x), np.diff(y)).max()) if n > 1 else 0.0
+    paths = _route_between(net, needed, min(params.route_factor * gc_max + 2 * params.radius_m, MAX_LIMIT_M))
+    route: list[int] = []
+    s_along = np.full(n, np.nan)
+    length = 0.0
+    for first, last in chains:
+        for i in range(first, last + 1):
+            s_i = int(seg[i])
+            if i > first and s_i != route[-1]:
+                prev = route[-1]
+                a, b = int(net.seg_to[prev]), int(net.seg_from[s_i])
+                if a != b:
+                    nodes = paths[(a, b)]
+                    for sg in net.path_segments(nodes):
+                        length += float(net.seg_length_m[route[-1]])
+                        route.append(int(sg))
+                length += float(net.seg_length_m[route[-1]])
+                route.append(s_i)
+            elif i == first:
+                if route:
+                    length += float(net.seg_length_m[route[-1]])
+                route.append(s_i)
+            s_along[i] = length + t[i] * float(net.seg_length_m[s_i])
+    return MatchResult(
+        seg=seg.astype(np.int64), t=t, lat=lat, lon=lon, s_along_m=s_along,
+        route=np.asarray(route, dtype=np.int64), chains=chains, sigma_m=sigma,
+    )  # fmt: skip
+
+
+@dataclass(frozen=True)
+class MatchedFix:
+    """The decision for one fix of an online match."""
+
+    index: int
+    """The fix's number, counting from 0 in the order pushed."""
+    seg: int
+    """Matched directed segment, −1 where the fix could not be matched."""
+    t: float
+    lat: float
+    lon: float
+
+
+@dataclass
+class _Step:
+    """One fix waiting in the online window: its candidates and Viterbi back-pointers."""
+
+    index: int
+    time_s: float
+    x: float
+    y: float
+    seg: IntArray
+    t: FloatArray
+    px: FloatArray
+    py: FloatArray
+    back: IntArray
+
+
+class OnlineMatcher:
+    """Fixed-lag online matching for live use: each fix pushed is decided once ``lag`` more fixes
+    have arrived (or at :meth:`flush`), from the Viterbi path through the best state at that time —
+    a bounded delay of ``lag`` fixes. The model is that of :func:`match`, with σ_z given (5 m if
+    not: a live matcher cannot look at the whole trace first).
+    """
+
+    def __init__(self, net: RoadNetwork, params: MatchParams = MatchParams(), lag: int = 5) -> None:
+        if lag < 0:
+            raise ValueError("lag must be >= 0")
+        self.net, self.params, self.lag = net, params, lag
+        self.sigma = params.sigma_m if params.sigma_m is not None else 5.0
+        self._count = 0
+        self._window: list[_Step] = []
+        self._score: FloatArray | None = None
+
+    def push(
+        self, time_s: float, lat: float, lon: float, speed_mps: float = math.nan, course_deg: float = math.nan
+    ) -> list[MatchedFix]:
+        """Add a fix; return the fixes decided now (in order)."""
+        net, p = self.net, self.params
+        x, y = net.to_xy(np.array([lon]), np.array([lat]))
+        one = np.array([math.nan])
+        trace = GpsTrace(
+            np.array([time_s]), np.array([lat]), np.array([lon]), one, np.array([speed_mps]),
+            np.array([course_deg]), one, np.array([-1], np.int8), source="online",
+        )  # fmt: skip
+        c = find_candidates(net, x, y, p)
+        e = _emissions(net, trace, c, self.sigma, p)
+        step = _Step(self._count, time_s, float(x[0]), float(y[0]), c.seg, c.t, c.x_m, c.y_m,
+                     np.zeros(c.seg.size, dtype=np.int64))  # fmt: skip
+        self._count += 1
+        out: list[MatchedFix] = []
+        if c.seg.size == 0:
+            out += self._finish_all()
+            out.append(MatchedFix(step.index, -1, math.nan, math.nan, math.nan))
+            return out
+        prev = self._window[-1] if self._window else None
+        linked = False
+        if prev is not None and self._score is not None and time_s - prev.time_s <= p.gap_s:
+            na, nb = prev.seg.size, c.seg.size
+            both = Candidates(
+                fix=np.r_[np.zeros(na, np.int64), np.ones(nb, np.int64)], seg=np.r_[prev.seg, c.seg],
+                t=np.r_[prev.t, c.t], dist_m=np.zeros(0), x_m=np.zeros(0), y_m=np.zeros(0),
+                start=np.array([0, na, na + nb], dtype=np.int64),
+            )  # fmt: skip
+            gc = math.hypot(step.x - prev.x, step.y - prev.y)
+            pa, pb = np.repeat(np.arange(na), nb), np.tile(np.arange(na, na + nb), na)
+            route = route_distances(net, both, pa, pb, min(p.route_factor * gc + 2 * p.radius_m, MAX_LIMIT_M))
+            beta = p.beta_m * max(1.0, math.sqrt(max(time_s - prev.time_s, 0.0)))
+            total = self._score[:, None] + transition_log(route.reshape(na, nb), gc, beta)
+            arg = np.argmax(total, axis=0)
+            val = total[arg, np.arange(nb)]
+            if np.isfinite(val).any():
+                step.back = arg
+                self._score = val + e
+                linked = True
+        if not linked:
+            out += self._finish_all()
+            self._score = e.copy()
+        self._window.append(step)
+        if len(self._window) > self.lag:
+            states = self._path()
+            out.append(self._emit(self._window.pop(0), states[0]))  # final: never revisited
+        return out
+
+    def flush(self) -> list[MatchedFix]:
+        """Decide every fix still waiting (the end of a ride)."""
+        return self._finish_all()
+
+    def _path(self) -> list[int]:
+        """States of the window's fixes on the best path through the newest fix's best state."""
+        assert self._score is not None
+        j = int(np.argmax(self._score))
+        states = [j]
+        for step in reversed(self._window[1:]):
+            j = int(step.back[j])
+            states.append(j)
+        return states[::-1]
+
+    def _emit(self, step: _Step, j: int) -> MatchedFix:
+        lon, lat = self.net.to_lonlat(step.px[j : j + 1], step.py[j : j + 1])
+        return MatchedFix(step.index, int(step.seg[j]), float(step.t[j]), float(lat[0]), float(lon[0]))
+
+    def _finish_all(self) -> list[MatchedFix]:
+        if not self._window or self._score is None:
+            self._window = []
+            return []
+        out = [self._emit(step, j) for step, j in zip(self._window, self._path(), strict=True)]
+        self._window, self._score = [], None
+        return out

@@ -77,3 +77,51 @@ def test_profile_errors_are_one_line(tmp_path):
         lines = res.stderr.strip().splitlines()
         assert len(lines) == 1 and needle in lines[0], res.stderr
     assert not (tmp_path / "x.csv").exists()
+
+
+def test_match_writes_the_contract_files(tmp_path):
+    import csv
+    import json
+
+    import numpy as np
+
+    from curveguard.road.osm import read_osm
+    from curveguard.sim.traces import drive, random_route
+    from tests.conftest import DATA
+
+    net = read_osm(DATA / "monaco.osm.pbf")
+    rng = np.random.default_rng(11)
+    sim = drive(net, random_route(net, rng, 1000, 2000), rng, sigma_m=4)
+    gpx = tmp_path / "ride.csv"
+    gpx.write_text(
+        "time,lat,lon\n"
+        + "".join(
+            f"{t},{a:.7f},{b:.7f}\n"
+            for t, a, b in zip(sim.trace.time_s, sim.trace.lat, sim.trace.lon, strict=True)
+        )
+    )
+    bad = tmp_path / "broken.gpx"
+    bad.write_text("<gpx><trk>")
+    out = tmp_path / "out"
+    res = run_cli("match", "--map", str(DATA / "monaco.osm.pbf"), str(gpx), str(bad), "--out", str(out))
+    assert res.returncode == 2  # one trace failed: said, and the other one still written
+    assert res.stderr.strip().splitlines() == [
+        line for line in res.stderr.strip().splitlines() if "broken.gpx" in line
+    ]
+
+    def read(name):
+        with (out / name).open() as fh:
+            return list(csv.DictReader(fh))
+
+    rows = read("ride.csv")
+    assert list(rows[0]) == ["point_index", "way_id", "from_node", "to_node", "lat", "lon"]
+    assert len(rows) == len(sim.trace)
+    ways = {w.way_id for w in net.ways}
+    assert all(int(r["way_id"]) in ways for r in rows if r["way_id"])
+    route = read("ride.route.csv")
+    assert list(route[0]) == ["way_id", "from_node", "to_node"]
+    assert all(a["to_node"] == b["from_node"] for a, b in itertools.pairwise(route))  # a connected path
+    geo = json.loads((out / "ride.geojson").read_text())
+    assert {f["properties"]["kind"] for f in geo["features"]} == {"fix", "matched", "route"}
+    summary = read("summary.csv")
+    assert [(r["trace"], r["status"]) for r in summary] == [("ride.csv", "ok"), ("broken.gpx", "failed")]

@@ -54,12 +54,6 @@ class MatchResult:
         return self.seg >= 0
 
 
-def _bearing_deg(net: RoadNetwork, seg: IntArray) -> FloatArray:
-    dx = net.x_m[net.seg_to[seg]] - net.x_m[net.seg_from[seg]]
-    dy = net.y_m[net.seg_to[seg]] - net.y_m[net.seg_from[seg]]
-    return np.degrees(np.arctan2(dx, dy)) % 360.0
-
-
 def _emissions(
     net: RoadNetwork, trace: GpsTrace, c: Candidates, sigma: float, params: MatchParams
 ) -> FloatArray:
@@ -68,7 +62,8 @@ def _emissions(
         course, speed = trace.course_deg[c.fix], trace.speed_mps[c.fix]
         use = np.isfinite(course) & np.isfinite(speed) & (speed > 3.0)
         if use.any():
-            diff = np.abs((_bearing_deg(net, c.seg[use]) - course[use] + 180.0) % 360.0 - 180.0)
+            compass = (90.0 - np.degrees(net.seg_heading_rad(c.seg[use]))) % 360.0
+            diff = np.abs((compass - course[use] + 180.0) % 360.0 - 180.0)
             e[use] += -0.5 * (diff / params.heading_sigma_deg) ** 2
     return e
 

@@ -52,14 +52,6 @@ class Horizon:
         return self.route.profile.ahead(self.start_s_m, length_m, ds_m, pad=True)
 
 
-def _bearing(net: RoadNetwork, seg: NDArray[np.int64]) -> NDArray[np.float64]:
-    """Direction of segments, rad, counter-clockwise from east."""
-    return np.arctan2(
-        net.y_m[net.seg_to[seg]] - net.y_m[net.seg_from[seg]],
-        net.x_m[net.seg_to[seg]] - net.x_m[net.seg_from[seg]],
-    )
-
-
 def _angle(a: float | np.ndarray, b: float | np.ndarray) -> np.ndarray:
     return np.abs((np.asarray(a) - np.asarray(b) + np.pi) % (2 * np.pi) - np.pi)
 
@@ -75,7 +67,7 @@ def most_probable_path(
     if cand.size == 0:
         raise InputError(f"no drivable road within {SNAP_RADIUS_M:.0f} m of ({lat:.6f}, {lon:.6f})")
     heading = np.radians(90.0 - heading_deg)  # compass → counter-clockwise from east
-    off = _angle(_bearing(net, cand), heading)
+    off = _angle(net.seg_heading_rad(cand), heading)
     cand = cand[off <= np.radians(HEADING_TOLERANCE_DEG)]
     if cand.size == 0:
         raise InputError(
@@ -86,7 +78,7 @@ def most_probable_path(
     vx, vy = bx - ax, by - ay
     t = np.clip(((x[0] - ax) * vx + (y[0] - ay) * vy) / np.maximum(vx**2 + vy**2, 1e-12), 0, 1)
     dist = np.hypot(ax + t * vx - x[0], ay + t * vy - y[0])
-    score = dist + 10.0 * _angle(_bearing(net, cand), heading)  # 10 m per radian off the heading
+    score = dist + 10.0 * _angle(net.seg_heading_rad(cand), heading)  # 10 m per radian off the heading
     k = int(np.argmin(score))
     seg = int(cand[k])
     start = float(t[k] * np.hypot(vx[k], vy[k]))
@@ -112,7 +104,7 @@ def _choose(net: RoadNetwork, seg: int, outgoing: list[NDArray[np.int64]]) -> in
     if options.size == 0:
         return None
     way = net.ways[int(net.seg_way[seg])]
-    turn = _angle(_bearing(net, options), float(_bearing(net, np.array([seg]))[0]))
+    turn = _angle(net.seg_heading_rad(options), float(net.seg_heading_rad(np.array([seg]))[0]))
 
     def key(i: int) -> tuple[int, int, int, float]:
         w = net.ways[int(net.seg_way[options[i]])]

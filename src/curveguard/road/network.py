@@ -172,6 +172,12 @@ class RoadNetwork:
             self.x_m[self.seg_to] - self.x_m[self.seg_from], self.y_m[self.seg_to] - self.y_m[self.seg_from]
         )
 
+    def seg_heading_rad(self, seg: IntArray) -> FloatArray:
+        """Direction of travel along segments, rad, counter-clockwise from east."""
+        dx = self.x_m[self.seg_to[seg]] - self.x_m[self.seg_from[seg]]
+        dy = self.y_m[self.seg_to[seg]] - self.y_m[self.seg_from[seg]]
+        return np.asarray(np.arctan2(dy, dx), dtype=np.float64)
+
     @functools.cached_property
     def _segment_lines(self) -> np.ndarray:
         starts = np.c_[self.x_m[self.seg_from], self.y_m[self.seg_from]]

@@ -111,13 +111,13 @@ def test_online_fixed_lag_agrees_with_batch(monaco):
     rng = np.random.default_rng(8)
     sim = drive(monaco, random_route(monaco, rng, 1500, 2500), rng, sigma_m=5)
     tr = sim.trace
-    batch = match(monaco, tr, MatchParams(sigma_m=5.0))
+    batch = match(monaco, tr, MatchParams(sigma_m=5.0, min_spacing_sigmas=0.0))
     online = OnlineMatcher(monaco, MatchParams(sigma_m=5.0), lag=4)
     decided = []
     for k in range(len(tr)):
-        new = online.push(float(tr.time_s[k]), float(tr.lat[k]), float(tr.lon[k]))
-        assert all(d.index <= k - 4 for d in new)  # a bounded delay of 4 fixes
-        decided += new
+        decided += online.push(float(tr.time_s[k]), float(tr.lat[k]), float(tr.lon[k]))
+        # a bounded delay: every fix is decided at the latest 4 fixes after it
+        assert {d.index for d in decided} >= set(range(k - 3))
     decided += online.flush()
     assert [d.index for d in decided] == list(range(len(tr)))
     seg = np.array([d.seg for d in decided])

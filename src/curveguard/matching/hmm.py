@@ -38,7 +38,7 @@ class MatchParams:
 
     radius_m: float = 50.0
     """Search radius for candidates, m (a fix with none is left unmatched and breaks the chain)."""
-    max_candidates: int = 8
+    max_candidates: int = 16
     """Most candidates kept per fix (the nearest)."""
     sigma_m: float | None = None
     """GPS noise σ_z, m; ``None`` estimates it from the trace."""
@@ -48,6 +48,9 @@ class MatchParams:
     """A route longer than this many times the fixes' distance (plus 2 radii) is impossible."""
     gap_s: float = 30.0
     """A time gap longer than this breaks the chain; matching restarts after it."""
+    min_spacing_sigmas: float = 2.0
+    """Fixes nearer than this many σ_z to the previously kept fix are left out of the HMM and placed
+    on the matched route afterwards (N&K §4.1); 0 keeps every fix."""
     heading_sigma_deg: float = 45.0
     """Spread of the course-vs-road heading plausibility (used where the trace gives course and
     speed above 3 m/s); 0 turns it off."""

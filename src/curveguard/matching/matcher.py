@@ -126,61 +126,115 @@ def _route_between(
     return paths
 
 
+def _spaced(x: FloatArray, y: FloatArray, time_s: FloatArray, min_m: float, gap_s: float) -> IntArray:
+    """Fixes at least ``min_m`` from the previously kept one (and every fix after a time gap), the
+    first and last always kept."""
+    keep = [0]
+    for i in range(1, x.size - 1):
+        k = keep[-1]
+        if math.hypot(x[i] - x[k], y[i] - y[k]) >= min_m or time_s[i] - time_s[k] > gap_s:
+            keep.append(i)
+    if x.size > 1:
+        keep.append(x.size - 1)
+    return np.asarray(keep, dtype=np.int64)
+
+
 def match(net: RoadNetwork, trace: GpsTrace, params: MatchParams = MatchParams()) -> MatchResult:
-    """Match a (cleaned) trace to the network."""
+    """Match a (cleaned) trace to the network.
+
+    As Newson and Krumm do (§4.1), fixes within ``min_spacing_sigmas``·σ_z of the previously kept fix
+    are left out of the HMM, where their noise would swamp the distance travelled; they are then
+    placed on the matched route between their kept neighbours.
+    """
     if len(trace) < 2:
         raise MatchError(f"{trace.source}: a trace needs at least two fixes to match, got {len(trace)}")
     x, y = net.to_xy(trace.lon, trace.lat)
-    c = find_candidates(net, x, y, params)
-    if c.seg.size == 0:
+    c_all = find_candidates(net, x, y, params)
+    if c_all.seg.size == 0:
         raise MatchError(
             f"{trace.source}: no fix lies within {params.radius_m:.0f} m of a drivable road of the map"
         )
-    sigma = params.sigma_m if params.sigma_m is not None else estimate_sigma(c, x.size)
-    emission = _emissions(net, trace, c, sigma, params)
-    trans = _transitions(net, c, x, y, trace.time_s, params)
-    best, chains = decode(c.start, emission, trans)
+    sigma = params.sigma_m if params.sigma_m is not None else estimate_sigma(c_all, x.size)
     n = x.size
-    seg = np.where(best >= 0, c.seg[np.maximum(best, 0)], -1)
-    t = np.where(best >= 0, c.t[np.maximum(best, 0)], np.nan)
-    px = np.where(best >= 0, c.x_m[np.maximum(best, 0)], np.nan)
-    py = np.where(best >= 0, c.y_m[np.maximum(best, 0)], np.nan)
+    kept = _spaced(x, y, trace.time_s, params.min_spacing_sigmas * sigma, params.gap_s)
+    if kept.size == n:
+        c, sub = c_all, trace
+    else:
+        sub = trace.take(kept)
+        c = find_candidates(net, x[kept], y[kept], params)
+    xk, yk = x[kept], y[kept]
+    emission = _emissions(net, sub, c, sigma, params)
+    trans = _transitions(net, c, xk, yk, sub.time_s, params)
+    best, chains_k = decode(c.start, emission, trans)
+    seg_k = np.where(best >= 0, c.seg[np.maximum(best, 0)], -1)
+    t_k = np.where(best >= 0, c.t[np.maximum(best, 0)], np.nan)
+    route, route_at = _assemble_route(net, seg_k, chains_k, xk, yk, params)
+    cum = np.concatenate([[0.0], np.cumsum(net.seg_length_m[route])]) if route.size else np.zeros(1)
+
+    seg = np.full(n, -1, dtype=np.int64)
+    t = np.full(n, np.nan)
+    px, py = np.full(n, np.nan), np.full(n, np.nan)
+    s_along = np.full(n, np.nan)
+    matched_k = best >= 0
+    seg[kept[matched_k]] = seg_k[matched_k]
+    t[kept[matched_k]] = t_k[matched_k]
+    px[kept[matched_k]] = c.x_m[best[matched_k]]
+    py[kept[matched_k]] = c.y_m[best[matched_k]]
+    s_along[kept[matched_k]] = cum[route_at[matched_k]] + t_k[matched_k] * net.seg_length_m[seg_k[matched_k]]
+    # the fixes left out: onto the route between their kept neighbours, nearest candidate there
+    for first, last in chains_k:
+        for a in range(first, last):
+            r0, r1 = int(route_at[a]), int(route_at[a + 1])
+            stretch = {int(sg): r for r, sg in enumerate(route[r0 : r1 + 1], start=r0)}
+            for i in range(int(kept[a]) + 1, int(kept[a + 1])):
+                lo, hi = c_all.start[i], c_all.start[i + 1]
+                on = [k for k in range(lo, hi) if int(c_all.seg[k]) in stretch]
+                if not on:
+                    continue
+                k = min(on, key=lambda q: c_all.dist_m[q])
+                seg[i], t[i], px[i], py[i] = c_all.seg[k], c_all.t[k], c_all.x_m[k], c_all.y_m[k]
+                s_along[i] = cum[stretch[int(seg[i])]] + t[i] * net.seg_length_m[seg[i]]
+    ok = seg >= 0
     lon, lat = net.to_lonlat(np.nan_to_num(px), np.nan_to_num(py))
-    lon, lat = np.where(best >= 0, lon, np.nan), np.where(best >= 0, lat, np.nan)
-    # the route: the matched segments, joined by the shortest paths between them
+    chains = [(int(kept[a]), int(kept[b])) for a, b in chains_k]
+    return MatchResult(
+        seg=seg, t=t, lat=np.where(ok, lat, np.nan), lon=np.where(ok, lon, np.nan), s_along_m=s_along,
+        route=route, chains=chains, sigma_m=sigma,
+    )  # fmt: skip
+
+
+def _assemble_route(
+    net: RoadNetwork,
+    seg: IntArray,
+    chains: list[tuple[int, int]],
+    x: FloatArray,
+    y: FloatArray,
+    params: MatchParams,
+) -> tuple[IntArray, IntArray]:
+    """The route (segments in travel order) through the matched segments of each chain, joined by
+    shortest paths; and the route index of each matched fix (−1 where unmatched)."""
     needed = []
     for first, last in chains:
         for i in range(first, last):
             a, b = seg[i], seg[i + 1]
             if a != b and net.seg_to[a] != net.seg_from[b]:
                 needed.append((int(net.seg_to[a]), int(net.seg_from[b])))
-    gc_max = float(np.hypot(np.diff(x), np.diff(y)).max()) if n > 1 else 0.0
+    gc_max = float(np.hypot(np.diff(x), np.diff(y)).max()) if x.size > 1 else 0.0
     paths = _route_between(net, needed, min(params.route_factor * gc_max + 2 * params.radius_m, MAX_LIMIT_M))
     route: list[int] = []
-    s_along = np.full(n, np.nan)
-    length = 0.0
+    at = np.full(seg.size, -1, dtype=np.int64)
     for first, last in chains:
         for i in range(first, last + 1):
             s_i = int(seg[i])
             if i > first and s_i != route[-1]:
-                prev = route[-1]
-                a, b = int(net.seg_to[prev]), int(net.seg_from[s_i])
+                a, b = int(net.seg_to[route[-1]]), int(net.seg_from[s_i])
                 if a != b:
-                    nodes = paths[(a, b)]
-                    for sg in net.path_segments(nodes):
-                        length += float(net.seg_length_m[route[-1]])
-                        route.append(int(sg))
-                length += float(net.seg_length_m[route[-1]])
+                    route.extend(int(sg) for sg in net.path_segments(paths[(a, b)]))
                 route.append(s_i)
             elif i == first:
-                if route:
-                    length += float(net.seg_length_m[route[-1]])
                 route.append(s_i)
-            s_along[i] = length + t[i] * float(net.seg_length_m[s_i])
-    return MatchResult(
-        seg=seg.astype(np.int64), t=t, lat=lat, lon=lon, s_along_m=s_along,
-        route=np.asarray(route, dtype=np.int64), chains=chains, sigma_m=sigma,
-    )  # fmt: skip
+            at[i] = len(route) - 1
+    return np.asarray(route, dtype=np.int64), at
 
 
 @dataclass(frozen=True)

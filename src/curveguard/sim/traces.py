@@ -24,22 +24,27 @@ class SimulatedTrace:
 def random_route(
     net: RoadNetwork, rng: np.random.Generator, min_m: float, max_m: float, tries: int = 200
 ) -> NDArray[np.int64]:
-    """Node path of a random drivable route between ``min_m`` and ``max_m`` metres (shortest path
-    between random nodes)."""
+    """Node path of a random drivable route of ``min_m``–``max_m`` metres: shortest paths between
+    random nodes, chained leg after leg (on a small map one leg is not long enough)."""
     from scipy.sparse.csgraph import dijkstra
 
     graph, _ = net._graph
     for _ in range(tries):
-        a = int(rng.integers(net.n_nodes))
-        dist, pred = dijkstra(graph, directed=True, indices=a, return_predecessors=True, limit=max_m)
-        ok = np.nonzero((dist >= min_m) & np.isfinite(dist))[0]
-        if ok.size == 0:
-            continue
-        b = int(rng.choice(ok))
-        nodes = [b]
-        while nodes[-1] != a:
-            nodes.append(int(pred[nodes[-1]]))
-        return np.asarray(nodes[::-1], dtype=np.int64)
+        nodes = [int(rng.integers(net.n_nodes))]
+        length = 0.0
+        for _leg in range(50):
+            dist, pred = dijkstra(graph, directed=True, indices=nodes[-1], return_predecessors=True)
+            reach = np.nonzero(np.isfinite(dist) & (dist > 200.0) & (dist <= max_m - length))[0]
+            if reach.size == 0:
+                break
+            b = int(rng.choice(reach))
+            leg = [b]
+            while leg[-1] != nodes[-1]:
+                leg.append(int(pred[leg[-1]]))
+            nodes += leg[::-1][1:]
+            length += float(dist[b])
+            if length >= min_m:
+                return np.asarray(nodes, dtype=np.int64)
     raise RuntimeError(f"no route of {min_m:.0f}–{max_m:.0f} m found in {tries} tries")
 
 

@@ -24,8 +24,11 @@ test-all: $(STAMP)  ## default suite plus the slow checks
 	$(BIN)/python -m pytest -q
 
 bench: $(STAMP)  ## benchmarks; results in benchmarks/results/ (see BENCHMARKS.md)
+	$(BIN)/python -m pip install --quiet -e '.[dev,bench]'
 	$(BIN)/python benchmarks/bench_planner.py
 	$(BIN)/python benchmarks/studies.py
+	$(BIN)/python benchmarks/bench_roads.py
+	$(BIN)/python benchmarks/bench_matching.py
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks

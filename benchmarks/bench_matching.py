@@ -13,6 +13,7 @@ and index building excluded for both). Writes benchmarks/results/matching.json a
 from __future__ import annotations
 
 import argparse
+import itertools
 import os
 import time
 from pathlib import Path
@@ -81,7 +82,7 @@ class Leuven:
                 seg[m.obs] = self.seg_of.get((int(m.edge_m.l1), int(m.edge_m.l2)), -1)
         nodes = matcher.path_pred_onlynodes
         route = np.array(
-            [self.seg_of[(a, b)] for a, b in zip(nodes[:-1], nodes[1:], strict=True) if (a, b) in self.seg_of]
+            [self.seg_of[(a, b)] for a, b in itertools.pairwise(nodes) if (a, b) in self.seg_of]
         )
         return seg, route
 

@@ -81,9 +81,7 @@ class Leuven:
             if m.obs_ne == 0 and m.obs < x.size:
                 seg[m.obs] = self.seg_of.get((int(m.edge_m.l1), int(m.edge_m.l2)), -1)
         nodes = matcher.path_pred_onlynodes
-        route = np.array(
-            [self.seg_of[(a, b)] for a, b in itertools.pairwise(nodes) if (a, b) in self.seg_of]
-        )
+        route = np.array([self.seg_of[(a, b)] for a, b in itertools.pairwise(nodes) if (a, b) in self.seg_of])
         return seg, route
 
 

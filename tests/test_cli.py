@@ -1,6 +1,8 @@
 import itertools
 import json
 
+import pytest
+
 from tests.conftest import EXAMPLES
 from tests.planning.test_scenario import run_cli
 
@@ -125,3 +127,41 @@ def test_match_writes_the_contract_files(tmp_path):
     assert {f["properties"]["kind"] for f in geo["features"]} == {"fix", "matched", "route"}
     summary = read("summary.csv")
     assert [(r["trace"], r["status"]) for r in summary] == [("ride.csv", "ok"), ("broken.gpx", "failed")]
+
+
+def test_profile_along_a_gps_track_takes_its_altitude(tmp_path):
+    import csv
+
+    import numpy as np
+
+    from curveguard.road.osm import read_osm
+    from curveguard.sim.traces import drive, random_route
+    from tests.conftest import DATA
+
+    net = read_osm(DATA / "monaco.osm.pbf")
+    rng = np.random.default_rng(11)
+    sim = drive(net, random_route(net, rng, 1500, 2500), rng, sigma_m=4)
+    # a steady 5 % climb at 12 m/s, heights with 3 m of GPS scatter
+    ele = 100 + 0.05 * 12 * sim.trace.time_s + rng.normal(0, 3, len(sim.trace))
+    track = tmp_path / "climb.csv"
+    rows = zip(sim.trace.time_s, sim.trace.lat, sim.trace.lon, ele, strict=True)
+    track.write_text("time,lat,lon,ele\n" + "".join(f"{t},{a:.7f},{b:.7f},{z:.1f}\n" for t, a, b, z in rows))
+    out = tmp_path / "p.csv"
+    res = run_cli("profile", "--map", str(DATA / "monaco.osm.pbf"), "--gps", str(track), "--out", str(out))
+    assert res.returncode == 0, res.stderr
+    assert "grade from gps" in res.stdout
+    with out.open() as fh:
+        grade = np.array([float(r["grade"]) for r in csv.DictReader(fh)])
+    assert np.median(grade) == pytest.approx(0.05, abs=0.005)
+    both = run_cli(
+        "profile",
+        "--map",
+        str(DATA / "monaco.osm.pbf"),
+        "--gps",
+        str(track),
+        "--via",
+        "43.74,7.42",
+        "--out",
+        str(out),
+    )
+    assert both.returncode == 2 and "one of the two" in both.stderr

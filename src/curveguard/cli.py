@@ -139,9 +139,12 @@ def profile(
         Path, typer.Option("--out", help="CSV to write: s,lat,lon,curvature,grade,width,speed_limit,way_id.")
     ],
     via: Annotated[
-        list[str],
+        list[str] | None,
         typer.Option("--via", help="A point the route passes, LAT,LON (give two or more, in order)."),
-    ],
+    ] = None,
+    gps: Annotated[
+        Path | None, typer.Option("--gps", help="A GPS track to match; its route is profiled.")
+    ] = None,
     dem: Annotated[
         Path | None, typer.Option("--dem", help="Elevation model (GeoTIFF, ESRI ASCII, SRTM .hgt).")
     ] = None,
@@ -163,10 +166,20 @@ def profile(
 
     if not ds > 0:
         raise InputError(f"--ds must be a positive number of metres, got {ds}")
-    points = [_parse_via(v) for v in via]
+    if (gps is None) == (not via):
+        raise InputError("give the route either as --via points or as a --gps track (one of the two)")
+    points = [_parse_via(v) for v in via or []]
     net = load_map(map_file, country=country)
     elevation = Dem.read(dem) if dem is not None else None
-    route = profile_along(net, route_via(net, points), ds_m=ds, dem=elevation, use_advisory=advisory)
+    note = ""
+    if gps is not None:
+        from curveguard.matching.along import profile_along_trace
+        from curveguard.sources.gps import clean, read_gps
+
+        trace, _ = clean(read_gps(gps))
+        route, note = profile_along_trace(net, trace, ds_m=ds, dem=elevation, use_advisory=advisory)
+    else:
+        route = profile_along(net, route_via(net, points), ds_m=ds, dem=elevation, use_advisory=advisory)
     table = route.table()
     with atomic_open(out_csv) as fh:
         fh.write(",".join(table) + "\n")
@@ -186,7 +199,8 @@ def profile(
         f"{p.length_m:.0f} m, {p.n_samples} stations every {ds:g} m; tightest radius {radius:.0f} m; "
         f"grade from {route.grade_source}"
         f"{' (no elevation data: flat)' if route.grade_source == 'flat' else ''}"
-        f"{'; left-hand traffic, mirrored' if route.mirrored else ''} → {out_csv}"
+        f"{'; left-hand traffic, mirrored' if route.mirrored else ''}{'; ' + note if note else ''}"
+        f" → {out_csv}"
     )
 
 

@@ -64,9 +64,8 @@ def test_profile_of_the_main_road_matches_its_geometry(synthetic_map):
     p = route.profile
     assert p.length_m == pytest.approx(truth.length_m, rel=0.01)
     fx, fy = net.to_xy(route.lon, route.lat)
-    # the true line in the same frame: its first node is the map's node 1
-    x0, y0 = net.to_xy(np.array([lon[0]]), np.array([lat[0]]))
-    _, j = cKDTree(np.c_[x + x0[0] - 0.0, y + y0[0]]).query(np.c_[fx, fy])
+    tx, ty = net.to_xy(*xy_to_lonlat(x, y))  # the true line in the network's frame
+    _, j = cKDTree(np.c_[tx, ty]).query(np.c_[fx, fy])
     rmse = np.sqrt(np.mean((p.curvature - truth.curvature[j]) ** 2))
     assert rmse < 0.003
     right, left = truth.curvature[j] > 0.9 / 80, truth.curvature[j] < -0.9 / 60
@@ -119,3 +118,35 @@ def test_no_route_is_a_clear_error(tmp_path):
     net = read_osm(write_osm_xml(tmp_path / "islands.osm", ways, nodes))
     with pytest.raises(NoRouteError, match="no drivable route"):
         route_via(net, [(7.0, 45.0), (7.001, 45.01)])
+
+
+@pytest.mark.parametrize(
+    ("name", "segments", "ramp"),
+    [
+        ("hairpin R 15 m", [Segment(100), Segment(np.pi * 15, 1 / 15), Segment(100)], 10.0),
+        ("clothoid into R 80 m", [Segment(80), Segment(150, 1 / 80), Segment(80)], 80.0),
+        ("arc R 200 m, left", [Segment(60), Segment(250, -1 / 200), Segment(60)], 30.0),
+    ],
+)
+def test_known_curves_through_an_osm_file(tmp_path, name, segments, ramp):
+    """Roads of known geometry, drawn as jittered irregular node chains into an OSM XML file, read
+    back and profiled: the profile's curvature against the truth."""
+    truth = road_from_segments(segments, ds_m=0.5, ramp_m=ramp)
+    xn, yn, _ = osm_like_nodes(truth, np.random.default_rng(1), jitter_m=0.5)
+    lon, lat = xy_to_lonlat(xn, yn)
+    nodes = {i + 1: (float(a), float(b)) for i, (a, b) in enumerate(zip(lon, lat, strict=True))}
+    net = read_osm(
+        write_osm_xml(tmp_path / "road.osm", [({"highway": "secondary"}, list(nodes))], nodes), "FR"
+    )
+    route = profile_along(net, route_via(net, [(lon[0], lat[0]), (lon[-1], lat[-1])]))
+    x, y, _ = centreline_xy(truth.curvature, 0.5)
+    fx, fy = net.to_xy(route.lon, route.lat)
+    tx, ty = net.to_xy(*xy_to_lonlat(x, y))  # the true line in the network's frame
+    _, j = cKDTree(np.c_[tx, ty]).query(np.c_[fx, fy])
+    err = route.profile.curvature - truth.curvature[j]
+    kmax = np.abs(truth.curvature).max()
+    core = np.abs(truth.curvature[j]) > 0.999 * kmax
+    assert np.mean(np.abs(route.profile.curvature[core])) == pytest.approx(kmax, rel=0.15)
+    # a hairpin of 15 m radius drawn with 0.5 m jitter at 2 m spacing: noise of several per cent
+    assert np.sqrt(np.mean(err**2)) < (0.02 if "hairpin" in name else 0.002)
+    assert route.profile.length_m == pytest.approx(truth.length_m, rel=0.01)

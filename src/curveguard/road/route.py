@@ -3,8 +3,9 @@
 A route is a node path through a :class:`RoadNetwork` (from via points by shortest paths, or later
 from a matched GPS trace). Its node chain is smoothed as one line (:mod:`curveguard.road.geometry`),
 so junctions along the way invent no curves; each station s takes the attributes of the way it lies
-on, in the direction of travel. Grade comes from a DEM when one is given, else from the ways' OSM
-``incline``, else the road is taken as flat — and the result says which (``grade_source``).
+on, in the direction of travel. Grade comes from a DEM when one is given, else from the altitude of
+a matched GPS track, else from the ways' OSM ``incline``, else the road is taken as flat — and the
+result says which (``grade_source``).
 Left-hand-traffic countries are mirrored (κ → −κ, DESIGN §2).
 """
 
@@ -18,7 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from curveguard.errors import InputError, NoRouteError
-from curveguard.road.elevation import Dem, grade_from_dem
+from curveguard.road.elevation import Dem, grade_from_dem, smoothed_grade
 from curveguard.road.geometry import smooth_centreline
 from curveguard.road.lanes import LEFT_HAND_TRAFFIC
 from curveguard.road.network import RoadNetwork
@@ -30,6 +31,8 @@ MAX_CURVATURE = 0.5
 """Largest |κ| kept, 1/m (radius 2 m): a corner tighter than that is a junction turn taken at walking
 pace, and a larger value would put the lane's far edge past the centre of curvature."""
 MAX_SNAP_M = 200.0
+GPS_ELEVATION_SMOOTHING_M = 60.0
+"""Smoothing length for grades from GPS altitude, m: GPS heights scatter by several metres."""
 """A via point further than this from any drivable road is refused."""
 
 
@@ -43,7 +46,8 @@ class RouteProfile:
     way_id: NDArray[np.int64]
     elevation_m: FloatArray | None
     grade_source: str
-    """``dem``, ``incline`` (OSM tags) or ``flat`` (no elevation data: grade 0)."""
+    """``dem``, ``gps`` (the altitude of a matched GPS track), ``incline`` (OSM tags) or ``flat`` (no
+    elevation data: grade 0)."""
     mirrored: bool
     """Whether the route lies in a left-hand-traffic country and κ was mirrored."""
     nodes: NDArray[np.int64]
@@ -99,11 +103,14 @@ def profile_along(
     dem: Dem | None = None,
     jitter_m: float = 0.5,
     use_advisory: bool = False,
+    gps_elevation: tuple[FloatArray, FloatArray] | None = None,
 ) -> RouteProfile:
     """The profile along a node path, every ``ds_m`` metres.
 
     ``use_advisory`` takes the lower of the legal limit and a tagged advisory speed
-    (``maxspeed:advisory``/``:practical``), as curve warning signs give it.
+    (``maxspeed:advisory``/``:practical``), as curve warning signs give it. ``gps_elevation`` gives
+    elevations (m) measured along the path, at distances (m) along its node chain: the grade comes
+    from them, smoothed over :data:`GPS_ELEVATION_SMOOTHING_M`, where there is no DEM.
     """
     segs = net.path_segments(nodes)
     line = smooth_centreline(net.x_m[nodes], net.y_m[nodes], ds_m=ds_m, jitter_m=jitter_m)
@@ -127,9 +134,20 @@ def profile_along(
     width = np.array([ways[w].lane_width_m for w in way_idx])
     lon, lat = net.to_lonlat(line.x_m, line.y_m)
     elevation = None
+    gps_ok = gps_elevation is not None and np.isfinite(gps_elevation[1]).sum() >= 5
     if dem is not None:
         elevation, grade = grade_from_dem(dem, lon, lat, s)
         source = "dem"
+    elif gps_ok:
+        assert gps_elevation is not None
+        along, ele = (np.asarray(a, dtype=np.float64) for a in gps_elevation)
+        good = np.isfinite(along) & np.isfinite(ele)
+        chord = np.concatenate([[0.0], np.cumsum(net.seg_length_m[segs])])
+        at = np.interp(along[good], chord, node_s)  # chord length along the nodes → smoothed s
+        order = np.argsort(at)
+        z = np.interp(s, at[order], ele[good][order])
+        elevation, grade = smoothed_grade(s, z, GPS_ELEVATION_SMOOTHING_M)
+        source = "gps"
     else:
         incl = np.array([ways[w].incline if ways[w].incline is not None else np.nan for w in way_idx])
         if np.isfinite(incl).any():

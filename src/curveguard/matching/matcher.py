@@ -79,14 +79,15 @@ def _transitions(
     out: list[FloatArray | None] = [None] * max(n - 1, 0)
     if not steps:
         return out
-    a_parts, b_parts, lim_parts = [], [], []
-    for i in steps:
-        a = np.arange(c.start[i], c.start[i + 1])
-        b = np.arange(c.start[i + 1], c.start[i + 2])
-        a_parts.append(np.repeat(a, b.size))
-        b_parts.append(np.tile(b, a.size))
-        lim_parts.append(np.full(a.size * b.size, params.route_factor * gc[i] + 2 * params.radius_m))
-    pa, pb, lim = np.concatenate(a_parts), np.concatenate(b_parts), np.concatenate(lim_parts)
+    st = np.asarray(steps, dtype=np.int64)
+    na, nb = counts[st], counts[st + 1]
+    sizes = na * nb
+    # every (a, b) pair of every step, without a Python loop: pair q of step k is a = q // nb, b = q % nb
+    step_of = np.repeat(np.arange(st.size), sizes)
+    q = np.arange(step_of.size) - np.repeat(np.cumsum(sizes) - sizes, sizes)
+    pa = c.start[st][step_of] + q // nb[step_of]
+    pb = c.start[st + 1][step_of] + q % nb[step_of]
+    lim = (params.route_factor * gc[st] + 2 * params.radius_m)[step_of]
     route = route_distances(net, c, pa, pb, min(float(lim.max()), MAX_LIMIT_M))
     route[route > lim] = np.inf
     pos = 0
@@ -139,6 +140,19 @@ def _spaced(x: FloatArray, y: FloatArray, time_s: FloatArray, min_m: float, gap_
     return np.asarray(keep, dtype=np.int64)
 
 
+def _subset(c: Candidates, fixes: IntArray) -> Candidates:
+    """The candidates of some fixes only, renumbered 0 … len(fixes) − 1."""
+    counts = np.diff(c.start)[fixes]
+    rows = (
+        np.concatenate([np.arange(c.start[f], c.start[f + 1]) for f in fixes])
+        if fixes.size
+        else np.zeros(0, np.int64)
+    )
+    start = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
+    return Candidates(np.repeat(np.arange(fixes.size), counts), c.seg[rows], c.t[rows], c.dist_m[rows],
+                      c.x_m[rows], c.y_m[rows], start)  # fmt: skip
+
+
 def match(net: RoadNetwork, trace: GpsTrace, params: MatchParams = MatchParams()) -> MatchResult:
     """Match a (cleaned) trace to the network.
 
@@ -161,7 +175,7 @@ def match(net: RoadNetwork, trace: GpsTrace, params: MatchParams = MatchParams()
         c, sub = c_all, trace
     else:
         sub = trace.take(kept)
-        c = find_candidates(net, x[kept], y[kept], params)
+        c = _subset(c_all, kept)
     xk, yk = x[kept], y[kept]
     emission = _emissions(net, sub, c, sigma, params)
     trans = _transitions(net, c, xk, yk, sub.time_s, params)

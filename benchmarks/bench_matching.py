@@ -85,11 +85,37 @@ class Leuven:
         return seg, route
 
 
+def spacing_study() -> None:
+    """Accuracy against the spacing of the fixes kept in the HMM, on 1 Hz drives with seeds apart
+    from the benchmark's (900+), 4 traces per set."""
+    print("| map | σ | spacing (σ_z) | point accuracy | route mismatch |")
+    print("| --- | ---: | ---: | ---: | ---: |")
+    for map_name, path in MAPS.items():
+        net = read_osm(path)
+        for sigma in (5.0, 15.0):
+            rng = np.random.default_rng(900 + int(10 + sigma))
+            sims = [
+                drive(net, random_route(net, rng, 2000, 8000), rng, 12.0, 1.0, sigma, 0.02) for _ in range(4)
+            ]
+            for spacing in (2.0, 3.0, 4.0, 5.0):
+                params = MatchParams(radius_m=max(50.0, 3 * sigma + 20), min_spacing_sigmas=spacing)
+                res = [match(net, s.trace, params) for s in sims]
+                acc = np.mean(
+                    [point_accuracy(net, r.seg, s.true_seg) for r, s in zip(res, sims, strict=True)]
+                )
+                mis = np.mean([route_mismatch(net, r.route, s.route) for r, s in zip(res, sims, strict=True)])
+                print(f"| {map_name} | {sigma:g} m | {spacing:g} | {acc:.1%} | {mis:.3f} |", flush=True)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--traces", type=int, default=3, help="traces per set and map")
     ap.add_argument("--no-leuven", action="store_true")
+    ap.add_argument("--spacing-study", action="store_true", help="only the spacing study (see spacing_study)")
     args = ap.parse_args()
+    if args.spacing_study:
+        spacing_study()
+        return
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     rows = []
     for map_name, path in MAPS.items():

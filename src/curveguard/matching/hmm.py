@@ -50,9 +50,8 @@ class MatchParams:
     """A time gap longer than this breaks the chain; matching restarts after it."""
     min_spacing_sigmas: float = 5.0
     """Fixes nearer than this many σ_z to the previously kept fix are left out of the HMM and placed
-    on the matched route afterwards (N&K §4.1 use 2; on simulated 1 Hz drives through Monaco and Kotka,
-    independent of the benchmark's traces, 5 matched 3–12 points of accuracy better at σ 15 m and
-    no worse at 5 m); 0 keeps every fix."""
+    on the matched route afterwards (N&K §4.1 use 2; 5 was chosen on simulated 1 Hz drives apart from
+    the benchmark's own, ``benchmarks/bench_matching.py --spacing-study``); 0 keeps every fix."""
     heading_sigma_deg: float = 45.0
     """Spread of the course-vs-road heading plausibility (used where the trace gives course and
     speed above 3 m/s); 0 turns it off."""

@@ -21,7 +21,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import shapely
 from numpy.typing import NDArray
 from scipy.sparse.csgraph import dijkstra
 
@@ -91,9 +90,7 @@ class Candidates:
 
 def find_candidates(net: RoadNetwork, x: FloatArray, y: FloatArray, params: MatchParams) -> Candidates:
     """Projections of every fix onto the segments within the search radius (vectorised)."""
-    pts = shapely.points(x, y)
-    pair = net._tree.query(pts, predicate="dwithin", distance=params.radius_m)
-    fix, seg = pair[0].astype(np.int64), pair[1].astype(np.int64)
+    fix, seg = net.segments_near(x, y, params.radius_m)
     ax, ay = net.x_m[net.seg_from[seg]], net.y_m[net.seg_from[seg]]
     bx, by = net.x_m[net.seg_to[seg]], net.y_m[net.seg_to[seg]]
     vx, vy = bx - ax, by - ay
@@ -151,7 +148,7 @@ def route_distances(
     node_d[src == dst] = 0.0
     todo = np.nonzero(src != dst)[0]
     if todo.size:
-        graph, _ = net._graph
+        graph = net.graph
         uniq, inv = np.unique(src[todo], return_inverse=True)
         for lo in range(0, uniq.size, chunk):
             rows = dijkstra(graph, directed=True, indices=uniq[lo : lo + chunk], limit=limit_m)

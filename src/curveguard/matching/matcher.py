@@ -107,7 +107,7 @@ def _route_between(
     paths: dict[tuple[int, int], IntArray] = {}
     if not pairs:
         return paths
-    graph, _ = net._graph
+    graph = net.graph
     sources = sorted({a for a, _ in pairs})
     pred_rows: dict[int, NDArray[np.int32]] = {}
     for lo in range(0, len(sources), 128):

@@ -185,13 +185,14 @@ class RoadNetwork:
         return shapely.linestrings(np.stack([starts, ends], axis=1))
 
     @functools.cached_property
-    def _tree(self) -> shapely.STRtree:
+    def segment_tree(self) -> shapely.STRtree:
+        """Spatial index of the segments (tree index = segment index), in the local projection."""
         return shapely.STRtree(self._segment_lines)
 
     def nearest_segments(self, x: np.ndarray, y: np.ndarray) -> tuple[IntArray, FloatArray]:
         """The nearest segment to each point (x, y), m, and its distance, m (vectorised)."""
         pts = shapely.points(np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64))
-        (i_pt, i_seg), dist = self._tree.query_nearest(pts, return_distance=True, all_matches=False)
+        (i_pt, i_seg), dist = self.segment_tree.query_nearest(pts, return_distance=True, all_matches=False)
         out_seg = np.empty(len(pts), dtype=np.int64)
         out_dist = np.empty(len(pts))
         out_seg[i_pt], out_dist[i_pt] = i_seg, dist
@@ -199,9 +200,13 @@ class RoadNetwork:
 
     def segments_within(self, x: float, y: float, radius_m: float) -> IntArray:
         """Segments within ``radius_m`` of the point (x, y)."""
-        return np.asarray(
-            self._tree.query(shapely.points(x, y), predicate="dwithin", distance=radius_m), dtype=np.int64
-        )
+        return self.segments_near(np.array([x]), np.array([y]), radius_m)[1]
+
+    def segments_near(self, x: np.ndarray, y: np.ndarray, radius_m: float) -> tuple[IntArray, IntArray]:
+        """All (point index, segment) pairs within ``radius_m`` of the points (x, y) (vectorised)."""
+        pts = shapely.points(np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64))
+        pair = self.segment_tree.query(pts, predicate="dwithin", distance=radius_m)
+        return pair[0].astype(np.int64), pair[1].astype(np.int64)
 
     # -- routing --------------------------------------------------------------------------------------
 
@@ -213,23 +218,24 @@ class RoadNetwork:
         return [order[bounds[i] : bounds[i + 1]] for i in range(self.n_nodes)]
 
     @functools.cached_property
-    def _graph(self) -> tuple[csr_matrix, dict[tuple[int, int], int]]:
-        """Sparse adjacency with segment lengths (the shortest of parallel segments) and the segment
-        of each node pair."""
-        order = np.argsort(-self.seg_length_m)  # later (shorter) ones win in the dict below
-        best = {(int(self.seg_from[i]), int(self.seg_to[i])): int(i) for i in order}
-        pairs = np.array(list(best.keys()), dtype=np.int64).reshape(-1, 2)
-        segs = np.array(list(best.values()), dtype=np.int64)
+    def _pair_segment(self) -> dict[tuple[int, int], int]:
+        """The segment joining each (from, to) node pair (the shortest where ways run in parallel)."""
+        order = np.argsort(-self.seg_length_m)  # later (shorter) ones win
+        return {(int(self.seg_from[i]), int(self.seg_to[i])): int(i) for i in order}
+
+    @functools.cached_property
+    def graph(self) -> csr_matrix:
+        """Directed adjacency, n_nodes × n_nodes, weighted by segment length (m), for scipy.sparse.csgraph."""
+        pairs = np.array(list(self._pair_segment.keys()), dtype=np.int64).reshape(-1, 2)
+        segs = np.array(list(self._pair_segment.values()), dtype=np.int64)
         weights = np.maximum(self.seg_length_m[segs], 1e-3)  # zero would read as "no edge"
-        graph = csr_matrix((weights, (pairs[:, 0], pairs[:, 1])), shape=(self.n_nodes, self.n_nodes))
-        return graph, best
+        return csr_matrix((weights, (pairs[:, 0], pairs[:, 1])), shape=(self.n_nodes, self.n_nodes))
 
     def shortest_path(self, source: int, target: int) -> IntArray:
         """Node indices of the shortest drivable path from ``source`` to ``target`` (node indices)."""
         if source == target:
             return np.array([source], dtype=np.int64)
-        graph, _ = self._graph
-        dist, pred = dijkstra(graph, directed=True, indices=source, return_predecessors=True)
+        dist, pred = dijkstra(self.graph, directed=True, indices=source, return_predecessors=True)
         if not np.isfinite(dist[target]):
             raise NoRouteError(
                 f"no drivable route from node {self.node_id[source]} to node {self.node_id[target]} "
@@ -242,7 +248,7 @@ class RoadNetwork:
 
     def path_segments(self, nodes: IntArray) -> IntArray:
         """The directed segment between each pair of consecutive nodes of a path."""
-        _, best = self._graph
+        best = self._pair_segment
         try:
             return np.array([best[(int(a), int(b))] for a, b in itertools.pairwise(nodes)], dtype=np.int64)
         except KeyError as exc:

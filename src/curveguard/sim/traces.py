@@ -28,7 +28,7 @@ def random_route(
     random nodes, chained leg after leg (on a small map one leg is not long enough)."""
     from scipy.sparse.csgraph import dijkstra
 
-    graph, _ = net._graph
+    graph = net.graph
     for _ in range(tries):
         nodes = [int(rng.integers(net.n_nodes))]
         length = 0.0

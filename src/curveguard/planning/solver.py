@@ -32,7 +32,16 @@ from curveguard.planning.ocp import (
 )
 from curveguard.planning.warning import Level, classify
 
-_SUCCESS = {"Solve_Succeeded": "optimal", "Solved_To_Acceptable_Level": "acceptable"}
+_IPOPT_STATUS = {"Solve_Succeeded": "optimal", "Solved_To_Acceptable_Level": "acceptable"}
+
+
+def _status(stats: dict[str, Any]) -> str:
+    """ "optimal" for a converged solve (IPOPT's Solve_Succeeded, FATROP's success), else the
+    solver's own word."""
+    raw = str(stats.get("return_status", "unknown"))
+    if raw in _IPOPT_STATUS:
+        return _IPOPT_STATUS[raw]
+    return "optimal" if stats.get("success") else raw
 
 
 @dataclass(frozen=True, eq=False)
@@ -207,21 +216,17 @@ class Planner:
     ) -> PlanSolution:
         w = np.asarray(res["x"]).ravel()
         xs, vs = w[tr.wi_x], w[tr.wi_v]
-        raw = str(stats.get("return_status", "unknown"))
-        status = _SUCCESS.get(raw, "optimal" if stats.get("success") and raw != "unknown" else raw)
-        if self.options.solver == "fatrop" and stats.get("success"):
-            status = "optimal"
+        status = _status(stats)
         kap = problem.road.curvature[:-1]
         dt = problem.ds_m * (1 - xs[:-1, 0] * kap) / (xs[:-1, 3] * np.cos(xs[:-1, 1]))
         slacks = np.vstack([vs[:, model.NU :], w[tr.wi_slack_N]])
-        solved = status in ("optimal", "acceptable")
         excess = limit_excess(problem, xs, self.options)
         violations = {name: float(e.max()) for name, e in excess.items()}
         violated = max(violations.values()) > self.options.violation_tol
         jerk_now = float(vs[0, 0])
         level = classify(
             jerk_now,
-            solved=solved and status == "optimal",
+            solved=status == "optimal",  # "acceptable" is not optimal: never safe
             violated=violated,
             thresholds=self.thresholds,
         )

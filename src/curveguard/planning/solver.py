@@ -168,12 +168,13 @@ class Planner:
         check_start_state(problem, self.options)
         tr = self.transcription(problem.n_steps, problem.ds_m)
         p = tr.parameters(problem)
-        warm = warm_start is not None and warm_start.solved and self.options.solver == "ipopt"
         args: dict[str, Any] = {"p": p, "lbx": tr.lbw, "ubx": tr.ubw, "lbg": tr.lbg, "ubg": tr.ubg}
-        if warm_start is not None and warm_start.w.size == tr.n_w:
+        # only a solved plan on the same grid is worth starting from (FATROP takes only its primal)
+        warm = warm_start is not None and warm_start.solved and warm_start.w.size == tr.n_w
+        if warm:
+            assert warm_start is not None
             args.update(self._shifted(warm_start, tr, shift_m / problem.ds_m, problem))
         else:
-            warm = False
             args["x0"] = self.initial_guess(problem, tr)
         solver = tr.solver(warm)
         t0 = time.perf_counter()

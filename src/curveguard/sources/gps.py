@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from curveguard.errors import GpsError
-from curveguard.sources.gpmf import GpmfStreams, read_gpmf
+from curveguard.sources.gpmf import GpmfStreams, parse_klv, read_gpmf
 
 FloatArray = NDArray[np.float64]
 KNOT_MPS = 1852.0 / 3600.0
@@ -336,8 +336,12 @@ def read_gopro_mp4(path: Path) -> GpsTrace:
         raise GpsError(f"{path.name}: not a readable video ({exc})") from None
     if not chunks:
         raise GpsError(f"{path.name}: the telemetry track is empty")
-    # one DEVC per packet: time each with its packet
-    return _from_gpmf(read_gpmf(b"".join(chunks), payload_times_s=times), path.name)
+    # GoPro writes one DEVC payload per packet; where a packet holds several, share its time span out
+    payload_times: list[tuple[float, float]] = []
+    for chunk, (start, duration) in zip(chunks, times, strict=True):
+        m = max(sum(1 for item in parse_klv(chunk) if item.key == "DEVC"), 1)
+        payload_times += [(start + k * duration / m, duration / m) for k in range(m)]
+    return _from_gpmf(read_gpmf(b"".join(chunks), payload_times_s=payload_times), path.name)
 
 
 def _is_gpmf(stream: object) -> bool:

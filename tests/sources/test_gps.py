@@ -181,3 +181,35 @@ def test_bad_files_are_one_clear_error(tmp_path, name, content, needle):
     with pytest.raises(GpsError, match=needle) as err:
         read_gps(path)
     assert "\n" not in str(err.value)
+
+
+def _payloads(raw: bytes) -> list[bytes]:
+    """The top-level DEVC payloads of a raw GPMF stream (one per MP4 sample in a GoPro file)."""
+    out, pos = [], 0
+    while pos + 8 <= len(raw):
+        size, repeat = raw[pos + 5], struct.unpack(">H", raw[pos + 6 : pos + 8])[0]
+        length = 8 + ((size * repeat + 3) & ~3)
+        out.append(raw[pos : pos + length])
+        pos += length
+    return out
+
+
+def test_gopro_mp4_telemetry_track(tmp_path):
+    from tests.sources.mp4 import gpmf_mp4
+
+    raw = (GPMF / "hero7.raw").read_bytes()
+    video = tmp_path / "GX010001.MP4"
+    video.write_bytes(gpmf_mp4(_payloads(raw)))
+    from_mp4, from_raw = read_gps(video), read_gps(GPMF / "hero7.raw")
+    np.testing.assert_array_equal(from_mp4.lat, from_raw.lat)
+    # timed by the container (one payload a second) instead of by GPS time: the same within 0.1 s
+    np.testing.assert_allclose(from_mp4.time_s, from_raw.time_s, atol=0.1)
+    assert from_mp4.imu is not None and from_mp4.imu.gyro.shape == from_raw.imu.gyro.shape
+    karma = tmp_path / "karma.mp4"
+    karma.write_bytes(gpmf_mp4(_payloads((GPMF / "karma.raw").read_bytes())))
+    with pytest.raises(GpsError, match="no GPS samples"):
+        read_gps(karma)
+    fake = tmp_path / "fake.mp4"
+    fake.write_bytes(b"\x00\x00\x00\x18ftypisom" + b"\x00" * 40)
+    with pytest.raises(GpsError, match=r"not a readable video|no GoPro telemetry"):
+        read_gps(fake)

@@ -39,6 +39,9 @@ class MatchParams:
     """Search radius for candidates, m (a fix with none is left unmatched and breaks the chain)."""
     max_candidates: int = 16
     """Most candidates kept per fix (the nearest)."""
+    one_per_way: bool = False
+    """Keep one candidate per way and direction (its nearest segment) before the cut. Off by default:
+    on simulated drives it helped dense Monaco at σ 15 m and cost a little on sparse Kotka."""
     sigma_m: float | None = None
     """GPS noise σ_z, m; ``None`` estimates it from the trace."""
     beta_m: float = 5.0
@@ -97,6 +100,13 @@ def find_candidates(net: RoadNetwork, x: FloatArray, y: FloatArray, params: Matc
     t = np.clip(((x[fix] - ax) * vx + (y[fix] - ay) * vy) / np.maximum(vx**2 + vy**2, 1e-12), 0.0, 1.0)
     px, py = ax + t * vx, ay + t * vy
     d = np.hypot(px - x[fix], py - y[fix])
+    if params.one_per_way:
+        # segments are node-to-node pieces: keep only the nearest of each way and direction per fix,
+        # so that the candidate budget covers distinct roads, not the pieces of one
+        key = (fix * len(net.ways) + net.seg_way[seg]) * 2 + net.seg_forward[seg]
+        order = np.lexsort((d, key))
+        first = order[np.r_[True, key[order][1:] != key[order][:-1]]]
+        fix, seg, t, px, py, d = fix[first], seg[first], t[first], px[first], py[first], d[first]
     # keep the nearest few per fix; ties (both directions of a road) stay together
     order = np.lexsort((d, fix))
     fix, seg, t, d, px, py = fix[order], seg[order], t[order], d[order], px[order], py[order]

@@ -195,19 +195,19 @@ def match(net: RoadNetwork, trace: GpsTrace, params: MatchParams = MatchParams()
     px[kept[matched_k]] = c.x_m[best[matched_k]]
     py[kept[matched_k]] = c.y_m[best[matched_k]]
     s_along[kept[matched_k]] = cum[route_at[matched_k]] + t_k[matched_k] * net.seg_length_m[seg_k[matched_k]]
-    # the fixes left out: onto the route between their kept neighbours, nearest candidate there
+    # the fixes left out: projected onto the stretch of route between their kept neighbours
+    drop, r0, r1 = [], [], []
     for first, last in chains_k:
         for a in range(first, last):
-            r0, r1 = int(route_at[a]), int(route_at[a + 1])
-            stretch = {int(sg): r for r, sg in enumerate(route[r0 : r1 + 1], start=r0)}
-            for i in range(int(kept[a]) + 1, int(kept[a + 1])):
-                lo, hi = c_all.start[i], c_all.start[i + 1]
-                on = [k for k in range(lo, hi) if int(c_all.seg[k]) in stretch]
-                if not on:
-                    continue
-                k = min(on, key=lambda q: c_all.dist_m[q])
-                seg[i], t[i], px[i], py[i] = c_all.seg[k], c_all.t[k], c_all.x_m[k], c_all.y_m[k]
-                s_along[i] = cum[stretch[int(seg[i])]] + t[i] * net.seg_length_m[seg[i]]
+            idx = np.arange(int(kept[a]) + 1, int(kept[a + 1]))
+            drop.append(idx)
+            r0.append(np.full(idx.size, route_at[a]))
+            r1.append(np.full(idx.size, route_at[a + 1]))
+    if drop and sum(d.size for d in drop):
+        di, lo, hi = np.concatenate(drop), np.concatenate(r0), np.concatenate(r1)
+        r, tt, qx, qy = _project_onto_stretches(net, route, lo, hi, x[di], y[di])
+        seg[di], t[di], px[di], py[di] = route[r], tt, qx, qy
+        s_along[di] = cum[r] + tt * net.seg_length_m[route[r]]
     ok = seg >= 0
     lon, lat = net.to_lonlat(np.nan_to_num(px), np.nan_to_num(py))
     chains = [(int(kept[a]), int(kept[b])) for a, b in chains_k]
@@ -215,6 +215,23 @@ def match(net: RoadNetwork, trace: GpsTrace, params: MatchParams = MatchParams()
         seg=seg, t=t, lat=np.where(ok, lat, np.nan), lon=np.where(ok, lon, np.nan), s_along_m=s_along,
         route=route, chains=chains, sigma_m=sigma,
     )  # fmt: skip
+
+
+def _project_onto_stretches(
+    net: RoadNetwork, route: IntArray, lo: IntArray, hi: IntArray, x: FloatArray, y: FloatArray
+) -> tuple[IntArray, FloatArray, FloatArray, FloatArray]:
+    """Nearest point of each (x[i], y[i]) on the route segments ``route[lo[i] … hi[i]]``: the route
+    index, the fraction along that segment and the point (vectorised over a padded stretch)."""
+    width = int((hi - lo).max()) + 1
+    r = np.minimum(lo[:, None] + np.arange(width)[None, :], hi[:, None])  # padding repeats the last
+    sg = route[r]
+    ax, ay = net.x_m[net.seg_from[sg]], net.y_m[net.seg_from[sg]]
+    vx, vy = net.x_m[net.seg_to[sg]] - ax, net.y_m[net.seg_to[sg]] - ay
+    t = np.clip(((x[:, None] - ax) * vx + (y[:, None] - ay) * vy) / np.maximum(vx**2 + vy**2, 1e-12), 0, 1)
+    qx, qy = ax + t * vx, ay + t * vy
+    k = np.argmin(np.hypot(qx - x[:, None], qy - y[:, None]), axis=1)
+    rows = np.arange(x.size)
+    return r[rows, k], t[rows, k], qx[rows, k], qy[rows, k]
 
 
 def _assemble_route(

@@ -160,10 +160,74 @@ def build_speed(repeats: int) -> dict:
     }  # fmt: skip
 
 
+def write_grid_city(path: Path, n: int, spacing_m: float = 80.0, nodes_per_block: int = 4) -> None:
+    """A synthetic city as an OSM file: an n × n grid of streets, every block edge drawn with
+    ``nodes_per_block`` nodes (as OSM draws streets), residential ways with tags like real ones."""
+    import osmium
+
+    lat0, lon0 = 45.0, 7.0
+    dlat = spacing_m / nodes_per_block / 111_320.0
+    dlon = dlat / np.cos(np.radians(lat0))
+    m = (n - 1) * nodes_per_block + 1  # nodes along a street
+    w = osmium.SimpleWriter(str(path))
+    node_id = lambda i, j: 1 + i * m + j  # noqa: E731
+    for i in range(m):
+        for j in range(m):
+            if i % nodes_per_block == 0 or j % nodes_per_block == 0:
+                w.add_node(
+                    osmium.osm.mutable.Node(id=node_id(i, j), location=(lon0 + j * dlon, lat0 + i * dlat))
+                )
+    way = 1
+    tags = {"highway": "residential", "maxspeed": "30", "name": "Street"}
+    for i in range(0, m, nodes_per_block):
+        w.add_way(osmium.osm.mutable.Way(id=way, nodes=[node_id(i, j) for j in range(m)], tags=tags))
+        w.add_way(osmium.osm.mutable.Way(id=way + 1, nodes=[node_id(j, i) for j in range(m)], tags=tags))
+        way += 2
+    w.close()
+
+
+def scaling(sizes: list[int]) -> list[dict]:
+    """Build time and peak memory of the network for synthetic cities of growing size, each in a
+    fresh process (VmHWM above the imports, Linux /proc)."""
+    import tempfile
+
+    code = (
+        "import sys, time, pathlib; from curveguard.road.osm import read_osm\n"
+        "def kb(key):\n"
+        "    line = next(l for l in pathlib.Path('/proc/self/status').read_text().splitlines() if l.startswith(key))\n"
+        "    return int(line.split()[1])\n"
+        "before = kb('VmRSS'); t = time.perf_counter(); n = read_osm(sys.argv[1]); el = time.perf_counter() - t\n"
+        "print(el, n.n_nodes, n.n_segments, before, kb('VmHWM'))"
+    )
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for n in sizes:
+            path = Path(tmp) / f"grid{n}.osm.pbf"
+            write_grid_city(path, n)
+            out = subprocess.run(
+                [sys.executable, "-c", code, str(path)], capture_output=True, text=True, check=True
+            )
+            el, nodes, segs, before, peak = out.stdout.split()
+            rows.append({
+                "grid": n, "file_mb": path.stat().st_size / 1e6, "nodes": int(nodes), "segments": int(segs),
+                "build_s": float(el), "peak_mb": (int(peak) - int(before)) / 1024,
+            })  # fmt: skip
+            r = rows[-1]
+            print(f"| {n}×{n} | {r['nodes']:,} | {r['segments']:,} | {r['build_s']:.2f} | "
+                  f"{r['nodes'] / r['build_s']:,.0f} | {r['peak_mb']:.0f} | {1024 * r['peak_mb'] / r['nodes']:.2f} |", flush=True)  # fmt: skip
+    return rows
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=10)
+    ap.add_argument("--scaling", action="store_true", help="only the build-scaling study on synthetic cities")
     args = ap.parse_args()
+    if args.scaling:
+        print("| grid | nodes | segments | build (s) | nodes/s | peak memory (MB) | KB per node |")
+        print("| --- | ---: | ---: | ---: | ---: | ---: | ---: |")
+        write_result("roads_scaling", {"machine": machine(), "rows": scaling([50, 100, 200, 300])})
+        return
     rows = curvature_table(args.seeds, jitter=0.5)
     grade = grade_case(min(args.seeds, 5))
     limits = explicit_limits()

@@ -130,6 +130,29 @@ def explicit_limits() -> dict:
     return {"explicit_ways": total, "explicit_right": right}
 
 
+_FRESH_BUILD = (
+    "import sys, time, pathlib; from curveguard.road.osm import read_osm\n"
+    "def kb(key):\n"
+    "    line = next(l for l in pathlib.Path('/proc/self/status').read_text().splitlines() if l.startswith(key))\n"
+    "    return int(line.split()[1])\n"
+    "before = kb('VmRSS'); t = time.perf_counter(); n = read_osm(sys.argv[1]); el = time.perf_counter() - t\n"
+    "print(el, n.n_nodes, n.n_segments, before, kb('VmHWM'))"
+)
+
+
+def build_in_fresh_process(path: Path) -> dict:
+    """Build the network of ``path`` in a fresh process: build time, size, and peak memory above the
+    imported libraries (VmHWM at the end against VmRSS before the build, Linux /proc)."""
+    out = subprocess.run(
+        [sys.executable, "-c", _FRESH_BUILD, str(path)], capture_output=True, text=True, check=True
+    )
+    el, nodes, segs, before, peak = out.stdout.split()
+    return {
+        "build_s": float(el), "nodes": int(nodes), "segments": int(segs),
+        "peak_mb": (int(peak) - int(before)) / 1024, "rss_total_mb": int(peak) / 1024,
+    }  # fmt: skip
+
+
 def build_speed(repeats: int) -> dict:
     times = []
     for _ in range(repeats):
@@ -137,26 +160,12 @@ def build_speed(repeats: int) -> dict:
         net = read_osm(MONACO)
         times.append(time.perf_counter() - t0)
     size_mb = MONACO.stat().st_size / 1e6
-    # peak memory of a fresh process that only builds the network: VmHWM (peak RSS) at the end
-    # against VmRSS once everything is imported (Linux /proc)
-    code = (
-        "import sys, pathlib; from curveguard.road.osm import read_osm\n"
-        "def kb(key):\n"
-        "    line = next(l for l in pathlib.Path('/proc/self/status').read_text().splitlines() if l.startswith(key))\n"
-        "    return int(line.split()[1])\n"
-        "before = kb('VmRSS'); n = read_osm(sys.argv[1]); print(before, kb('VmHWM'))"
-    )
-    before, after = map(
-        int,
-        subprocess.run(
-            [sys.executable, "-c", code, str(MONACO)], capture_output=True, text=True, check=True
-        ).stdout.split(),
-    )
+    fresh = build_in_fresh_process(MONACO)
     median = statistics.median(times)
     return {
         "file_mb": size_mb, "build_median_s": median, "mb_per_s": size_mb / median, "nodes": net.n_nodes,
-        "segments": net.n_segments, "ways": len(net.ways), "peak_rss_increase_mb": (after - before) / 1024,
-        "rss_total_mb": after / 1024, "seconds_per_gb_extrapolated": 1000 / (size_mb / median),
+        "segments": net.n_segments, "ways": len(net.ways), "peak_rss_increase_mb": fresh["peak_mb"],
+        "rss_total_mb": fresh["rss_total_mb"], "seconds_per_gb_extrapolated": 1000 / (size_mb / median),
     }  # fmt: skip
 
 
@@ -188,30 +197,15 @@ def write_grid_city(path: Path, n: int, spacing_m: float = 80.0, nodes_per_block
 
 def scaling(sizes: list[int]) -> list[dict]:
     """Build time and peak memory of the network for synthetic cities of growing size, each in a
-    fresh process (VmHWM above the imports, Linux /proc)."""
+    fresh process."""
     import tempfile
 
-    code = (
-        "import sys, time, pathlib; from curveguard.road.osm import read_osm\n"
-        "def kb(key):\n"
-        "    line = next(l for l in pathlib.Path('/proc/self/status').read_text().splitlines() if l.startswith(key))\n"
-        "    return int(line.split()[1])\n"
-        "before = kb('VmRSS'); t = time.perf_counter(); n = read_osm(sys.argv[1]); el = time.perf_counter() - t\n"
-        "print(el, n.n_nodes, n.n_segments, before, kb('VmHWM'))"
-    )
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         for n in sizes:
             path = Path(tmp) / f"grid{n}.osm.pbf"
             write_grid_city(path, n)
-            out = subprocess.run(
-                [sys.executable, "-c", code, str(path)], capture_output=True, text=True, check=True
-            )
-            el, nodes, segs, before, peak = out.stdout.split()
-            rows.append({
-                "grid": n, "file_mb": path.stat().st_size / 1e6, "nodes": int(nodes), "segments": int(segs),
-                "build_s": float(el), "peak_mb": (int(peak) - int(before)) / 1024,
-            })  # fmt: skip
+            rows.append({"grid": n, "file_mb": path.stat().st_size / 1e6, **build_in_fresh_process(path)})
             r = rows[-1]
             print(f"| {n}×{n} | {r['nodes']:,} | {r['segments']:,} | {r['build_s']:.2f} | "
                   f"{r['nodes'] / r['build_s']:,.0f} | {r['peak_mb']:.0f} | {1024 * r['peak_mb'] / r['nodes']:.2f} |", flush=True)  # fmt: skip

@@ -125,7 +125,7 @@ def find_candidates(net: RoadNetwork, x: FloatArray, y: FloatArray, params: Matc
     return Candidates(fix, seg, t, d, px, py, start.astype(np.int64))
 
 
-def estimate_sigma(c: Candidates, n_fixes: int) -> float:
+def estimate_sigma(c: Candidates) -> float:
     """σ_z from the distance of each fix to its nearest candidate (N&K: 1.4826 · median)."""
     nearest = c.dist_m[c.start[:-1][np.diff(c.start) > 0]]
     if nearest.size == 0:

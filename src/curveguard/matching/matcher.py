@@ -168,7 +168,7 @@ def match(net: RoadNetwork, trace: GpsTrace, params: MatchParams = MatchParams()
         raise MatchError(
             f"{trace.source}: no fix lies within {params.radius_m:.0f} m of a drivable road of the map"
         )
-    sigma = params.sigma_m if params.sigma_m is not None else estimate_sigma(c_all, x.size)
+    sigma = params.sigma_m if params.sigma_m is not None else estimate_sigma(c_all)
     n = x.size
     kept = _spaced(x, y, trace.time_s, params.min_spacing_sigmas * sigma, params.gap_s)
     if kept.size == n:

@@ -109,7 +109,7 @@ class PlannerOptions:
     """Convergence tolerance of the NLP solver."""
     warm_tol: float = 1e-6
     """Convergence tolerance of warm-started IPOPT re-solves (a receding-horizon loop): one iteration
-    fewer, with j_x*(0) still within about 1e-4 m/s³ of the tight optimum."""
+    fewer; j_x*(0) stays within 5e-4 m/s³ of the tight optimum (tests/planning/test_planner.py)."""
     violation_tol: float = 1e-3
     """Slack above which a soft limit counts as violated (m/s, m, or ellipse units)."""
     extra: dict[str, Any] = field(default_factory=dict, hash=False, compare=False)
@@ -281,20 +281,17 @@ class Transcription:
         block = nx + n_path
         base = 2 * nx
         self.n_path = n_path
-        self.gi_init = nx + np.arange(nx)
         self.gi_gap = np.vstack([np.arange(nx), base + block * np.arange(N - 1)[:, None] + np.arange(nx)])
         self.gi_path = np.vstack([
             base + block * np.arange(N - 1)[:, None] + nx + np.arange(n_path),
             base + block * (N - 1) + np.arange(n_path),
         ])  # fmt: skip
-        self.gi_term = base + block * (N - 1) + n_path + np.arange(N_TERMINAL)
         n_g = int(G.numel())
         self.lbg, self.ubg = np.zeros(n_g), np.zeros(n_g)
         self.lbg[self.gi_path] = -np.inf
         self.wi_x = np.array([np.arange(nx) + k * stage for k in range(N + 1)])
         self.wi_v = np.array([np.arange(nv) + k * stage + nx for k in range(N)])
         self.wi_slack_N = N * stage + nx + np.arange(n_slack)
-        self.n_p = int(P.numel())
         self.lbw, self.ubw = self._variable_bounds()
         self.nlp = {"x": W, "p": P, "f": J, "g": G}
         self._solvers: dict[bool, ca.Function] = {}

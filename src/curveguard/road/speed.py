@@ -8,7 +8,7 @@ lowest. Ways without a tag (most ways) get the default of their country and road
 :data:`DEFAULT_LIMITS_KMH`, the one table of national defaults. Written here rather than taken from a
 library: no maintained Python package parses these values offline.
 
-Values are km/h at this edge (the map's unit); :func:`kmh_to_mps` converts for the planner.
+Values are km/h at this edge (the map's unit); the road profile converts them to m/s.
 """
 
 from __future__ import annotations
@@ -189,7 +189,3 @@ def advisory_kmh(tags: dict[str, str]) -> float | None:
         if parsed is not None and parsed.kmh is not None and math.isfinite(parsed.kmh):
             return parsed.kmh
     return None
-
-
-def kmh_to_mps(kmh: float) -> float:
-    return kmh / 3.6

@@ -29,6 +29,9 @@ app = typer.Typer(
     add_completion=False,
     pretty_exceptions_enable=False,
 )
+from curveguard.cli_sim import sim_app  # noqa: E402
+
+app.add_typer(sim_app, name="sim")
 err = Console(stderr=True)
 out = Console()
 

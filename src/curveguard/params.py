@@ -134,3 +134,71 @@ class WarningThresholds:
                 f"the danger threshold ({self.danger_mps3} m/s³) must be below the caution threshold "
                 f"({self.caution_mps3} m/s³)"
             )
+
+
+@dataclass(frozen=True)
+class Camera:
+    """A forward camera: pinhole intrinsics with optional radial distortion, and its mount.
+
+    Image axes: u to the right, v down, pixel centres at integer + 0.5. The mount gives the optical
+    axis's pitch below the bike's longitudinal axis; roll follows the bike (DESIGN §2).
+    """
+
+    width_px: int = 320
+    """Image width, pixels (16 … 8192)."""
+    height_px: int = 180
+    """Image height, pixels (16 … 8192)."""
+    hfov_rad: float = math.radians(100.0)
+    """Horizontal field of view of the undistorted pinhole, rad (0.3 … 2.6, i.e. 17° … 149°)."""
+    k1: float = 0.0
+    """First radial distortion coefficient (Brown–Conrady, on normalised coordinates; −0.5 … 0.5;
+    negative is barrel distortion, as in action cameras)."""
+    k2: float = 0.0
+    """Second radial distortion coefficient (−0.5 … 0.5)."""
+    height_m: float = 1.1
+    """Height h_c of the camera above the ground with the bike upright, m (0.3 … 3.0)."""
+    pitch_rad: float = math.radians(4.0)
+    """Downward pitch of the optical axis, rad (−0.3 … 0.6)."""
+
+    def __post_init__(self) -> None:
+        for name in ("width_px", "height_px"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int | float) or value != int(value):
+                raise InputError(f"Camera.{name} must be a whole number of pixels, got {value!r}")
+            if not 16 <= value <= 8192:
+                raise InputError(f"Camera.{name} must be within 16 … 8192 pixels, got {value!r}")
+            object.__setattr__(self, name, int(value))
+        _check_positive(self, ("hfov_rad", "height_m"))
+        if not 0.3 <= self.hfov_rad <= 2.6:
+            raise InputError(f"Camera.hfov_rad must be within 0.3 … 2.6 rad, got {self.hfov_rad!r}")
+        for name, lo, hi in (("k1", -0.5, 0.5), ("k2", -0.5, 0.5), ("pitch_rad", -0.3, 0.6)):
+            value = getattr(self, name)
+            if not (isinstance(value, int | float) and math.isfinite(value) and lo <= value <= hi):
+                raise InputError(f"Camera.{name} must be within {lo} … {hi}, got {value!r}")
+
+    @property
+    def focal_px(self) -> float:
+        """Focal length in pixels, from the horizontal field of view."""
+        return 0.5 * self.width_px / math.tan(0.5 * self.hfov_rad)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any] | None) -> Camera:
+        """From a config mapping (ride.toml's ``[camera]``): ``width_px``, ``height_px``, ``hfov_deg``,
+        ``k1``, ``k2``, ``height_m``, ``pitch_deg`` (degrees at the user's edge)."""
+        if data is None:
+            return cls()
+        if not isinstance(data, dict):
+            raise InputError(f"camera must be a table of named fields, got {type(data).__name__}")
+        known = {"width_px", "height_px", "hfov_deg", "k1", "k2", "height_m", "pitch_deg"}
+        unknown = sorted(set(data) - known)
+        if unknown:
+            raise InputError(f"unknown camera field(s) {', '.join(unknown)}; known: {', '.join(sorted(known))}")
+        values: dict[str, Any] = {}
+        for key, value in data.items():
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                raise InputError(f"camera.{key} must be a number, got {value!r}")
+            if key.endswith("_deg"):
+                values[key[:-4] + "_rad"] = math.radians(value)
+            else:
+                values[key] = value
+        return cls(**values)

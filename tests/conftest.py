@@ -87,3 +87,16 @@ def xy_to_lonlat(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
     lon, lat = local_projection(LON0, LAT0).transform(x, y, direction="INVERSE")
     return np.asarray(lon), np.asarray(lat)
+
+
+@pytest.fixture(scope="session")
+def tiny_dataset(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A rendered 7-camera learning dataset: 4 sequences of 2 frames at 160×90 (56 images)."""
+    from curveguard.sim.dataset import DatasetOptions, write_sim_dataset
+
+    out = tmp_path_factory.mktemp("tiny_dataset")
+    opts = DatasetOptions(
+        sequences=4, frames_per_sequence=2, width_px=160, height_px=90, split=(0.5, 0.25, 0.25)
+    )
+    write_sim_dataset(out, opts, seed=3, progress=False)
+    return out

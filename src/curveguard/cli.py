@@ -29,9 +29,11 @@ app = typer.Typer(
     add_completion=False,
     pretty_exceptions_enable=False,
 )
+from curveguard.cli_learn import register as _register_learning  # noqa: E402
 from curveguard.cli_sim import sim_app  # noqa: E402
 
 app.add_typer(sim_app, name="sim")
+_register_learning(app)
 err = Console(stderr=True)
 out = Console()
 

@@ -9,14 +9,18 @@ from typing import Annotated
 import typer
 from rich.console import Console
 
-sim_app = typer.Typer(help="Simulated world: 7-camera learning datasets and rides with ground truth.", no_args_is_help=True)
+sim_app = typer.Typer(
+    help="Simulated world: 7-camera learning datasets and rides with ground truth.", no_args_is_help=True
+)
 out = Console()
 
 
 @sim_app.command("dataset")
 def dataset_cmd(
     out_dir: Annotated[Path, typer.Option("--out", help="Folder to write images and manifest.parquet into.")],
-    sequences: Annotated[int, typer.Option(help="Number of sequences (each its own road, look and camera).")] = 20,
+    sequences: Annotated[
+        int, typer.Option(help="Number of sequences (each its own road, look and camera).")
+    ] = 20,
     frames: Annotated[int, typer.Option(help="Frames per sequence, at --rate-hz.")] = 20,
     seed: Annotated[int, typer.Option(help="Seed: the same seed gives the same dataset.")] = 0,
     rate_hz: Annotated[float, typer.Option(help="Frame rate along a sequence, Hz.")] = 10.0,
@@ -24,7 +28,8 @@ def dataset_cmd(
     height: Annotated[int, typer.Option(help="Image height, pixels.")] = 180,
     cameras: Annotated[int, typer.Option(help="Cameras on the rig, 0.3 m apart, centred on the lane.")] = 7,
     max_roll_deg: Annotated[
-        float, typer.Option(help="0: upright rig (the paper's); above 0: frames rolled at random within ±this.")
+        float,
+        typer.Option(help="0: upright rig (the paper's); above 0: frames rolled at random within ±this."),
     ] = 0.0,
     image_format: Annotated[str, typer.Option("--format", help="jpg or png.")] = "jpg",
     split: Annotated[str, typer.Option(help="Shares of sequences in train,val,test.")] = "0.75,0.05,0.2",

@@ -192,7 +192,9 @@ class Camera:
         known = {"width_px", "height_px", "hfov_deg", "k1", "k2", "height_m", "pitch_deg"}
         unknown = sorted(set(data) - known)
         if unknown:
-            raise InputError(f"unknown camera field(s) {', '.join(unknown)}; known: {', '.join(sorted(known))}")
+            raise InputError(
+                f"unknown camera field(s) {', '.join(unknown)}; known: {', '.join(sorted(known))}"
+            )
         values: dict[str, Any] = {}
         for key, value in data.items():
             if isinstance(value, bool) or not isinstance(value, int | float):

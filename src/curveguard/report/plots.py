@@ -113,3 +113,25 @@ def profile_figure(route: RouteProfile, title: str = "road profile") -> Figure:
         f"{title}: {p.length_m / 1000:.2f} km" + (" (left-hand traffic, mirrored)" if route.mirrored else "")
     )
     return fig
+
+
+def sweep_figure(truth: np.ndarray, pred: np.ndarray, kind: str) -> Figure:
+    """Prediction against truth along a perception sweep (``lane``: offset in m; ``roll``: degrees),
+    as the paper's real-world lane-crossing and roll tests are shown."""
+    unit = "m" if kind == "lane" else "°"
+    label = "camera offset from lane centre" if kind == "lane" else "roll"
+    fig, (ax, ax_err) = plt.subplots(1, 2, figsize=(10, 4), constrained_layout=True)
+    frames = np.arange(truth.size)
+    ax.plot(frames, truth, "k-", label="true")
+    ax.plot(frames, pred, "o", ms=3, color="tab:blue", label="predicted")
+    ax.set_xlabel("frame")
+    ax.set_ylabel(f"{label} [{unit}]")
+    ax.legend()
+    ax.grid(alpha=0.3)
+    ax_err.plot(truth, pred - truth, "o", ms=3, color="tab:red")
+    ax_err.axhline(0.0, color="k", lw=0.8)
+    ax_err.set_xlabel(f"true {label} [{unit}]")
+    ax_err.set_ylabel(f"error [{unit}]")
+    ax_err.set_title(f"MAE {np.mean(np.abs(pred - truth)):.3g} {unit}")
+    ax_err.grid(alpha=0.3)
+    return fig

@@ -69,7 +69,11 @@ class DatasetOptions:
             raise InputError("a dataset needs at least one sequence of at least one frame")
         if not self.offsets_m:
             raise InputError("a rig needs at least one camera offset")
-        if len(self.split) != 3 or min(self.split) < 0 or not math.isclose(sum(self.split), 1.0, abs_tol=1e-6):
+        if (
+            len(self.split) != 3
+            or min(self.split) < 0
+            or not math.isclose(sum(self.split), 1.0, abs_tol=1e-6)
+        ):
             raise InputError("the split must be three shares >= 0 summing to 1")
         if self.image_format not in ("jpg", "png"):
             raise InputError(f"image format must be jpg or png, got {self.image_format!r}")
@@ -162,7 +166,9 @@ def sequence_rows(
             }
 
 
-def write_sim_dataset(out_dir: str | Path, opts: DatasetOptions, seed: int = 0, *, progress: bool = True) -> Path:
+def write_sim_dataset(
+    out_dir: str | Path, opts: DatasetOptions, seed: int = 0, *, progress: bool = True
+) -> Path:
     """Render a learning dataset into ``out_dir`` (images plus ``manifest.parquet``); returns the
     manifest's path. The manifest is written last, so a folder without one is an unfinished run."""
     from rich.progress import Progress

@@ -30,7 +30,9 @@ FAR_M = 600.0
 """Ground beyond this distance is drawn as haze."""
 
 
-def _coverage(distance_m: NDArray[np.float32], half_m: float, footprint_m: NDArray[np.float32]) -> NDArray[np.float32]:
+def _coverage(
+    distance_m: NDArray[np.float32], half_m: float, footprint_m: NDArray[np.float32]
+) -> NDArray[np.float32]:
     """Share of a pixel covered by a band |x| ≤ half_m, box-filtered over the footprint."""
     w = np.maximum(footprint_m, 1e-3)
     lo = np.clip((distance_m + half_m) / w + 0.5, 0, 1)
@@ -38,7 +40,9 @@ def _coverage(distance_m: NDArray[np.float32], half_m: float, footprint_m: NDArr
     return (lo - hi).astype(np.float32)
 
 
-def _dash_coverage(s_m: NDArray[np.float32], dash_m: float, gap_m: float, footprint_m: NDArray[np.float32]) -> NDArray[np.float32]:
+def _dash_coverage(
+    s_m: NDArray[np.float32], dash_m: float, gap_m: float, footprint_m: NDArray[np.float32]
+) -> NDArray[np.float32]:
     """Share of a pixel on the painted part of a dashed line (period dash + gap), box-filtered along s;
     a footprint longer than a period averages to the duty cycle."""
     period = dash_m + gap_m
@@ -63,7 +67,9 @@ def _sample(tile: NDArray[np.float32], x: NDArray, y: NDArray, scale: float) -> 
     return (top * (1 - wy) + bottom * wy).astype(np.float32)
 
 
-def _ground(world: World, x: NDArray, y: NDArray, t: NDArray, grazing: NDArray, focal_px: float) -> NDArray[np.float32]:
+def _ground(
+    world: World, x: NDArray, y: NDArray, t: NDArray, grazing: NDArray, focal_px: float
+) -> NDArray[np.float32]:
     """Colour of ground points (linear RGB, shape (k, 3))."""
     st, scene = world.style, world.scene
     s, n, _ = scene.road_coords(x, y)
@@ -105,7 +111,9 @@ def _ground(world: World, x: NDArray, y: NDArray, t: NDArray, grazing: NDArray, 
     if st.wear > 0:
         worn = np.clip(1 - st.wear * (1 + 0.8 * _sample(world.shadow, x, y, 20.0)), 0, 1)
         centre_paint, edge_paint = centre_paint * worn, edge_paint * worn
-    colour = colour * (1 - centre_paint)[:, None] + centre_paint[:, None] * np.asarray(st.centre_rgb, np.float32)
+    colour = colour * (1 - centre_paint)[:, None] + centre_paint[:, None] * np.asarray(
+        st.centre_rgb, np.float32
+    )
     colour = colour * (1 - edge_paint)[:, None] + edge_paint[:, None] * np.asarray(st.edge_rgb, np.float32)
     if st.shadow_density > 0:
         shade = np.clip(_sample(world.shadow, x, y, 0.7) * 2.0 - 0.5, 0, 1)
@@ -118,7 +126,9 @@ def _sky(world: World, dirs: NDArray[np.float32]) -> NDArray[np.float32]:
     elevation = np.arcsin(np.clip(dirs[:, 2], -1, 1))
     azimuth = np.arctan2(dirs[:, 1], dirs[:, 0])
     mix = np.clip(elevation / 0.5, 0, 1)[:, None] ** 0.7
-    sky = np.asarray(st.sky_horizon_rgb, np.float32) * (1 - mix) + np.asarray(st.sky_top_rgb, np.float32) * mix
+    sky = (
+        np.asarray(st.sky_horizon_rgb, np.float32) * (1 - mix) + np.asarray(st.sky_top_rgb, np.float32) * mix
+    )
     if st.relief_height_rad > 0:
         crest = np.zeros_like(azimuth)
         for k, phase in enumerate(world.relief_phase, start=1):
@@ -175,11 +185,21 @@ def _draw_objects(img: Image.Image, world: World, cam: Camera, pose: Pose, s_cam
             foot_v, top_v = 0.5 * (vk[0] + vk[1]), 0.5 * (vk[2] + vk[3])
             trunk_w = 0.08 * (uk[1] - uk[0])
             crown_v = foot_v + 0.25 * (top_v - foot_v)
-            draw.polygon([(mid_u - trunk_w, foot_v), (mid_u + trunk_w, foot_v), (top_u + trunk_w, crown_v), (top_u - trunk_w, crown_v)], fill=trunk)
+            draw.polygon(
+                [
+                    (mid_u - trunk_w, foot_v),
+                    (mid_u + trunk_w, foot_v),
+                    (top_u + trunk_w, crown_v),
+                    (top_u - trunk_w, crown_v),
+                ],
+                fill=trunk,
+            )
             draw.polygon([(float(uk[0]), crown_v), (float(uk[1]), crown_v), (top_u, top_v)], fill=colour)
 
 
-def render(world: World, cam: Camera, pose: Pose, rng: np.random.Generator, *, s_cam_m: float | None = None) -> NDArray[np.uint8]:
+def render(
+    world: World, cam: Camera, pose: Pose, rng: np.random.Generator, *, s_cam_m: float | None = None
+) -> NDArray[np.uint8]:
     """The camera's image of the world, (height, width, 3) uint8 sRGB. ``rng`` draws the sensor noise
     (use a generator seeded per frame for reproducible frames); ``s_cam_m`` (the camera's arc length,
     found from the pose when not given) limits the objects drawn to those near."""

@@ -90,7 +90,13 @@ def random_style(rng: np.random.Generator) -> Style:
     white = _colour(rng, (0.88, 0.88, 0.86), 0.1)
     yellow = _colour(rng, (0.85, 0.7, 0.15), 0.1)
     centre = str(rng.choice(CENTRE_LINES, p=[0.55, 0.2, 0.15, 0.1]))
-    grounds = [(0.25, 0.38, 0.18), (0.45, 0.42, 0.25), (0.45, 0.43, 0.4), (0.38, 0.36, 0.34), (0.85, 0.87, 0.9)]
+    grounds = [
+        (0.25, 0.38, 0.18),
+        (0.45, 0.42, 0.25),
+        (0.45, 0.43, 0.4),
+        (0.38, 0.36, 0.34),
+        (0.85, 0.87, 0.9),
+    ]
     verge = grounds[int(rng.choice(len(grounds), p=[0.45, 0.2, 0.15, 0.12, 0.08]))]
     terrain = grounds[int(rng.integers(len(grounds)))]
     dash = float(rng.choice([3.0, 4.5, 6.0]))
@@ -243,7 +249,9 @@ def make_world(scene: RoadScene, style: Style, rng: np.random.Generator) -> Worl
     length = float(scene.s_m[-1] - scene.s_m[0])
     s_list, n_list, w_list, h_list, kinds, colours = [], [], [], [], [], []
     if style.post_spacing_m > 0:
-        s_posts = np.arange(scene.s_m[0] + rng.uniform(0, style.post_spacing_m), scene.s_m[-1], style.post_spacing_m)
+        s_posts = np.arange(
+            scene.s_m[0] + rng.uniform(0, style.post_spacing_m), scene.s_m[-1], style.post_spacing_m
+        )
         for side in (1.0, -1.0):
             b = np.interp(s_posts, scene.s_m, scene.lane_width_m if side > 0 else scene.left_width_m)
             s_list.append(s_posts)
@@ -256,7 +264,11 @@ def make_world(scene: RoadScene, style: Style, rng: np.random.Generator) -> Worl
     if n_trees:
         s_t = rng.uniform(scene.s_m[0], scene.s_m[-1], n_trees)
         side = rng.choice([-1.0, 1.0], n_trees)
-        b = np.where(side > 0, np.interp(s_t, scene.s_m, scene.lane_width_m), np.interp(s_t, scene.s_m, scene.left_width_m))
+        b = np.where(
+            side > 0,
+            np.interp(s_t, scene.s_m, scene.lane_width_m),
+            np.interp(s_t, scene.s_m, scene.left_width_m),
+        )
         s_list.append(s_t)
         n_list.append(side * (b + style.shoulder_m + rng.uniform(2.5, 25.0, n_trees)))
         w_list.append(rng.uniform(2.0, 6.0, n_trees))

@@ -1,0 +1,136 @@
+"""``curveguard train|eval|export``: LNet and RNet on learning datasets (thin: parse, call the library)."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from curveguard.errors import InputError
+
+out = Console()
+TASK_HELP = "lnet (lane offset) or rnet (roll)."
+
+
+def _task(task: str) -> str:
+    if task not in ("lnet", "rnet"):
+        raise InputError(f"the network must be lnet or rnet, got {task!r}")
+    return task
+
+
+def _load(task: str, model: Path | None):  # type: ignore[no-untyped-def]
+    from curveguard.perception.models import ModelError, load_checkpoint, shipped_model_path
+
+    loaded = load_checkpoint(model or shipped_model_path(task))
+    if loaded.spec.task != task:
+        raise ModelError(f"{model}: this checkpoint is a {loaded.spec.task}, not a {task}")
+    return loaded
+
+
+def _show(title: str, result: dict[str, Any]) -> None:
+    table = Table(title=title, show_header=False)
+    for key, value in result.items():
+        table.add_row(key, f"{value:.4g}" if isinstance(value, float) else str(value))
+    out.print(table)
+
+
+def train_cmd(
+    task: Annotated[str, typer.Argument(help=TASK_HELP)],
+    data: Annotated[Path, typer.Option("--data", help="Learning dataset folder (DESIGN §5 manifest).")],
+    out_path: Annotated[Path, typer.Option("--out", help="Checkpoint to write (the best on val).")],
+    model: Annotated[
+        str | None, typer.Option(help="Registry name (default: the task's CPU default).")
+    ] = None,
+    epochs: Annotated[int, typer.Option()] = 10,
+    batch_size: Annotated[int, typer.Option()] = 32,
+    lr: Annotated[float, typer.Option(help="Adam learning rate (the paper's: 1e-5).")] = 1e-5,
+    workers: Annotated[int, typer.Option(help="DataLoader workers.")] = 2,
+    device: Annotated[str, typer.Option(help="auto, cpu or cuda.")] = "auto",
+    seed: Annotated[int, typer.Option()] = 0,
+    resume: Annotated[bool, typer.Option(help="Continue from OUT's .last.pt checkpoint.")] = False,
+    max_minutes: Annotated[
+        float, typer.Option(help="Stop after the epoch that passes this budget (0: none).")
+    ] = 0.0,
+    max_images: Annotated[
+        int, typer.Option(help="Training images per epoch, drawn anew each epoch (0: all).")
+    ] = 0,
+    threads: Annotated[int, typer.Option(help="torch CPU threads (0: default).")] = 0,
+    scratch: Annotated[bool, typer.Option(help="Start from random weights, not ImageNet.")] = False,
+) -> None:
+    """Train LNet or RNet (Adam; L1 loss for RNet, smooth L1 for LNet)."""
+    from curveguard.perception.train import TrainConfig, train
+
+    cfg = TrainConfig(
+        model=model or _task(task),
+        epochs=epochs,
+        batch_size=batch_size,
+        lr=lr,
+        workers=workers,
+        seed=seed,
+        device=device,
+        pretrained=not scratch,
+        max_minutes=max_minutes,
+        max_train_images=max_images,
+        threads=threads,
+    )
+    result = train(data, out_path, cfg, resume=resume)
+    out.print(f"best val MAE {result['best_val_mae']:.4f} {result.get('unit', '')}; checkpoint: {out_path}")
+
+
+def eval_cmd(
+    task: Annotated[str, typer.Argument(help=TASK_HELP)],
+    data: Annotated[
+        Path | None, typer.Option("--data", help="Learning dataset folder (DESIGN §5 manifest).")
+    ] = None,
+    model: Annotated[Path | None, typer.Option(help="Checkpoint (default: the shipped model).")] = None,
+    split: Annotated[
+        str, typer.Option(help="train, val, test or all (a folder without that split: all rows).")
+    ] = "test",
+    sweep: Annotated[
+        bool, typer.Option(help="Run the paper-style sweep instead: lane crossing (lnet) or roll (rnet).")
+    ] = False,
+    plot: Annotated[Path | None, typer.Option(help="PNG for the sweep's plot.")] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="Print the metrics as JSON.")] = False,
+    workers: Annotated[int, typer.Option()] = 0,
+) -> None:
+    """Evaluate LNet (MAE in m and camera units) or RNet (MAE in degrees, AUC at 1°, 5°, 10°)."""
+    from curveguard.perception.evaluate import evaluate_dataset, run_sweep
+
+    loaded = _load(_task(task), model)
+    if sweep:
+        result = run_sweep(loaded, "lane" if task == "lnet" else "roll", plot)
+    else:
+        if data is None:
+            raise InputError("give --data DIR (a learning dataset), or --sweep")
+        result = evaluate_dataset(loaded, data, split=None if split == "all" else split, workers=workers)
+    if as_json:
+        print(
+            json.dumps(
+                {k: (v if not isinstance(v, float) or math.isfinite(v) else None) for k, v in result.items()}
+            )
+        )
+    else:
+        _show(f"{task} evaluation", result)
+
+
+def export_cmd(
+    task: Annotated[str, typer.Argument(help=TASK_HELP)],
+    out_path: Annotated[Path, typer.Option("--out", help="ONNX file to write.")],
+    model: Annotated[Path | None, typer.Option(help="Checkpoint (default: the shipped model).")] = None,
+) -> None:
+    """Export LNet or RNet to ONNX (dynamic batch; input 'frames', normalised as the checkpoint says)."""
+    from curveguard.perception.infer import export_onnx
+
+    export_onnx(_load(_task(task), model), out_path)
+    out.print(f"wrote {out_path}")
+
+
+def register(app: typer.Typer) -> None:
+    app.command("train")(train_cmd)
+    app.command("eval")(eval_cmd)
+    app.command("export")(export_cmd)

@@ -63,19 +63,9 @@ def write_osm_xml(
     path: Path, ways: list[tuple[dict[str, str], list[int]]], nodes: dict[int, tuple[float, float]]
 ) -> Path:
     """Write an OSM XML file: ``nodes`` maps id → (lon, lat); each way is (tags, node ids)."""
-    from xml.sax.saxutils import quoteattr
+    from curveguard.sim.mapfile import write_osm_xml as write
 
-    lines = ['<?xml version="1.0" encoding="UTF-8"?>', '<osm version="0.6" generator="curveguard-tests">']
-    for nid, (lon, lat) in nodes.items():
-        lines.append(f'  <node id="{nid}" version="1" lat="{lat:.8f}" lon="{lon:.8f}"/>')
-    for wid, (tags, refs) in enumerate(ways, start=1):
-        lines.append(f'  <way id="{wid}" version="1">')
-        lines += [f'    <nd ref="{r}"/>' for r in refs]
-        lines += [f"    <tag k={quoteattr(k)} v={quoteattr(v)}/>" for k, v in tags.items()]
-        lines.append("  </way>")
-    lines.append("</osm>")
-    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
-    return path
+    return write(path, ways, nodes, generator="curveguard-tests")
 
 
 LON0, LAT0 = 7.0, 45.0  # where the synthetic maps lie

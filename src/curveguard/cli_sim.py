@@ -60,3 +60,43 @@ def dataset_cmd(
     )
     manifest = write_sim_dataset(out_dir, opts, seed=seed)
     out.print(f"{sequences * frames * cameras} images; manifest: {manifest}")
+
+
+@sim_app.command("ride")
+def ride_cmd(
+    out_dir: Annotated[
+        Path, typer.Option("--out", help="Ride folder to write (DESIGN §5, plus the ground truth).")
+    ],
+    seconds: Annotated[float, typer.Option(help="Length of the ride, s.")] = 120.0,
+    seed: Annotated[int, typer.Option(help="Seed: the same seed gives the same ride.")] = 0,
+    map_path: Annotated[Path | None, typer.Option("--map", help="Ride a random route of this map.")] = None,
+    dem: Annotated[Path | None, typer.Option(help="DEM for the grades of a map route.")] = None,
+    fps: Annotated[float, typer.Option(help="Video frame rate.")] = 30.0,
+    width: Annotated[int, typer.Option(help="Video width, pixels.")] = 640,
+    height: Annotated[int, typer.Option(help="Video height, pixels.")] = 360,
+    gps_hz: Annotated[float, typer.Option(help="GPS fix rate, Hz.")] = 1.0,
+    danger_share: Annotated[
+        float, typer.Option(help="Share of speed-limiting curves approached too fast.")
+    ] = 0.3,
+    no_video: Annotated[bool, typer.Option("--no-video", help="Write GPS and truth only.")] = False,
+) -> None:
+    """Simulate a ride: video.mp4, ride.gpx, ride.toml, map.osm (procedural road), truth.parquet, curves.parquet."""
+    import dataclasses
+
+    from curveguard.sim.ride import RideOptions, default_ride_camera, write_ride
+    from curveguard.sim.rider import RiderStyle
+
+    cam = dataclasses.replace(default_ride_camera(), width_px=width, height_px=height)
+    opts = RideOptions(
+        seconds=seconds,
+        fps=fps,
+        gps_rate_hz=gps_hz,
+        camera=cam,
+        rider=RiderStyle(danger_share=danger_share),
+        video=not no_video,
+    )
+    summary = write_ride(out_dir, opts, seed, map_path=map_path, dem_path=dem)
+    out.print(
+        f"{summary['seconds']:.0f} s on a {summary['source']} road: {summary['frames']} frames, {summary['fixes']} GPS fixes, "
+        f"{summary['curves']} curves ({summary['dangerous']} approached too fast); folder: {out_dir}"
+    )

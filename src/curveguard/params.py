@@ -149,12 +149,11 @@ class Camera:
     height_px: int = 180
     """Image height, pixels (16 … 8192)."""
     hfov_rad: float = math.radians(100.0)
-    """Horizontal field of view of the undistorted pinhole, rad (0.3 … 2.6, i.e. 17° … 149°)."""
-    k1: float = 0.0
-    """First radial distortion coefficient (Brown–Conrady, on normalised coordinates; −0.5 … 0.5;
-    negative is barrel distortion, as in action cameras)."""
-    k2: float = 0.0
-    """Second radial distortion coefficient (−0.5 … 0.5)."""
+    """Horizontal field of view of the image, edge to edge, rad (0.3 … 2.6, i.e. 17° … 149°)."""
+    distortion: float = 0.0
+    """λ of the one-parameter division model of radial distortion, x_u = x_d / (1 + λ·r_d²) on
+    normalised coordinates (Fitzgibbon 2001), −0.6 … 0.3; negative is barrel distortion, as in action
+    cameras; 0 is a pinhole."""
     height_m: float = 1.1
     """Height h_c of the camera above the ground with the bike upright, m (0.3 … 3.0)."""
     pitch_rad: float = math.radians(4.0)
@@ -171,25 +170,35 @@ class Camera:
         _check_positive(self, ("hfov_rad", "height_m"))
         if not 0.3 <= self.hfov_rad <= 2.6:
             raise InputError(f"Camera.hfov_rad must be within 0.3 … 2.6 rad, got {self.hfov_rad!r}")
-        for name, lo, hi in (("k1", -0.5, 0.5), ("k2", -0.5, 0.5), ("pitch_rad", -0.3, 0.6)):
+        for name, lo, hi in (("distortion", -0.6, 0.3), ("pitch_rad", -0.3, 0.6)):
             value = getattr(self, name)
             if not (isinstance(value, int | float) and math.isfinite(value) and lo <= value <= hi):
                 raise InputError(f"Camera.{name} must be within {lo} … {hi}, got {value!r}")
+        f = self.focal_px
+        corner2 = ((self.width_px / 2) ** 2 + (self.height_px / 2) ** 2) / f**2
+        if not (math.isfinite(f) and 1 + self.distortion * corner2 > 0.05):
+            raise InputError(
+                f"Camera.distortion {self.distortion} is too strong for a {math.degrees(self.hfov_rad):.0f}° "
+                "field of view (the image edges would see past 90°)"
+            )
 
     @property
     def focal_px(self) -> float:
-        """Focal length in pixels, from the horizontal field of view."""
-        return 0.5 * self.width_px / math.tan(0.5 * self.hfov_rad)
+        """Focal length in pixels such that the image's side edges see ±hfov/2: with a = W/2 and
+        t = tan(hfov/2), f = a·(1 + √(1 − 4λt²)) / (2t) (f = a/t for a pinhole)."""
+        a, t = 0.5 * self.width_px, math.tan(0.5 * self.hfov_rad)
+        disc = 1 - 4 * self.distortion * t * t
+        return a * (1 + math.sqrt(disc)) / (2 * t) if disc >= 0 else math.nan
 
     @classmethod
     def from_dict(cls, data: dict[str, Any] | None) -> Camera:
         """From a config mapping (ride.toml's ``[camera]``): ``width_px``, ``height_px``, ``hfov_deg``,
-        ``k1``, ``k2``, ``height_m``, ``pitch_deg`` (degrees at the user's edge)."""
+        ``distortion``, ``height_m``, ``pitch_deg`` (degrees at the user's edge)."""
         if data is None:
             return cls()
         if not isinstance(data, dict):
             raise InputError(f"camera must be a table of named fields, got {type(data).__name__}")
-        known = {"width_px", "height_px", "hfov_deg", "k1", "k2", "height_m", "pitch_deg"}
+        known = {"width_px", "height_px", "hfov_deg", "distortion", "height_m", "pitch_deg"}
         unknown = sorted(set(data) - known)
         if unknown:
             raise InputError(

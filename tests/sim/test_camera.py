@@ -33,7 +33,7 @@ def test_pitch_moves_the_horizon_up_by_f_tan_pitch() -> None:
 
 
 def test_rays_invert_the_distortion() -> None:
-    cam = Camera(width_px=64, height_px=36, k1=-0.2, k2=0.03)
+    cam = Camera(width_px=64, height_px=36, hfov_rad=math.radians(120), distortion=-0.25)
     rays = pixel_rays(cam).astype(np.float64)
     u, v, _ = project(cam, rays.reshape(-1, 3))
     uu, vv = np.meshgrid(np.arange(64) + 0.5, np.arange(36) + 0.5)
@@ -59,7 +59,8 @@ def test_rotation_is_orthonormal() -> None:
 
 
 @pytest.mark.parametrize(
-    "field, value", [("width_px", 10.5), ("height_px", 4), ("hfov_rad", 3.0), ("k1", 0.9), ("pitch_rad", 1.0)]
+    "field, value",
+    [("width_px", 10.5), ("height_px", 4), ("hfov_rad", 3.0), ("distortion", 0.9), ("pitch_rad", 1.0)],
 )
 def test_bad_camera_is_refused(field: str, value: float) -> None:
     with pytest.raises(InputError, match=field):
@@ -72,3 +73,12 @@ def test_camera_from_config_takes_degrees() -> None:
     assert cam.focal_px == pytest.approx(160.0)
     with pytest.raises(InputError, match="unknown camera field"):
         Camera.from_dict({"fov": 90})
+
+
+def test_field_of_view_is_edge_to_edge_with_distortion() -> None:
+    cam = Camera(width_px=640, height_px=360, hfov_rad=math.radians(110), distortion=-0.2)
+    half = math.radians(55)
+    u, v, _ = project(cam, np.array([[math.sin(half), 0.0, math.cos(half)]]))
+    assert u[0] == pytest.approx(640.0, abs=1e-6) and v[0] == pytest.approx(180.0)
+    with pytest.raises(InputError, match="too strong"):
+        Camera(hfov_rad=math.radians(140), distortion=0.3)

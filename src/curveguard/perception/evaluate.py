@@ -119,7 +119,11 @@ def render_sweep(
 
     scene, world = _sweep_world(seed, lane_m)
     cam = Camera(
-        width_px=width_px, height_px=height_px, hfov_rad=math.radians(100), k1=-0.1, pitch_rad=math.radians(4)
+        width_px=width_px,
+        height_px=height_px,
+        hfov_rad=math.radians(100),
+        distortion=-0.1,
+        pitch_rad=math.radians(4),
     )
     truth = (
         np.linspace(-lane_m / 2, lane_m / 2, frames)

@@ -4,10 +4,11 @@ Frames. World: x east, y north, z up (m), a local plane. Camera: x right, y down
 computer-vision convention). A pose is the camera centre in the world and the rotation whose columns
 are the camera's right, down and forward axes in world coordinates.
 
-Distortion is Brown–Conrady radial, x_d = x_u·(1 + k1·r² + k2·r⁴) on normalised coordinates
-(Brown 1966; OpenCV's ``k1, k2``). Rendering needs the inverse (the ray of each distorted pixel),
-which has no closed form: it is found here by fixed-point iteration, once per camera (cached).
-OpenCV would do the same but is a large dependency for two short functions.
+Distortion is the one-parameter division model, x_u = x_d / (1 + λ·r_d²) on normalised coordinates
+(Fitzgibbon, CVPR 2001), which stays invertible over the wide fields of action cameras where the
+polynomial Brown model folds over. Rendering needs x_u from x_d (closed form above); projection
+needs the inverse, the root r_d = (1 − √(1 − 4λr_u²)) / (2λr_u) of λr_u·r_d² − r_d + r_u = 0.
+OpenCV has neither this model's projection nor a small footprint, so the two formulas are here.
 """
 
 from __future__ import annotations
@@ -23,10 +24,6 @@ from curveguard.params import Camera
 FloatArray = NDArray[np.float64]
 
 
-def _distort_factor(r2: FloatArray, cam: Camera) -> FloatArray:
-    return 1.0 + cam.k1 * r2 + cam.k2 * r2 * r2
-
-
 @lru_cache(maxsize=16)
 def pixel_rays(cam: Camera) -> NDArray[np.float32]:
     """Unit ray of every pixel centre in the camera frame, shape (height, width, 3), float32.
@@ -39,11 +36,8 @@ def pixel_rays(cam: Camera) -> NDArray[np.float32]:
     u = (np.arange(cam.width_px) + 0.5 - cam.width_px / 2) / f
     v = (np.arange(cam.height_px) + 0.5 - cam.height_px / 2) / f
     xd, yd = np.meshgrid(u, v)
-    xu, yu = xd.copy(), yd.copy()
-    if cam.k1 != 0.0 or cam.k2 != 0.0:
-        for _ in range(30):
-            factor = _distort_factor(xu * xu + yu * yu, cam)
-            xu, yu = xd / factor, yd / factor
+    factor = 1.0 + cam.distortion * (xd * xd + yd * yd)
+    xu, yu = xd / factor, yd / factor
     rays = np.stack([xu, yu, np.ones_like(xu)], axis=-1)
     rays /= np.linalg.norm(rays, axis=-1, keepdims=True)
     rays.setflags(write=False)
@@ -64,7 +58,13 @@ def project(cam: Camera, points_cam: FloatArray) -> tuple[FloatArray, FloatArray
     front = z > 1e-6
     zs = np.where(front, z, np.nan)
     x, y = p[..., 0] / zs, p[..., 1] / zs
-    factor = _distort_factor(x * x + y * y, cam)
+    lam = cam.distortion
+    if lam != 0.0:
+        r_u = np.hypot(x, y)
+        r_d = (1 - np.sqrt(np.maximum(1 - 4 * lam * r_u * r_u, 0.0))) / (2 * lam * np.maximum(r_u, 1e-12))
+        factor = np.where(r_u > 1e-12, r_d / np.maximum(r_u, 1e-12), 1.0)
+    else:
+        factor = np.ones_like(x)
     f = cam.focal_px
     return f * x * factor + cam.width_px / 2, f * y * factor + cam.height_px / 2, front
 

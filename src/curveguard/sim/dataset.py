@@ -108,7 +108,7 @@ def random_camera(rng: np.random.Generator, width_px: int, height_px: int) -> Ca
         width_px=width_px,
         height_px=height_px,
         hfov_rad=math.radians(rng.uniform(80, 120)),
-        k1=float(rng.uniform(-0.25, 0.0)) if rng.random() < 0.5 else 0.0,
+        distortion=float(rng.uniform(-0.25, 0.0)) if rng.random() < 0.5 else 0.0,
         height_m=float(rng.uniform(0.9, 1.6)),
         pitch_rad=math.radians(rng.uniform(0.0, 10.0)),
     )

@@ -1,0 +1,205 @@
+"""A simulated rider: the line through the lane, the speed, the lean, and which curves were approached
+too fast.
+
+Speed: the rider wants the speed limit (times a personal factor) and, in a curve, the speed at which
+the lateral acceleration is the rider's comfortable one; a forward pass with the rider's
+acceleration and a backward pass with the comfortable braking make the profile reachable. Some
+curves are approached too fast on purpose: the rider means to enter at 1.1–1.35 × the speed the
+curve allows at the vehicle's lateral limit (√(a_y,max/κ_peak)) and then brakes hard inside it —
+those approaches are *dangerous* in the ground truth, every other one is *safe*.
+
+Line: the lane centre plus a slow drift, moved towards the inside of each curve (cutting it).
+Lean: the steady-turn roll of the paper's model (DESIGN §3, ẇ_φ = 0 at w_φ = 0) for the speed and the
+yaw rate u·κ_path of the line actually ridden, solved by Newton's method.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.ndimage import gaussian_filter1d
+
+from curveguard.params import GRAVITY_MPS2, Vehicle
+from curveguard.road.profile import RoadProfile
+
+FloatArray = NDArray[np.float64]
+
+CURVE_KAPPA = 1 / 400.0
+"""A stretch with |κ| above this (radius below 400 m) for at least ``MIN_CURVE_M`` is a curve."""
+MIN_CURVE_M = 15.0
+
+
+@dataclass(frozen=True)
+class RiderStyle:
+    """How a simulated rider rides."""
+
+    lateral_mps2: float = 3.0
+    """Comfortable lateral acceleration in curves, m/s² (1 … 6)."""
+    brake_mps2: float = 2.0
+    """Comfortable braking, m/s² (0.5 … 4)."""
+    hard_brake_mps2: float = 6.0
+    """Braking inside a curve entered too fast, m/s²."""
+    accel_mps2: float = 1.5
+    """Acceleration out of curves, m/s²."""
+    limit_factor: float = 1.0
+    """Speed on straights relative to the limit."""
+    drift_m: float = 0.25
+    """Amplitude of the slow drift inside the lane, m."""
+    cut_m: float = 0.5
+    """How far the rider moves towards the inside of a curve, m."""
+    danger_share: float = 0.3
+    """Share of the curves that slow a rider below the limit which are approached too fast (0 … 1)."""
+    overspeed: tuple[float, float] = (1.1, 1.35)
+    """Range of the intended entry speed of a too-fast approach, × the curve's allowed speed."""
+
+
+@dataclass(frozen=True, eq=False)
+class Curve:
+    start_m: float
+    end_m: float
+    peak_curvature: float
+    """Signed curvature of largest magnitude, 1/m."""
+    allowed_mps: float
+    """√(a_y,max/|κ_peak|): the speed the curve allows at the vehicle's lateral limit."""
+    too_fast: bool
+
+
+@dataclass(frozen=True, eq=False)
+class RiderMotion:
+    """The ride on the reference line's grid s (m): per sample the time, lateral offset of the contact
+    point, local heading, speed, roll and yaw rate."""
+
+    s_m: FloatArray
+    time_s: FloatArray
+    n_m: FloatArray
+    heading_rad: FloatArray
+    speed_mps: FloatArray
+    roll_rad: FloatArray
+    yaw_rate_rps: FloatArray
+    accel_mps2: FloatArray
+    curves: tuple[Curve, ...]
+
+    def at_time(self, t: FloatArray) -> dict[str, FloatArray]:
+        """Every quantity interpolated at times ``t``."""
+        names = ("s_m", "n_m", "heading_rad", "speed_mps", "roll_rad", "yaw_rate_rps", "accel_mps2")
+        return {k: np.interp(t, self.time_s, getattr(self, k)) for k in names}
+
+
+def find_curves(
+    road: RoadProfile, vehicle: Vehicle, too_fast: NDArray[np.bool_] | None = None
+) -> list[Curve]:
+    """Curves of a road: runs of |κ| > 1/400 m⁻¹ at least 15 m long (neighbours closer than 10 m merge)."""
+    s, k = road.s_m, road.curvature
+    inside = np.abs(k) > CURVE_KAPPA
+    edges = np.diff(np.concatenate([[0], inside.astype(np.int8), [0]]))
+    starts, ends = np.nonzero(edges == 1)[0], np.nonzero(edges == -1)[0] - 1
+    runs: list[list[int]] = []
+    for a, b in zip(starts, ends, strict=True):
+        if runs and s[a] - s[runs[-1][1]] < 10.0 and np.sign(k[a]) == np.sign(k[runs[-1][1]]):
+            runs[-1][1] = int(b)
+        else:
+            runs.append([int(a), int(b)])
+    curves = []
+    for a, b in runs:
+        if s[b] - s[a] < MIN_CURVE_M:
+            continue
+        peak = float(k[a + int(np.argmax(np.abs(k[a : b + 1])))])
+        flag = bool(too_fast[len(curves)]) if too_fast is not None and len(curves) < too_fast.size else False
+        curves.append(Curve(float(s[a]), float(s[b]), peak, math.sqrt(vehicle.ay_max / abs(peak)), flag))
+    return curves
+
+
+def steady_roll(speed_mps: FloatArray, yaw_rate_rps: FloatArray, vehicle: Vehicle) -> FloatArray:
+    """Roll φ (rad) at which the model's roll acceleration vanishes with w_φ = 0 (a steady turn)."""
+    u, w = np.asarray(speed_mps, dtype=np.float64), np.asarray(yaw_rate_rps, dtype=np.float64)
+    h, r, R = vehicle.cog_height, vehicle.tyre_radius, vehicle.wheel_radius
+    iw_m = vehicle.wheel_inertia / vehicle.mass
+    g = GRAVITY_MPS2
+    phi = np.arctan(u * w / g)
+    for _ in range(30):
+        s, c = np.sin(phi), np.cos(phi)
+        f = (
+            h * (g * s - w * u * c + w * w * h * s * c)
+            + iw_m * w * c * (w * s - u / R)
+            + r * (h * w * w * s - w * u)
+        )
+        df = (
+            h * (g * c + w * u * s + w * w * h * (c * c - s * s))
+            + iw_m * w * (w * (c * c - s * s) + s * u / R)
+            + r * h * w * w * c
+        )
+        step = f / df
+        phi = phi - step
+        if np.abs(step).max() < 1e-12:
+            break
+    return phi
+
+
+def _speed_profile(
+    road: RoadProfile, style: RiderStyle, curves: list[Curve], rng: np.random.Generator
+) -> FloatArray:
+    s = road.s_m
+    ds = np.diff(s)
+    cap = style.limit_factor * road.speed_limit_mps.copy()
+    kappa = np.maximum(np.abs(gaussian_filter1d(road.curvature, 3.0)), 1e-6)
+    cap = np.minimum(cap, np.sqrt(style.lateral_mps2 / kappa))
+    brake = np.full(s.size, style.brake_mps2)
+    for c in curves:
+        if not c.too_fast:
+            continue
+        mid = 0.5 * (c.start_m + c.end_m)
+        # Means to enter fast (speeding on the approach where need be) and holds it to the middle ...
+        entry = float(rng.uniform(*style.overspeed)) * c.allowed_mps
+        approach = (s >= c.start_m - 250.0) & (s < c.start_m)
+        cap[approach] = np.maximum(cap[approach], entry)
+        cap[(s >= c.start_m) & (s < mid)] = entry
+        # ... then brakes hard, inside the curve, to what it allows.
+        cap[(s >= mid) & (s <= c.end_m)] = 0.95 * c.allowed_mps
+        brake[(s >= c.start_m) & (s <= c.end_m)] = style.hard_brake_mps2
+    u = cap.copy()
+    for i in range(1, s.size):  # accelerate
+        u[i] = min(u[i], math.sqrt(u[i - 1] ** 2 + 2 * style.accel_mps2 * ds[i - 1]))
+    for i in range(s.size - 2, -1, -1):  # brake
+        u[i] = min(u[i], math.sqrt(u[i + 1] ** 2 + 2 * brake[i] * ds[i]))
+    return np.maximum(u, 3.0)
+
+
+def ride_motion(
+    road: RoadProfile, vehicle: Vehicle, style: RiderStyle, rng: np.random.Generator
+) -> RiderMotion:
+    """Ride the whole road: speed, line and lean (see the module docstring)."""
+    s = road.s_m
+    plain = find_curves(road, vehicle)
+    # Only a curve that makes a rider slow down below the limit can be taken too fast.
+    limit = np.array([np.interp(c.start_m, s, road.speed_limit_mps) for c in plain])
+    allowed = np.array([c.allowed_mps for c in plain])
+    too_fast = (rng.random(len(plain)) < style.danger_share) & (allowed < 1.2 * limit * style.limit_factor)
+    curves = find_curves(road, vehicle, too_fast)
+    u = _speed_profile(road, style, curves, rng)
+    b = road.width_m
+    bump = np.zeros_like(s)
+    for c in curves:
+        weight = np.clip(np.minimum(s - c.start_m + 20, c.end_m + 20 - s) / 20.0, 0, 1)
+        bump += np.sign(c.peak_curvature) * weight
+    drift = np.zeros_like(s)
+    for _ in range(3):
+        wavelength = rng.uniform(80.0, 400.0)
+        drift += np.sin(2 * np.pi * s / wavelength + rng.uniform(0, 2 * np.pi))
+    n = b / 2 + style.drift_m * drift / 1.7 + style.cut_m * gaussian_filter1d(bump, 10.0)
+    n = np.clip(n, 0.45, b - 0.45)
+    ds = float(s[1] - s[0])
+    dn = np.gradient(n, ds)
+    alpha = np.arctan(dn / np.maximum(1 - n * road.curvature, 0.2))
+    # Path curvature of the ridden line: road curvature (relative to the offset line) plus the line's
+    # own bending, κ_p ≈ κ/(1 − nκ) + n''.
+    kappa_path = road.curvature / np.maximum(1 - n * road.curvature, 0.2) + np.gradient(dn, ds)
+    kappa_path = gaussian_filter1d(kappa_path, 2.0)
+    yaw_rate = u * kappa_path
+    roll = steady_roll(u, yaw_rate, vehicle)
+    step = np.hypot((1 - n[:-1] * road.curvature[:-1]) * ds, np.diff(n))
+    time = np.concatenate([[0.0], np.cumsum(step / (0.5 * (u[1:] + u[:-1])))])
+    accel = np.gradient(u, time)
+    return RiderMotion(s.copy(), time, n, alpha, u, roll, yaw_rate, accel, tuple(curves))

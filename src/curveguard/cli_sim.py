@@ -80,7 +80,8 @@ def ride_cmd(
     ] = 0.3,
     no_video: Annotated[bool, typer.Option("--no-video", help="Write GPS and truth only.")] = False,
 ) -> None:
-    """Simulate a ride: video.mp4, ride.gpx, ride.toml, map.osm (procedural road), truth.parquet, curves.parquet."""
+    """Simulate a ride: video.mp4, ride.gpx, ride.toml, map.osm (procedural road), truth.parquet and
+    curves.parquet."""
     import dataclasses
 
     from curveguard.sim.ride import RideOptions, default_ride_camera, write_ride
@@ -97,6 +98,6 @@ def ride_cmd(
     )
     summary = write_ride(out_dir, opts, seed, map_path=map_path, dem_path=dem)
     out.print(
-        f"{summary['seconds']:.0f} s on a {summary['source']} road: {summary['frames']} frames, {summary['fixes']} GPS fixes, "
-        f"{summary['curves']} curves ({summary['dangerous']} approached too fast); folder: {out_dir}"
+        f"{summary['seconds']:.0f} s on a {summary['source']} road: {summary['frames']} frames, "
+        f"{summary['fixes']} GPS fixes, {summary['curves']} curves ({summary['dangerous']} approached too fast); folder: {out_dir}"
     )

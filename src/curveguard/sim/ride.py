@@ -191,7 +191,7 @@ def _write_video(
     from rich.progress import Progress
 
     cam = opts.camera
-    n_frames = int(math.floor(min(opts.seconds, float(motion.time_s[-1])) * opts.fps))
+    n_frames = math.floor(min(opts.seconds, float(motion.time_s[-1])) * opts.fps)
     times = np.arange(n_frames) / opts.fps
     q = motion.at_time(times)
     pitch_jitter = np.radians(0.25) * rng.standard_normal(n_frames) + np.radians(0.3) * np.sin(
@@ -230,7 +230,7 @@ def truth_tables(
     motion: RiderMotion, road: SimRoad, opts: RideOptions
 ) -> tuple[dict[str, FloatArray], dict[str, NDArray]]:
     """Per-frame and per-curve ground truth of a ride."""
-    n_frames = int(math.floor(min(opts.seconds, float(motion.time_s[-1])) * opts.fps))
+    n_frames = math.floor(min(opts.seconds, float(motion.time_s[-1])) * opts.fps)
     t = np.arange(n_frames) / opts.fps
     q = motion.at_time(t)
     prof = road.profile

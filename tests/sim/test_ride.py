@@ -1,0 +1,71 @@
+"""A simulated ride folder: the video reads back, the GPS and truth agree, the map loads."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+
+from curveguard.errors import InputError
+from curveguard.params import Camera
+from curveguard.road.maps import load_map
+from curveguard.sim.ride import RideOptions, write_ride
+from curveguard.sources.gps import read_gps
+
+
+@pytest.fixture(scope="module")
+def ride(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("ride")
+    cam = Camera(width_px=160, height_px=90, hfov_rad=math.radians(110), distortion=-0.15)
+    opts = RideOptions(seconds=6.0, fps=10.0, gps_rate_hz=5.0, camera=cam, dropouts_per_min=0.0)
+    write_ride(out, opts, seed=5, progress=False)
+    return out
+
+
+def test_video_reads_back_with_frame_count_and_timestamps(ride: Path) -> None:
+    import av
+
+    with av.open(str(ride / "video.mp4")) as container:
+        stream = container.streams.video[0]
+        frames = [(f.time, f.to_ndarray(format="rgb24").shape) for f in container.decode(stream)]
+    truth = pq.read_table(ride / "truth.parquet").to_pydict()
+    assert len(frames) == len(truth["time"]) == 60
+    assert [t for t, _ in frames] == pytest.approx(truth["time"], abs=1e-6)
+    assert frames[0][1] == (90, 160, 3)
+
+
+def test_gps_follows_the_truth_within_its_noise(ride: Path) -> None:
+    trace = read_gps(ride / "ride.gpx")
+    truth = pq.read_table(ride / "truth.parquet").to_pydict()
+    assert trace.time_s.size == 30
+    lat = np.interp(trace.time_s, truth["time"], truth["lat"])
+    lon = np.interp(trace.time_s, truth["time"], truth["lon"])
+    err_m = np.hypot((trace.lat - lat) * 111_195, (trace.lon - lon) * 111_195 * np.cos(np.radians(lat)))
+    assert np.median(err_m) < 10.0
+    assert err_m.max() < 25.0
+
+
+def test_truth_offset_is_the_contact_point_seen_from_the_camera(ride: Path) -> None:
+    t = pq.read_table(ride / "truth.parquet").to_pydict()
+    n, roll, width, offset = (np.asarray(t[k]) for k in ("n", "roll", "lane_width", "offset_m"))
+    assert offset == pytest.approx(n + 1.1 * np.sin(roll) - width / 2)  # DESIGN §2, solved for offset
+    assert (np.diff(t["s"]) > 0).all()
+
+
+def test_the_procedural_map_loads_and_carries_the_limits(ride: Path) -> None:
+    net = load_map(ride / "map.osm")
+    assert net.n_segments > 10
+    assert {w.highway for w in net.ways} == {"secondary"}
+
+
+def test_same_seed_same_ride_without_video(tmp_path: Path) -> None:
+    opts = RideOptions(seconds=20.0, video=False)
+    a = write_ride(tmp_path / "a", opts, seed=2, progress=False)
+    b = write_ride(tmp_path / "b", opts, seed=2, progress=False)
+    assert a == b and not (tmp_path / "a" / "video.mp4").exists()
+    assert (tmp_path / "a" / "ride.gpx").read_bytes() == (tmp_path / "b" / "ride.gpx").read_bytes()
+    with pytest.raises(InputError, match="--dem needs --map"):
+        write_ride(tmp_path / "c", opts, seed=2, dem_path=tmp_path / "x.tif", progress=False)

@@ -1,0 +1,71 @@
+"""The simulated rider against the model and its own rules."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from curveguard.params import GRAVITY_MPS2, Vehicle
+from curveguard.planning.model import roll_acceleration, vehicle_vector
+from curveguard.sim.rider import RiderStyle, find_curves, ride_motion, steady_roll
+from curveguard.sim.roads import Segment, random_road, road_from_segments
+
+
+def test_steady_roll_zeroes_the_models_roll_acceleration() -> None:
+    veh = Vehicle()
+    u = np.array([10.0, 20.0, 25.0])
+    w = np.array([0.2, -0.3, 0.35])
+    phi = steady_roll(u, w, veh)
+    for ui, wi, p in zip(u, w, phi, strict=True):
+        x = [0.0, 0.0, p, ui, wi, 0.0, 0.0, 0.0]
+        assert float(roll_acceleration(x, vehicle_vector(veh))) == pytest.approx(0.0, abs=1e-9)
+    # Thin tyres, no gyroscopics: g·sin φ − w·u·cos φ + w²·h·sin φ·cos φ = 0, solved by bisection.
+    from scipy.optimize import brentq
+
+    thin = Vehicle(tyre_radius=0.0, wheel_inertia=0.0)
+    h = thin.cog_height
+    for ui, wi, p in zip(u, w, steady_roll(u, w, thin), strict=True):
+        f = lambda q, ui=ui, wi=wi: (  # noqa: E731
+            GRAVITY_MPS2 * math.sin(q) - wi * ui * math.cos(q) + wi * wi * h * math.sin(q) * math.cos(q)
+        )
+        assert p == pytest.approx(brentq(f, -1.4, 1.4, xtol=1e-14), abs=1e-10)
+        assert abs(p) == pytest.approx(math.atan(abs(ui * wi) / GRAVITY_MPS2), abs=0.02)
+
+
+def test_curves_of_a_known_road() -> None:
+    road = road_from_segments(
+        [Segment(200.0), Segment(100.0, 1 / 50.0), Segment(200.0), Segment(80.0, -1 / 100.0), Segment(200.0)]
+    )
+    curves = find_curves(road, Vehicle())
+    assert [c.peak_curvature > 0 for c in curves] == [True, False]
+    # The 20 m ramp starts at 190 m and passes 1/400 m⁻¹ an eighth of the way up.
+    assert curves[0].start_m == pytest.approx(190 + 20 * 50 / 400, abs=1)
+    assert curves[0].allowed_mps == pytest.approx(math.sqrt(7.0 * 50))
+
+
+def test_rider_stays_in_lane_brakes_comfortably_and_is_reproducible() -> None:
+    road = random_road(3000.0, seed=11)
+    style = RiderStyle(danger_share=0.0)
+    a = ride_motion(road, Vehicle(), style, np.random.default_rng(3))
+    b = ride_motion(road, Vehicle(), style, np.random.default_rng(3))
+    assert np.array_equal(a.speed_mps, b.speed_mps) and np.array_equal(a.n_m, b.n_m)
+    assert (a.n_m >= 0.45 - 1e-9).all() and (a.n_m <= road.width_m - 0.45 + 1e-9).all()
+    decel = -np.diff(a.speed_mps**2) / (2 * np.diff(a.s_m))
+    assert decel.max() <= style.brake_mps2 + 1e-6
+    assert np.all(np.diff(a.time_s) > 0)
+    assert not any(c.too_fast for c in a.curves)
+
+
+def test_too_fast_approaches_enter_above_the_allowed_speed() -> None:
+    road = road_from_segments(
+        [Segment(400.0), Segment(120.0, 1 / 40.0), Segment(400.0)], speed_limit_mps=25.0
+    )
+    m = ride_motion(road, Vehicle(), RiderStyle(danger_share=1.0), np.random.default_rng(0))
+    (curve,) = m.curves
+    assert curve.too_fast
+    entry = np.interp(curve.start_m, m.s_m, m.speed_mps)
+    assert entry > curve.allowed_mps
+    safe = ride_motion(road, Vehicle(), RiderStyle(danger_share=0.0), np.random.default_rng(0))
+    assert np.interp(curve.start_m, safe.s_m, safe.speed_mps) < curve.allowed_mps

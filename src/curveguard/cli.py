@@ -107,20 +107,25 @@ def plan(
 
 @app.command()
 def demo(
-    out_dir: Annotated[Path, typer.Option("--out", help="Folder for the results.")] = Path("out/demo"),
+    out_dir: Annotated[Path, typer.Option("--out", help="Folder for the ride and its analysis.")] = Path("out/demo"),
+    seconds: Annotated[float, typer.Option(help="Length of the simulated ride, s.")] = 60.0,
 ) -> None:
-    """The main job on the embedded default: the paper's case study, at and above the limit."""
-    from curveguard.sim.roads import case_study
+    """The main job on the embedded default: a simulated ride on the bundled Écrins mountain road,
+    analysed end to end (video, LNet/RNet, map matching, road profile, planning, warnings)."""
+    from curveguard.pipeline.demo import run_demo
 
-    planner = Planner()
-    for kmh in (80, 100):
-        road, state = case_study(kmh)
-        sol = planner.solve(PlanProblem(road, state))
-        stem = f"case_study_{kmh}kmh"
-        _write_json(solution_to_json(sol), out_dir / f"{stem}.json")
-        _plot(sol, out_dir / f"{stem}.png", f"case study, start {kmh} km/h")
-        out.print(_summary(sol, f"case study, start at {kmh} km/h (limit 80 km/h)"))
-    out.print(f"results (JSON and figures) written to [bold]{out_dir}[/]")
+    result = run_demo(out_dir, seconds=seconds)
+    q = result["quality"]
+    analysis = result["analysis"]
+    table = Table(title="curveguard demo: a simulated ride on the Écrins mountain road (IGN)", show_header=False)
+    table.add_row("ride", f"{analysis.results[-1].time_s:.0f} s, {analysis.route.profile.length_m / 1000:.2f} km, seed {result['seed']}")
+    table.add_row("warnings shown", f"{len(analysis.warnings)} ({sum(w['level'] == 'danger' for w in analysis.warnings)} danger)")
+    table.add_row("dangerous approaches (truth)", f"{q.dangerous}, warned ≥ 3 s ahead: {q.warned}, at all: {q.warned_any}")
+    table.add_row("median lead time", f"{q.median_lead_s:.1f} s")
+    table.add_row("false dangers", f"{q.false_dangers} over {q.safe_km:.2f} km of safe riding")
+    table.add_row("time per stage", ", ".join(f"{k} {v:.1f} s" for k, v in analysis.timings_s.items()))
+    out.print(table)
+    out.print(f"report: [bold]{result['paths']['report']}[/]  (ride folder: {result['ride']})")
 
 
 def _parse_via(text: str) -> tuple[float, float]:

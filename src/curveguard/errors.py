@@ -65,3 +65,11 @@ class GpmfError(GpsError):
 
 class MatchError(InputError):
     """A GPS trace that cannot be matched to the map (off the map, too few fixes)."""
+
+
+class VideoError(InputError):
+    """A video that cannot be opened, has no video stream, or holds no frames."""
+
+
+class RideError(InputError):
+    """A ride folder that lacks a video or GPS file, or has a malformed ride.toml."""

@@ -1,14 +1,17 @@
 """The real IGN mountain road layer and its DEM (Écrins, French Alps; © IGN, Licence Ouverte 2.0)."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
+
+import curveguard
 
 from curveguard.road.elevation import Dem
 from curveguard.road.gis import read_gis
 from curveguard.road.route import profile_along, route_via
-from tests.conftest import DATA
 
-ECRINS = DATA / "ecrins"
+ECRINS = Path(curveguard.__file__).parent / "data" / "ecrins"  # bundled with the package (the demo uses it)
 
 
 @pytest.fixture(scope="module")

@@ -9,11 +9,13 @@ a failed or violated plan is never reported as safe.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from enum import StrEnum
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from curveguard.errors import InputError
 from curveguard.params import WarningThresholds
 
 
@@ -51,3 +53,72 @@ def classify(
     if not solved or violated:
         return Level.DANGER
     return list(Level)[int(level_codes(jerk_now_mps3, thresholds))]
+
+
+@dataclass(frozen=True)
+class WarningPolicy:
+    """How per-frame plan levels become the warning the rider sees."""
+
+    confirm_s: float = 0.3
+    """A higher level is shown once the plans have asked for it this long, s (>= 0): a single
+    frame's plan does not raise an alarm."""
+    clear_after_s: float = 0.5
+    """A level drops only after the plans have stayed below it this long, s (>= 0); it rises at once.
+    The warning thus clears as soon as the rider has slowed enough, with no flicker."""
+    refractory_s: float = 0.0
+    """Against alarm fatigue: after a danger warning clears, a new one within this many seconds is
+    shown as caution (0: off, every danger is shown; e.g. 8 s warns only for the first of a tight
+    series of curves)."""
+    min_speed_mps: float = 3.0
+    """Below this speed no warning is raised (the bike is stopped or walking)."""
+
+    def __post_init__(self) -> None:
+        for name in ("confirm_s", "clear_after_s", "refractory_s", "min_speed_mps"):
+            value = getattr(self, name)
+            if not (isinstance(value, int | float) and np.isfinite(value) and value >= 0):
+                raise InputError(f"WarningPolicy.{name} must be a number >= 0, got {value!r}")
+
+
+class WarningState:
+    """The shown level over time, from the raw plan levels, by a :class:`WarningPolicy`.
+
+    >>> w = WarningState(WarningPolicy(confirm_s=0.0, clear_after_s=0.5))
+    >>> [str(w.update(t, lvl, 20.0)) for t, lvl in [(0.0, Level.DANGER), (0.2, Level.SAFE), (0.8, Level.SAFE)]]
+    ['danger', 'danger', 'safe']
+    """
+
+    def __init__(self, policy: WarningPolicy = WarningPolicy()) -> None:
+        self.policy = policy
+        self.level = Level.SAFE
+        self._below_since: float | None = None
+        self._above_since: dict[Level, float] = {}
+        self._danger_cleared_at = -np.inf
+
+    def update(self, time_s: float, raw: Level, speed_mps: float) -> Level:
+        order = list(Level)
+        if speed_mps < self.policy.min_speed_mps:
+            raw = Level.SAFE
+        if raw == Level.DANGER and self.level != Level.DANGER:
+            if time_s - self._danger_cleared_at < self.policy.refractory_s:
+                raw = Level.CAUTION
+        for lvl in order:  # since when the plans have asked for at least each level
+            if order.index(raw) >= order.index(lvl):
+                self._above_since.setdefault(lvl, time_s)
+            else:
+                self._above_since.pop(lvl, None)
+        if order.index(raw) > order.index(self.level):
+            held = [lvl for lvl in order[1:] if time_s - self._above_since.get(lvl, np.inf) >= self.policy.confirm_s]
+            confirmed = [Level.SAFE, *held]
+            if order.index(confirmed[-1]) > order.index(self.level):
+                self.level, self._below_since = confirmed[-1], None
+            return self.level
+        if raw == self.level:
+            self._below_since = None
+            return self.level
+        if self._below_since is None:
+            self._below_since = time_s
+        if time_s - self._below_since >= self.policy.clear_after_s:
+            if self.level == Level.DANGER:
+                self._danger_cleared_at = time_s
+            self.level, self._below_since = raw, None
+        return self.level

@@ -25,8 +25,11 @@ def plan_figure(
     thresholds: WarningThresholds = WarningThresholds(),
     title: str | None = None,
     others: dict[str, PlanSolution] | None = None,
+    rider: dict[str, np.ndarray] | None = None,
 ) -> Figure:
-    """The four panels of a plan over s; ``others`` adds further plans (ablations) as thin lines."""
+    """The four panels of a plan over s; ``others`` adds further plans (ablations) as thin lines;
+    ``rider`` (arrays ``s`` relative to the plan's start, ``speed`` m/s, ``roll`` rad, ``n`` m) adds
+    what the rider actually did, to compare with the optimum."""
     road = sol.problem.road
     s = sol.s_m
     fig, axes = plt.subplots(4, 1, figsize=(9, 10), sharex=True, constrained_layout=True)
@@ -37,6 +40,11 @@ def plan_figure(
         axes[1].plot(p.s_m, np.degrees(p.state("roll")), lw=lw, alpha=alpha, label=label)
         axes[2].plot(p.s_m, p.state("n"), lw=lw, alpha=alpha, label=label)
         axes[3].plot(p.s_m[:-1], p.inputs[:, 0], lw=lw, alpha=alpha, label=label)
+    if rider is not None:
+        style = {"color": "black", "ls": ":", "lw": 1.8, "label": "rider"}
+        axes[0].plot(rider["s"], rider["speed"] * 3.6, **style)
+        axes[1].plot(rider["s"], np.degrees(rider["roll"]), **style)
+        axes[2].plot(rider["s"], rider["n"], **style)
     axes[0].plot(s, road.speed_limit_mps * 3.6, "k--", lw=1, label="speed limit")
     axes[0].set_ylabel("speed (km/h)")
     ax_k = axes[1].twinx()
@@ -134,4 +142,52 @@ def sweep_figure(truth: np.ndarray, pred: np.ndarray, kind: str) -> Figure:
     ax_err.set_ylabel(f"error [{unit}]")
     ax_err.set_title(f"MAE {np.mean(np.abs(pred - truth)):.3g} {unit}")
     ax_err.grid(alpha=0.3)
+    return fig
+
+
+def ride_figure(timeline: dict[str, np.ndarray], thresholds: WarningThresholds = WarningThresholds()) -> Figure:
+    """A whole ride over time: speed against the limit, roll, lane offset and the optimal jerk now
+    with the thresholds; the shown warning level as coloured bands."""
+    t = timeline["time"]
+    fig, axes = plt.subplots(4, 1, figsize=(11, 9), sharex=True, constrained_layout=True)
+    axes[0].plot(t, timeline["speed"] * 3.6, label="speed")
+    axes[0].plot(t, timeline["speed_limit"] * 3.6, "k--", lw=1, label="speed limit")
+    axes[0].set_ylabel("km/h")
+    axes[1].plot(t, np.degrees(timeline["roll"]), label="roll (RNet, filtered)")
+    axes[1].set_ylabel("roll (deg)")
+    axes[2].plot(t, timeline["lane_offset"], label="camera offset from lane centre (LNet)")
+    axes[2].set_ylabel("offset (m)")
+    axes[3].plot(t, timeline["jerk_now"], label="j_x*(0)")
+    axes[3].axhline(thresholds.caution_mps3, color=_LEVEL_COLOURS["caution"], ls="--", label="caution")
+    axes[3].axhline(thresholds.danger_mps3, color=_LEVEL_COLOURS["danger"], ls="--", label="danger")
+    jerk = timeline["jerk_now"][np.isfinite(timeline["jerk_now"])]
+    if jerk.size:
+        axes[3].set_ylim(max(float(jerk.min()), -5.0) - 0.2, max(float(jerk.max()), 0.2) + 0.2)
+    axes[3].set_ylabel("m/s³")
+    axes[3].set_xlabel("time (s)")
+    level = timeline["level"]
+    for name in ("caution", "danger"):
+        on = level == name
+        for ax in axes:
+            ax.fill_between(t, 0, 1, where=on, color=_LEVEL_COLOURS[name], alpha=0.2, transform=ax.get_xaxis_transform(), step="mid")
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="upper right", fontsize=8)
+    return fig
+
+
+def route_map_figure(timeline: dict[str, np.ndarray], route_lat: np.ndarray, route_lon: np.ndarray) -> Figure:
+    """The matched route and the ride on it, coloured by warning level (no map tiles: offline)."""
+    fig, ax = plt.subplots(figsize=(7, 7), constrained_layout=True)
+    ax.plot(route_lon, route_lat, color="0.7", lw=4, label="matched route", zorder=1)
+    colours = {**_LEVEL_COLOURS, "unknown": "#9e9e9e"}
+    for name, colour in colours.items():
+        on = timeline["level"] == name
+        if on.any():
+            ax.scatter(timeline["lon"][on], timeline["lat"][on], s=8, color=colour, label=name, zorder=2)
+    ax.set_aspect(1 / np.cos(np.radians(float(np.nanmean(route_lat)))))
+    ax.set_xlabel("longitude (°)")
+    ax.set_ylabel("latitude (°)")
+    ax.legend(loc="best", fontsize=8)
+    ax.grid(True, alpha=0.3)
     return fig

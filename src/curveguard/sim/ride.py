@@ -54,6 +54,8 @@ class RideOptions:
     """Standard deviation of the slowly wandering GPS error per axis, m."""
     gps_tau_s: float = 30.0
     gps_white_m: float = 0.7
+    gps_speed_sigma_mps: float = 0.3
+    """Error of the receiver's speed over ground, m/s."""
     dropouts_per_min: float = 0.3
     """Mean number of GPS dropouts (3–12 s each) per minute."""
     camera: Camera = field(default_factory=default_ride_camera)
@@ -145,7 +147,9 @@ def gps_fixes(
         if z is not None
         else np.full(t.size, np.nan)
     )
-    return {"time": t[keep], "lat": lat[keep], "lon": lon[keep], "ele": np.asarray(ele)[keep]}
+    # Receivers measure speed from the carrier's Doppler shift: a few tenths of a m/s.
+    speed = np.maximum(q["speed_mps"] + rng.normal(0, opts.gps_speed_sigma_mps, t.size), 0.0)
+    return {"time": t[keep], "lat": lat[keep], "lon": lon[keep], "ele": np.asarray(ele)[keep], "speed": speed[keep]}
 
 
 def write_gpx(path: Path, fixes: dict[str, FloatArray], start_utc: str = START_UTC) -> None:
@@ -157,19 +161,20 @@ def write_gpx(path: Path, fixes: dict[str, FloatArray], start_utc: str = START_U
     gpx = gpxpy.gpx.GPX()
     track = gpxpy.gpx.GPXTrack(name="curveguard simulated ride")
     segment = gpxpy.gpx.GPXTrackSegment()
-    for t, lat, lon, ele in zip(fixes["time"], fixes["lat"], fixes["lon"], fixes["ele"], strict=True):
+    for t, lat, lon, ele, speed in zip(fixes["time"], fixes["lat"], fixes["lon"], fixes["ele"], fixes["speed"], strict=True):
         segment.points.append(
             gpxpy.gpx.GPXTrackPoint(
                 float(lat),
                 float(lon),
                 elevation=None if not np.isfinite(ele) else round(float(ele), 1),
                 time=t0 + dt.timedelta(seconds=float(t)),
+                speed=round(float(speed), 2),
             )
         )
     track.segments.append(segment)
     gpx.tracks.append(track)
     with atomic_open(path) as fh:
-        fh.write(gpx.to_xml())
+        fh.write(gpx.to_xml(version="1.0"))  # GPX 1.0 has <speed>; 1.1 dropped it
 
 
 def _ride_toml(opts: RideOptions, seed: int, source: str) -> str:
@@ -266,7 +271,7 @@ def truth_tables(
             "end_s",
             "radius_m",
             "direction",
-            "entry_time",
+            "entry_time", "exit_time",
             "entry_speed",
             "allowed_speed",
             "dangerous",
@@ -286,6 +291,7 @@ def truth_tables(
         rows["radius_m"].append(1.0 / abs(c.peak_curvature))
         rows["direction"].append("right" if c.peak_curvature > 0 else "left")
         rows["entry_time"].append(t_entry)
+        rows["exit_time"].append(float(np.interp(c.end_m, motion.s_m, motion.time_s)))
         rows["entry_speed"].append(entry_speed)
         rows["allowed_speed"].append(c.allowed_mps)
         rows["dangerous"].append(entry_speed > c.allowed_mps)

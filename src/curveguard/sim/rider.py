@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.ndimage import gaussian_filter1d
+from scipy.ndimage import gaussian_filter1d, maximum_filter1d
 
 from curveguard.params import GRAVITY_MPS2, Vehicle
 from curveguard.road.profile import RoadProfile
@@ -143,10 +143,12 @@ def _speed_profile(
 ) -> FloatArray:
     s = road.s_m
     ds = np.diff(s)
-    cap = style.limit_factor * road.speed_limit_mps.copy()
-    kappa = np.maximum(np.abs(gaussian_filter1d(road.curvature, 3.0)), 1e-6)
-    cap = np.minimum(cap, np.sqrt(style.lateral_mps2 / kappa))
+    limit_cap = style.limit_factor * road.speed_limit_mps.copy()
+    # The tightest curvature near each station (a short corner must slow the rider too).
+    kappa = np.maximum(maximum_filter1d(np.abs(road.curvature), 7), 1e-6)
+    curve_cap = np.sqrt(style.lateral_mps2 / kappa)
     brake = np.full(s.size, style.brake_mps2)
+    overrides: list[tuple[NDArray[np.bool_], float]] = []
     for c in curves:
         if not c.too_fast:
             continue
@@ -154,11 +156,14 @@ def _speed_profile(
         # Means to enter fast (speeding on the approach where need be) and holds it to the middle ...
         entry = float(rng.uniform(*style.overspeed)) * c.allowed_mps
         approach = (s >= c.start_m - 250.0) & (s < c.start_m)
-        cap[approach] = np.maximum(cap[approach], entry)
-        cap[(s >= c.start_m) & (s < mid)] = entry
+        limit_cap[approach] = np.maximum(limit_cap[approach], entry)
+        overrides.append(((s >= c.start_m) & (s < mid), entry))
         # ... then brakes hard, inside the curve, to what it allows.
-        cap[(s >= mid) & (s <= c.end_m)] = 0.95 * c.allowed_mps
+        overrides.append(((s >= mid) & (s <= c.end_m), 0.95 * c.allowed_mps))
         brake[(s >= c.start_m) & (s <= c.end_m)] = style.hard_brake_mps2
+    cap = np.minimum(limit_cap, curve_cap)
+    for where, value in overrides:
+        cap[where] = value
     u = cap.copy()
     for i in range(1, s.size):  # accelerate
         u[i] = min(u[i], math.sqrt(u[i - 1] ** 2 + 2 * style.accel_mps2 * ds[i - 1]))

@@ -1,0 +1,226 @@
+"""A recorded ride in, a timeline out: the whole chain of DESIGN §1 over a ride folder.
+
+GPS → clean → HMM map matching → the matched route's road profile (with the DEM where given) →
+frames at 10 Hz → LNet/RNet (batched) → :class:`~curveguard.pipeline.stream.RideStream`, fed fix by
+fix and frame by frame in time order (the live path) → timeline, warnings, report and overlay.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Iterator
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from curveguard.errors import InputError
+from curveguard.params import Vehicle
+from curveguard.pipeline.stream import FrameResult, RideStream, StreamOptions, live_planner
+from curveguard.planning import Planner
+from curveguard.road.route import RouteProfile
+from curveguard.sim.rider import find_curves
+
+TIMELINE_COLUMNS = (
+    "time", "lat", "lon", "s", "way_id", "curvature", "grade", "lane_width", "speed_limit", "speed",
+    "accel", "lane_offset", "roll", "n", "level", "raw_level", "jerk_now", "status", "solve_ms",
+    "gps_valid", "vision_valid",
+)  # fmt: skip
+
+
+@dataclass(frozen=True)
+class AnalyzeOptions:
+    rate_hz: float = 10.0
+    """Frames analysed per second of video."""
+    stream: StreamOptions = field(default_factory=StreamOptions)
+    batch: int = 16
+    """Frames per perception batch."""
+    overlay: bool = True
+    keep_plans_every_s: float = 1.0
+    """Plans kept for the report: at every level change and at least this often, s."""
+
+
+@dataclass(frozen=True, eq=False)
+class Analysis:
+    results: list[FrameResult]
+    route: RouteProfile
+    warnings: list[dict[str, Any]]
+    timings_s: dict[str, float]
+    notes: list[str]
+    plans: dict[int, Any]
+    """Frame index → PlanSolution kept for the report."""
+
+    def timeline(self) -> dict[str, np.ndarray]:
+        r = self.results
+        cols: dict[str, list[Any]] = {
+            "time": [x.time_s for x in r], "lat": [x.lat for x in r], "lon": [x.lon for x in r],
+            "s": [x.s_m for x in r], "way_id": [x.way_id for x in r], "curvature": [x.curvature for x in r],
+            "grade": [x.grade for x in r], "lane_width": [x.lane_width_m for x in r],
+            "speed_limit": [x.speed_limit_mps for x in r], "speed": [x.speed_mps for x in r],
+            "accel": [x.accel_mps2 for x in r], "lane_offset": [x.lane_offset_m for x in r],
+            "roll": [x.roll_rad for x in r], "n": [x.n_m for x in r], "level": [x.level for x in r],
+            "raw_level": [x.raw_level for x in r], "jerk_now": [x.jerk_now_mps3 for x in r],
+            "status": [x.status for x in r], "solve_ms": [x.solve_ms for x in r],
+            "gps_valid": [x.gps_valid for x in r], "vision_valid": [x.vision_valid for x in r],
+        }  # fmt: skip
+        return {k: np.asarray(v) for k, v in cols.items()}
+
+
+def warning_events(results: list[FrameResult], route: RouteProfile, vehicle: Vehicle) -> list[dict[str, Any]]:
+    """Each onset of a caution or danger warning: time, place, level, the curve ahead and the lead
+    time to its entry (from the frame at which the rider reached it; NaN if the ride ended first)."""
+    curves = find_curves(route.profile, vehicle)
+    starts = np.array([c.start_m for c in curves])
+    times = np.array([r.time_s for r in results])
+    s = np.array([r.s_m for r in results])
+    events = []
+    order = {"safe": 0, "unknown": 0, "caution": 1, "danger": 2}
+    prev = "safe"
+    for i, r in enumerate(results):
+        if order[r.level] > order[prev]:
+            ahead = np.nonzero(starts >= r.s_m - 5.0)[0] if math.isfinite(r.s_m) else np.array([], int)
+            entry_t, curve = math.nan, None
+            if ahead.size:
+                curve = curves[int(ahead[0])]
+                reached = np.nonzero(np.nan_to_num(s, nan=-1e9) >= curve.start_m)[0]
+                if reached.size:
+                    entry_t = float(times[reached[0]])
+            events.append(
+                {
+                    "frame": i,
+                    "time": r.time_s,
+                    "lat": r.lat,
+                    "lon": r.lon,
+                    "s": r.s_m,
+                    "level": r.level,
+                    "jerk_now": r.jerk_now_mps3,
+                    "speed_kmh": r.speed_mps * 3.6,
+                    "curve_start_s": curve.start_m if curve else math.nan,
+                    "curve_radius_m": 1 / abs(curve.peak_curvature) if curve else math.nan,
+                    "lead_time_s": entry_t - r.time_s if math.isfinite(entry_t) else math.nan,
+                }
+            )
+        prev = r.level
+    return events
+
+
+def _events(fix_times: np.ndarray, frame_iter: Iterator[tuple[float, np.ndarray]]) -> Iterator[tuple[str, float, Any]]:
+    """Fixes and frames merged in time order (a fix at the same time as a frame comes first)."""
+    k = 0
+    for t, frame in frame_iter:
+        while k < fix_times.size and fix_times[k] <= t:
+            yield "fix", float(fix_times[k]), k
+            k += 1
+        yield "frame", t, frame
+
+
+def analyze_ride(
+    ride_dir: str | Path,
+    map_path: str | Path,
+    dem_path: str | Path | None = None,
+    *,
+    options: AnalyzeOptions = AnalyzeOptions(),
+    perception: Any = None,
+    planner: Planner | None = None,
+    overlay_path: str | Path | None = None,
+    progress: bool = True,
+) -> Analysis:
+    """Analyse a ride folder end to end (see the module docstring). ``perception`` defaults to the
+    shipped LNet and RNet; ``overlay_path`` writes the overlay video while analysing."""
+    from rich.progress import Progress
+
+    from curveguard.matching.along import profile_along_trace
+    from curveguard.road.elevation import Dem
+    from curveguard.road.maps import load_map
+    from curveguard.sources.gps import clean, read_gps
+    from curveguard.sources.ride import find_ride, time_offset_s
+    from curveguard.sources.video import iter_frames, video_info
+
+    timings: dict[str, float] = {k: 0.0 for k in ("decode", "perception", "matching", "profile", "planning", "report")}
+    notes: list[str] = []
+    ride = find_ride(ride_dir)
+    info = video_info(ride.video)
+    t0 = time.perf_counter()
+    trace, report = clean(read_gps(ride.gps))
+    if report.gaps:
+        notes.append(f"GPS: {len(report.gaps)} gap(s) longer than 5 s")
+    net = load_map(map_path)
+    dem = Dem.read(dem_path) if dem_path is not None else None
+    timings["matching"] += time.perf_counter() - t0
+    t0 = time.perf_counter()
+    route, note = profile_along_trace(net, trace, ds_m=1.0, dem=dem)
+    if note:
+        notes.append(note)
+    timings["profile"] += time.perf_counter() - t0
+    offset, how = time_offset_s(ride, info.creation_utc, trace.utc0)
+    notes.append(f"video–GPS offset {offset:+.2f} s ({how})")
+    if perception is None:
+        from curveguard.perception.infer import Perception
+
+        perception = Perception.from_files()
+    planner = planner or live_planner()
+    vehicle = ride.config.vehicle
+    stream_opts = options.stream
+    if ride.config.lane_width_m is not None:
+        stream_opts = replace(stream_opts, lane_width_m=ride.config.lane_width_m)
+    stream = RideStream(route, net.to_xy, planner, vehicle, options=stream_opts)
+    fix_video_t = trace.time_s - offset
+    results: list[FrameResult] = []
+    plans: dict[int, Any] = {}
+    overlay = None
+    if overlay_path is not None and options.overlay:
+        from curveguard.report.overlay import OverlayWriter
+
+        overlay = OverlayWriter(overlay_path, info.width_px, info.height_px, options.rate_hz, vehicle.camera_height, ride.config.camera)
+    total = int(info.duration_s * options.rate_hz) if info.duration_s > 0 else None
+    frames = iter_frames(ride.video, options.rate_hz)
+    batch: list[tuple[float, np.ndarray]] = []
+    last_kept = -math.inf
+
+    def flush() -> None:
+        nonlocal last_kept
+        if not batch:
+            return
+        t_p = time.perf_counter()
+        offsets, rolls = perception.predict([f for _, f in batch], batch_size=len(batch))
+        timings["perception"] += time.perf_counter() - t_p
+        for (t, frame), off, roll in zip(batch, offsets, rolls, strict=True):
+            while pending_fixes and pending_fixes[0][0] <= t:
+                ft, k = pending_fixes.pop(0)
+                stream.push_fix(ft, float(trace.lat[k]), float(trace.lon[k]), float(trace.speed_mps[k]))
+            t_s = time.perf_counter()
+            res = stream.push_observation(t, float(off), float(roll))
+            timings["planning"] += time.perf_counter() - t_s
+            idx = len(results)
+            changed = bool(results) and results[-1].level != res.level
+            if res.plan is not None and (changed or t - last_kept >= options.keep_plans_every_s):
+                plans[idx] = res.plan
+                last_kept = t
+            results.append(replace(res, plan=None))
+            if overlay is not None:
+                overlay.write(frame, res)
+        batch.clear()
+
+    pending_fixes: list[tuple[float, int]] = []
+    with Progress(disable=not progress, transient=True) as bar:
+        task = bar.add_task("analysing the ride", total=total)
+        t_d = time.perf_counter()
+        for kind, t, item in _events(fix_video_t, frames):
+            if kind == "fix":
+                pending_fixes.append((t, int(item)))
+                continue
+            timings["decode"] += time.perf_counter() - t_d
+            batch.append((t, item))
+            if len(batch) >= options.batch:
+                flush()
+                bar.advance(task, options.batch)
+            t_d = time.perf_counter()
+        flush()
+    if overlay is not None:
+        overlay.close()
+    if not results:
+        raise InputError(f"{ride.video}: no frames to analyse")
+    warnings = warning_events(results, route, vehicle)
+    return Analysis(results, route, warnings, timings, notes, plans)

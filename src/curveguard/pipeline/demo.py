@@ -1,0 +1,66 @@
+"""The embedded default: a simulated ride on the bundled Écrins mountain road (IGN data over its 5 m
+DEM), analysed end to end by exactly the code a real ride goes through — the video is decoded, LNet
+and RNet read it, the GPX is map-matched, the matched route is profiled, planned and warned on —
+then scored against the simulation's ground truth."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from importlib.resources import files
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from curveguard.errors import InputError
+
+SEEDS = range(1, 40)
+
+
+def bundled_road() -> tuple[Path, Path]:
+    """The bundled map layer and DEM (see ``curveguard/data/ecrins/README.md`` for the attribution)."""
+    root = Path(str(files("curveguard") / "data" / "ecrins"))
+    return root / "roads.geojson", root / "dem_5m_lamb93.tif"
+
+
+def choose_seed(seconds: float, opts: Any) -> int:
+    """The first seed whose ride has at least one safe and one dangerous curve approach (checked on
+    GPS and ground truth only, which is quick)."""
+    import tempfile
+
+    from curveguard.pipeline.quality import read_curves
+    from curveguard.sim.ride import write_ride
+
+    roads, dem = bundled_road()
+    with tempfile.TemporaryDirectory(prefix="curveguard-demo-") as tmp:
+        for seed in SEEDS:
+            write_ride(tmp, replace(opts, video=False), seed, map_path=roads, dem_path=dem, progress=False)
+            curves = read_curves(tmp)
+            dangerous = curves["dangerous"].astype(bool)
+            if dangerous.any() and (~dangerous).any() and curves["entry_time"][dangerous].min() > 12.0:
+                return seed
+    raise InputError("no demo ride with both a safe and a dangerous approach was found")
+
+
+def run_demo(out_dir: str | Path, seconds: float = 60.0, width_px: int = 480, height_px: int = 270, fps: float = 15.0) -> dict[str, Any]:
+    """Simulate, analyse, report; returns paths and the warning quality against the truth."""
+    from curveguard.params import Camera
+    from curveguard.pipeline.analyze import analyze_ride
+    from curveguard.pipeline.output import write_outputs
+    from curveguard.pipeline.quality import read_curves, warning_quality
+    from curveguard.sim.ride import RideOptions, write_ride
+    from curveguard.sim.rider import RiderStyle
+
+    out = Path(out_dir)
+    ride_dir, analysis_dir = out / "ride", out / "analysis"
+    cam = Camera(width_px=width_px, height_px=height_px, hfov_rad=math.radians(110), distortion=-0.15, pitch_rad=math.radians(5))
+    opts = RideOptions(seconds=seconds, fps=fps, camera=cam, rider=RiderStyle(danger_share=0.4))
+    seed = choose_seed(seconds, opts)
+    roads, dem = bundled_road()
+    write_ride(ride_dir, opts, seed, map_path=roads, dem_path=dem)
+    analysis = analyze_ride(ride_dir, roads, dem, overlay_path=analysis_dir / "overlay.mp4")
+    paths = write_outputs(analysis, analysis_dir)
+    tl = analysis.timeline()
+    quality = warning_quality(tl["time"], tl["level"], tl["speed"], read_curves(ride_dir))
+    return {"seed": seed, "ride": ride_dir, "paths": paths, "quality": quality, "analysis": analysis}

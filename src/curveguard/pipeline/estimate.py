@@ -1,0 +1,150 @@
+"""Causal state estimation along a known route: where on the route the bike is, how fast, and its
+attitude from the camera (DESIGN §2).
+
+Position: each fix is projected onto the route near the predicted arc length (a local search, so a
+route passing close to itself is not confused), and a constant-acceleration Kalman filter on
+(s, u, a) — white jerk as process noise — fuses the projected arc lengths and, where the receiver
+gives it, its speed over ground (Bar-Shalom et al., *Estimation with Applications to Tracking and
+Navigation*, 2001, §6.3). Between fixes it predicts, so every video frame gets s, u and a.
+Attitude: LNet's offset and RNet's roll through first-order low-pass filters; roll rate and the
+drift of the lateral position (the local heading) from their filtered differences.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from curveguard.errors import InputError
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class EstimatorOptions:
+    gps_sigma_m: float = 4.0
+    """Error of one fix along the road after projection, m."""
+    speed_sigma_mps: float = 0.5
+    """Error of the receiver's speed over ground, m/s."""
+    jerk_psd: float = 0.3
+    """Spectral density of the white jerk driving the filter, (m/s³)²/Hz."""
+    search_back_m: float = 60.0
+    search_ahead_m: float = 200.0
+    max_offroute_m: float = 40.0
+    """A fix farther than this from the route is ignored."""
+    max_fix_age_s: float = 4.0
+    """Without a fix for this long the position is no longer valid."""
+    roll_tau_s: float = 0.15
+    offset_tau_s: float = 0.3
+
+    def __post_init__(self) -> None:
+        for name in ("gps_sigma_m", "speed_sigma_mps", "jerk_psd", "max_fix_age_s"):
+            if not getattr(self, name) > 0:
+                raise InputError(f"EstimatorOptions.{name} must be positive")
+
+
+class RouteProjector:
+    """Arc length along a route polyline (plane metres, 1 m apart or so) of points near it."""
+
+    def __init__(self, s_m: FloatArray, x_m: FloatArray, y_m: FloatArray) -> None:
+        self.s, self.x, self.y = s_m, x_m, y_m
+        seg = np.hypot(np.diff(x_m), np.diff(y_m))
+        self._dx, self._dy = np.diff(x_m), np.diff(y_m)
+        self._len2 = np.maximum(seg * seg, 1e-12)
+
+    def project(self, x: float, y: float, lo_m: float = -np.inf, hi_m: float = np.inf) -> tuple[float, float]:
+        """(s, distance) of the nearest point of the route between arc lengths lo_m and hi_m."""
+        i0 = max(int(np.searchsorted(self.s, lo_m)) - 1, 0)
+        i1 = min(int(np.searchsorted(self.s, hi_m)) + 1, self.s.size - 1)
+        if i1 <= i0:
+            i0, i1 = max(i1 - 1, 0), max(i1, 1)
+        px, py = self.x[i0:i1], self.y[i0:i1]
+        dx, dy = self._dx[i0:i1], self._dy[i0:i1]
+        t = np.clip(((x - px) * dx + (y - py) * dy) / self._len2[i0:i1], 0.0, 1.0)
+        qx, qy = px + t * dx, py + t * dy
+        d = np.hypot(x - qx, y - qy)
+        k = int(np.argmin(d))
+        s = self.s[i0 + k] + t[k] * (self.s[i0 + k + 1] - self.s[i0 + k])
+        return float(s), float(d[k])
+
+
+class AlongTrackFilter:
+    """Kalman filter of (s, u, a) along the route, fed by fixes, queried at any later time."""
+
+    def __init__(self, opts: EstimatorOptions) -> None:
+        self.opts = opts
+        self.x: FloatArray | None = None
+        self.P = np.diag([opts.gps_sigma_m**2, 25.0, 4.0])
+        self.t = -np.inf
+        self.last_fix_t = -np.inf
+
+    def _predicted(self, dt: float) -> tuple[FloatArray, FloatArray]:
+        assert self.x is not None
+        F = np.array([[1, dt, dt * dt / 2], [0, 1, dt], [0, 0, 1]])
+        q = self.opts.jerk_psd
+        Q = q * np.array(
+            [[dt**5 / 20, dt**4 / 8, dt**3 / 6], [dt**4 / 8, dt**3 / 3, dt**2 / 2], [dt**3 / 6, dt**2 / 2, dt]]
+        )
+        return F @ self.x, F @ self.P @ F.T + Q
+
+    def predict_s(self, t: float) -> float | None:
+        if self.x is None:
+            return None
+        return float(self._predicted(max(t - self.t, 0.0))[0][0])
+
+    def update(self, t: float, s_m: float, speed_mps: float = math.nan) -> None:
+        if self.x is None:
+            u0 = speed_mps if math.isfinite(speed_mps) else 10.0
+            self.x = np.array([s_m, u0, 0.0])
+            self.P = np.diag([self.opts.gps_sigma_m**2, 4.0 if math.isfinite(speed_mps) else 100.0, 4.0])
+            self.t = self.last_fix_t = t
+            return
+        x, P = self._predicted(max(t - self.t, 0.0))
+        rows, z, r = [[1.0, 0.0, 0.0]], [s_m], [self.opts.gps_sigma_m**2]
+        if math.isfinite(speed_mps):
+            rows.append([0.0, 1.0, 0.0])
+            z.append(speed_mps)
+            r.append(self.opts.speed_sigma_mps**2)
+        H = np.array(rows)
+        S = H @ P @ H.T + np.diag(r)
+        K = P @ H.T @ np.linalg.inv(S)
+        self.x = x + K @ (np.asarray(z) - H @ x)
+        self.P = (np.eye(3) - K @ H) @ P
+        self.t = self.last_fix_t = t
+
+    def state(self, t: float) -> tuple[float, float, float, bool]:
+        """(s, u, a, valid) at time t (prediction from the last fix; invalid before the first fix,
+        after a long gap, or while the speed is not yet observed)."""
+        if self.x is None:
+            return math.nan, math.nan, math.nan, False
+        x, P = self._predicted(max(t - self.t, 0.0))
+        # 1 Hz fixes of 4 m give a speed error of about 2–3 m/s between fixes (steady state at
+        # jerk_psd 0.3); a speed less certain than 4 m/s (1σ) is not planned on.
+        valid = (t - self.last_fix_t) <= self.opts.max_fix_age_s and P[1, 1] < 16.0
+        return float(x[0]), max(float(x[1]), 0.0), float(x[2]), bool(valid)
+
+
+@dataclass
+class LowPass:
+    """y ← y + (1 − e^(−Δt/τ))·(x − y); also the filtered rate of change."""
+
+    tau_s: float
+    value: float = math.nan
+    rate: float = 0.0
+    t: float = math.nan
+
+    def __call__(self, x: float, t: float) -> float:
+        if not math.isfinite(x):
+            return self.value
+        if not math.isfinite(self.value):
+            self.value, self.t, self.rate = x, t, 0.0
+            return x
+        dt = max(t - self.t, 1e-6)
+        gain = 1.0 - math.exp(-dt / self.tau_s) if self.tau_s > 0 else 1.0
+        new = self.value + gain * (x - self.value)
+        self.rate += (1.0 - math.exp(-dt / max(self.tau_s * 2, 1e-6))) * ((new - self.value) / dt - self.rate)
+        self.value, self.t = new, t
+        return new

@@ -1,0 +1,82 @@
+"""How good the warnings are, against a simulated ride's ground truth (``curves.parquet``).
+
+A dangerous approach (entered faster than the curve allows at the vehicle's limits) is *warned* if
+the shown level was danger at some moment between ``window_s`` and ``lead_s`` seconds before the
+curve's entry; its lead time is entry time minus the first such moment. A danger onset that is
+neither in a dangerous approach's window nor inside a dangerous curve (entry to exit) is a *false*
+danger; false dangers are counted per 100 km ridden outside those windows and curves.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+
+@dataclass(frozen=True)
+class WarningQuality:
+    dangerous: int
+    warned: int
+    """Dangerous approaches with danger shown at least ``lead_s`` before entry."""
+    warned_any: int
+    """Dangerous approaches with danger shown at any time in the window before entry."""
+    lead_times_s: tuple[float, ...]
+    false_dangers: int
+    safe_km: float
+
+    @property
+    def warned_share(self) -> float:
+        return self.warned / self.dangerous if self.dangerous else float("nan")
+
+    @property
+    def median_lead_s(self) -> float:
+        return float(np.median(self.lead_times_s)) if self.lead_times_s else float("nan")
+
+    @property
+    def false_per_100km(self) -> float:
+        return 100.0 * self.false_dangers / self.safe_km if self.safe_km > 0 else float("nan")
+
+
+def read_curves(ride_dir: str | Path) -> dict[str, NDArray]:
+    import pyarrow.parquet as pq
+
+    table = pq.read_table(Path(ride_dir) / "curves.parquet")
+    return {k: np.asarray(v) for k, v in table.to_pydict().items()}
+
+
+def warning_quality(
+    time_s: NDArray[np.float64],
+    level: NDArray[np.str_],
+    speed_mps: NDArray[np.float64],
+    curves: dict[str, NDArray],
+    *,
+    lead_s: float = 3.0,
+    window_s: float = 15.0,
+) -> WarningQuality:
+    """Score one ride's shown levels (per frame) against its curve truth."""
+    danger = level == "danger"
+    onsets = time_s[1:][danger[1:] & ~danger[:-1]]
+    if danger.size and danger[0]:
+        onsets = np.r_[time_s[0], onsets]
+    bad = curves["dangerous"].astype(bool) if curves["curve"].size else np.zeros(0, bool)
+    entries = curves["entry_time"][bad] if bad.size else np.zeros(0)
+    exits = curves["exit_time"][bad] if bad.size else np.zeros(0)
+    warned, warned_any, leads = 0, 0, []
+    for entry in entries:
+        inside = (time_s >= entry - window_s) & (time_s <= entry) & danger
+        if inside.any():
+            warned_any += 1
+            first = float(time_s[inside][0])
+            if entry - first >= lead_s:
+                warned += 1
+            leads.append(entry - first)
+    false = sum(1 for t in onsets if not ((t >= entries - window_s) & (t <= exits)).any())
+    dt = np.diff(time_s, append=time_s[-1] if time_s.size else 0.0)
+    in_window = np.zeros(time_s.size, bool)
+    for entry, leave in zip(entries, exits, strict=True):
+        in_window |= (time_s >= entry - window_s) & (time_s <= leave)
+    safe_km = float(np.nansum(speed_mps * dt * ~in_window)) / 1000.0
+    return WarningQuality(int(entries.size), warned, warned_any, tuple(leads), false, safe_km)

@@ -1,0 +1,205 @@
+"""The live path: one GPS fix and one frame at a time in, the current warning out.
+
+:class:`RideStream` holds the route's road profile, the estimators, the built-once warm-started
+planner and the warning state. ``push_fix`` feeds the along-track filter; ``push_frame`` (or
+``push_observation``, with LNet/RNet already run on a batch) estimates the rider state at the frame's
+time (DESIGN §2: n(0) = b_r/2 + offset − h_c·sin φ), plans the road ahead and returns a
+:class:`FrameResult`. Every step is causal: nothing after the frame's time is used, so offline
+analysis (``analyze``) goes through exactly this path.
+
+The yaw rate is taken as the steady-turn value g·tan φ / u of the estimated roll, which keeps the
+start state consistent with the model's roll dynamics (a noisy independent yaw rate would start the
+plan far from balance and ask for violent corrections that are not the rider's).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from curveguard.errors import StartStateError
+from curveguard.params import GRAVITY_MPS2, CostWeights, Vehicle
+from curveguard.pipeline.estimate import AlongTrackFilter, EstimatorOptions, LowPass, RouteProjector
+from curveguard.planning import Planner, PlannerOptions, PlanProblem, PlanSolution, RiderState
+from curveguard.planning.warning import Level, WarningPolicy, WarningState, classify
+from curveguard.road.route import RouteProfile
+
+UNKNOWN = "unknown"
+"""The level of a frame where no plan could be made (no position yet, a GPS gap, a stop)."""
+
+
+@dataclass(frozen=True)
+class StreamOptions:
+    horizon_m: float = 300.0
+    """Look-ahead of each plan, m (200–500 is the paper's range)."""
+    ds_m: float = 2.0
+    """Planner grid step, m."""
+    estimator: EstimatorOptions = field(default_factory=EstimatorOptions)
+    policy: WarningPolicy = field(default_factory=WarningPolicy)
+    lane_width_m: float | None = None
+    """Overrides the map's lane width."""
+    max_offset_m: float = 1.6
+    """Lane offsets beyond this (m) are not believed: the lane centre is used instead."""
+    limit_policy: str = "tolerant"
+    """``map``: plan against the map's speed limits as the paper does, so riding over the limit is by
+    itself a warning; ``tolerant``: limits below the rider's current speed (plus ``limit_margin_mps``)
+    are raised to it, so only what the road's geometry demands warns (speed estimates from 1 Hz GPS
+    wander by 2–3 m/s, which against a hard limit raises false alarms)."""
+    limit_margin_mps: float = 1.0
+
+
+@dataclass(frozen=True, eq=False)
+class FrameResult:
+    time_s: float
+    s_m: float
+    speed_mps: float
+    accel_mps2: float
+    lane_offset_m: float
+    roll_rad: float
+    n_m: float
+    lat: float
+    lon: float
+    way_id: int
+    curvature: float
+    grade: float
+    lane_width_m: float
+    speed_limit_mps: float
+    level: str
+    raw_level: str
+    jerk_now_mps3: float
+    status: str
+    solve_ms: float
+    gps_valid: bool
+    vision_valid: bool
+    plan: PlanSolution | None = field(default=None, repr=False)
+
+
+def live_planner(max_cpu_s: float = 0.3, max_iter: int = 150) -> Planner:
+    """The planner for frame-by-frame use: IPOPT with a bound on each solve's time and iterations,
+    so that the latency per frame is bounded (a solve cut short holds the last level)."""
+    return Planner(PlannerOptions(max_iter=max_iter, extra={"ipopt.max_cpu_time": max_cpu_s}))
+
+
+class RideStream:
+    """Warnings for one ride along a route, one frame at a time."""
+
+    def __init__(
+        self,
+        route: RouteProfile,
+        to_xy: Callable[[NDArray[np.float64], NDArray[np.float64]], tuple[NDArray[np.float64], NDArray[np.float64]]],
+        planner: Planner,
+        vehicle: Vehicle = Vehicle(),
+        weights: CostWeights = CostWeights(),
+        options: StreamOptions = StreamOptions(),
+    ) -> None:
+        self.route, self.to_xy, self.planner = route, to_xy, planner
+        self.vehicle, self.weights, self.options = vehicle, weights, options
+        x, y = to_xy(route.lon, route.lat)
+        self.projector = RouteProjector(route.profile.s_m, np.asarray(x), np.asarray(y))
+        self.track = AlongTrackFilter(options.estimator)
+        self.roll = LowPass(options.estimator.roll_tau_s)
+        self.offset = LowPass(options.estimator.offset_tau_s)
+        self.warning = WarningState(options.policy)
+        self._last_plan: PlanSolution | None = None
+        self._last_plan_s = math.nan
+        self._last_raw: Level | None = None
+
+    def push_fix(self, time_s: float, lat: float, lon: float, speed_mps: float = math.nan) -> bool:
+        """Feed one fix (time on the video's clock); False if it was too far from the route."""
+        x, y = self.to_xy(np.array([lon]), np.array([lat]))
+        opts = self.options.estimator
+        s_pred = self.track.predict_s(time_s)
+        if s_pred is None or time_s - self.track.last_fix_t > opts.max_fix_age_s:
+            s, d = self.projector.project(float(x[0]), float(y[0]))
+        else:
+            s, d = self.projector.project(float(x[0]), float(y[0]), s_pred - opts.search_back_m, s_pred + opts.search_ahead_m)
+        if d > opts.max_offroute_m:
+            return False
+        self.track.update(time_s, s, speed_mps)
+        return True
+
+    def push_observation(self, time_s: float, lane_offset_m: float, roll_rad: float) -> FrameResult:
+        """One frame whose LNet/RNet outputs are known (NaN where there are none)."""
+        prof = self.route.profile
+        s, u, a_meas, gps_ok = self.track.state(time_s)
+        vision_ok = math.isfinite(lane_offset_m) and math.isfinite(roll_rad) and abs(lane_offset_m) <= self.options.max_offset_m
+        roll = self.roll(roll_rad if math.isfinite(roll_rad) else 0.0, time_s)
+        offset = self.offset(lane_offset_m if vision_ok else 0.0, time_s)
+        s_clip = float(np.clip(s, prof.s_m[0], prof.s_m[-1])) if math.isfinite(s) else float(prof.s_m[0])
+        here = prof.at(np.array([s_clip]))
+        width = self.options.lane_width_m or float(here["width_m"][0])
+        grade = float(here["grade"][0])
+        h = self.vehicle.camera_height
+        n = width / 2 + offset - h * math.sin(roll)
+        idx = min(int(np.searchsorted(prof.s_m, s_clip)), prof.s_m.size - 1)
+        common = {
+            "time_s": time_s,
+            "s_m": s,
+            "speed_mps": u,
+            "accel_mps2": a_meas,
+            "lane_offset_m": lane_offset_m,
+            "roll_rad": roll,
+            "n_m": n,
+            "lat": float(self.route.lat[idx]),
+            "lon": float(self.route.lon[idx]),
+            "way_id": int(self.route.way_id[idx]),
+            "curvature": float(here["curvature"][0]),
+            "grade": grade,
+            "lane_width_m": width,
+            "speed_limit_mps": float(here["speed_limit_mps"][0]),
+            "gps_valid": gps_ok,
+            "vision_valid": vision_ok,
+        }
+        if not gps_ok or u < max(self.options.policy.min_speed_mps, 2.0):
+            level = self.warning.update(time_s, Level.SAFE, 0.0)
+            why = "no position" if not gps_ok else "too slow to plan"
+            return FrameResult(**common, level=UNKNOWN if not gps_ok else str(level), raw_level=UNKNOWN, jerk_now_mps3=math.nan, status=why, solve_ms=0.0)
+        alpha = float(np.clip(self.offset.rate / max(u, 1.0), -0.15, 0.15)) if vision_ok else 0.0
+        state = RiderState(
+            n=float(np.clip(n, 0.05, width - 0.05)),
+            heading=alpha,
+            roll=float(np.clip(roll, -1.0, 1.0)),
+            speed=float(u),
+            yaw_rate=GRAVITY_MPS2 * math.tan(float(np.clip(roll, -1.0, 1.0))) / u,
+            roll_rate=float(np.clip(self.roll.rate, -1.0, 1.0)),
+            accel=float(np.clip(a_meas + GRAVITY_MPS2 * grade, -8.0, 6.0)),
+        )
+        road = prof.ahead(s_clip, self.options.horizon_m, self.options.ds_m, pad=True)
+        if self.options.lane_width_m is not None:
+            road = road.with_(width_m=np.full(road.n_samples, self.options.lane_width_m))
+        if self.options.limit_policy == "tolerant":
+            road = road.with_(speed_limit_mps=np.maximum(road.speed_limit_mps, u + self.options.limit_margin_mps))
+        t0 = time.perf_counter()
+        try:
+            warm = self._last_plan
+            shift = s_clip - self._last_plan_s if warm is not None else 0.0
+            sol = self.planner.solve(PlanProblem(road, state, self.vehicle, self.weights), warm_start=warm, shift_m=shift)
+        except StartStateError as exc:
+            level = self.warning.update(time_s, Level.SAFE, u)
+            return FrameResult(**common, level=str(level), raw_level=UNKNOWN, jerk_now_mps3=math.nan, status=f"not planned: {exc}", solve_ms=0.0)
+        ms = 1000 * (time.perf_counter() - t0)
+        if sol.solved:
+            self._last_plan, self._last_plan_s = sol, s_clip
+        else:
+            self._last_plan = None
+        # The paper's rule: the level is that of j_x*(0). A plan that only exists by leaving the lane
+        # or the tyres' grip is danger; riding over the speed limit alone is not a curve warning.
+        tol = self.planner.options.violation_tol
+        violated = any(sol.violations.get(k, 0.0) > tol for k in ("lane_left", "lane_right", "gg"))
+        raw = classify(sol.jerk_now_mps3, solved=sol.solved, violated=violated, thresholds=self.planner.thresholds)
+        if not sol.solved and "Maximum" in sol.status and self._last_raw is not None:
+            raw = self._last_raw  # out of time or iterations: hold the last level for this frame
+        self._last_raw = raw
+        level = self.warning.update(time_s, raw, u)
+        return FrameResult(**common, level=str(level), raw_level=str(raw), jerk_now_mps3=sol.jerk_now_mps3, status=sol.status, solve_ms=ms, plan=sol)
+
+    def push_frame(self, time_s: float, frame: NDArray[np.uint8], perception: object) -> FrameResult:
+        """One video frame: LNet and RNet (a :class:`~curveguard.perception.infer.Perception`) run
+        on it, then :meth:`push_observation`."""
+        offsets, rolls = perception.predict([frame])  # type: ignore[attr-defined]
+        return self.push_observation(time_s, float(offsets[0]), float(rolls[0]))

@@ -1,0 +1,124 @@
+"""A ride folder (DESIGN §5): the video, one GPS file (or a GoPro MP4 carrying both) and ride.toml.
+
+``ride.toml`` (all optional)::
+
+    [camera]            # Camera.from_dict: height_m, hfov_deg, pitch_deg, distortion, …
+    height_m = 1.1
+    [time]
+    offset_s = 0.0      # GPS time (from its first fix) = video time + offset
+    [lane]
+    width_m = 3.5       # overrides the map's lane width
+    [vehicle]           # Vehicle fields, e.g. mass = 250
+"""
+
+from __future__ import annotations
+
+import datetime as dt
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from curveguard.errors import InputError, RideError
+from curveguard.params import Camera, Vehicle
+
+VIDEO_SUFFIXES = (".mp4", ".mov", ".mkv", ".avi", ".m4v", ".webm")
+GPS_SUFFIXES = (".gpx", ".fit", ".nmea", ".csv")
+
+
+@dataclass(frozen=True)
+class RideConfig:
+    camera: Camera = field(default_factory=Camera)
+    offset_s: float | None = None
+    """GPS time = video time + offset, s; None: from the files (GoPro: 0; else creation times)."""
+    lane_width_m: float | None = None
+    vehicle: Vehicle = field(default_factory=Vehicle)
+
+
+@dataclass(frozen=True)
+class RideFolder:
+    root: Path
+    video: Path
+    gps: Path
+    """The GPS file; the video itself for a GoPro MP4 with GPS in its GPMF track."""
+    config: RideConfig
+
+    @property
+    def gps_in_video(self) -> bool:
+        return self.gps == self.video
+
+
+def read_config(path: Path) -> RideConfig:
+    if not path.is_file():
+        return RideConfig()
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise RideError(f"{path}: not valid TOML ({exc})") from None
+    known = {"camera", "time", "lane", "vehicle", "simulation"}
+    unknown = sorted(set(data) - known)
+    if unknown:
+        raise RideError(f"{path}: unknown section(s) {', '.join(unknown)}; known: {', '.join(sorted(known))}")
+    try:
+        camera = Camera.from_dict(data.get("camera"))
+        vehicle = Vehicle.from_dict(data.get("vehicle"))
+    except InputError as exc:
+        raise RideError(f"{path}: {exc}") from None
+    offset = data.get("time", {}).get("offset_s")
+    width = data.get("lane", {}).get("width_m")
+    for name, value in (("time.offset_s", offset), ("lane.width_m", width)):
+        if value is not None and (isinstance(value, bool) or not isinstance(value, int | float)):
+            raise RideError(f"{path}: {name} must be a number, got {value!r}")
+    if width is not None and not 2.0 <= width <= 6.0:
+        raise RideError(f"{path}: lane.width_m must be within 2 … 6 m, got {width}")
+    if camera.height_m != vehicle.camera_height and "camera" in data and "height_m" in data["camera"]:
+        vehicle = Vehicle.from_dict({**vehicle.to_dict(), "camera_height": camera.height_m})
+    return RideConfig(camera, None if offset is None else float(offset), None if width is None else float(width), vehicle)
+
+
+def _has_gpmf(video: Path) -> bool:
+    from curveguard.sources.gps import read_gopro_mp4
+
+    try:
+        read_gopro_mp4(video)
+    except InputError:
+        return False
+    return True
+
+
+def find_ride(root: str | Path) -> RideFolder:
+    """The video, GPS file and configuration of a ride folder."""
+    root = Path(root)
+    if not root.is_dir():
+        raise RideError(f"ride folder not found: {root}")
+    files = sorted(p for p in root.iterdir() if p.is_file() and not p.name.startswith("."))
+    videos = [p for p in files if p.suffix.lower() in VIDEO_SUFFIXES and p.stem != "overlay"]
+    preferred = [p for p in videos if p.stem == "video"]
+    if not videos:
+        raise RideError(f"{root}: no video (one of {', '.join(VIDEO_SUFFIXES)})")
+    video = (preferred or videos)[0]
+    gps_files = [p for p in files if p.suffix.lower() in GPS_SUFFIXES and p.stem not in ("timeline", "truth")]
+    if len(gps_files) > 1:
+        names = ", ".join(p.name for p in gps_files)
+        raise RideError(f"{root}: more than one GPS file ({names}); keep one")
+    if gps_files:
+        gps = gps_files[0]
+    elif video.suffix.lower() == ".mp4" and _has_gpmf(video):
+        gps = video
+    else:
+        raise RideError(f"{root}: no GPS file ({', '.join(GPS_SUFFIXES)}) and no GPS in the video")
+    return RideFolder(root, video, gps, read_config(root / "ride.toml"))
+
+
+def time_offset_s(
+    ride: RideFolder, video_utc: dt.datetime | None, gps_utc: dt.datetime | None
+) -> tuple[float, str]:
+    """GPS time = video time + offset; and how it was found."""
+    if ride.config.offset_s is not None:
+        return ride.config.offset_s, "ride.toml"
+    if ride.gps_in_video:
+        return 0.0, "GoPro container"
+    if video_utc is not None and gps_utc is not None:
+        offset = (video_utc - gps_utc).total_seconds()
+        if abs(offset) < 6 * 3600:
+            return offset, "creation times"
+    return 0.0, "assumed 0 (no ride.toml offset and no usable creation times)"

@@ -1,0 +1,44 @@
+"""Along-track filter and route projection against known motion."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from curveguard.pipeline.estimate import AlongTrackFilter, EstimatorOptions, LowPass, RouteProjector
+
+
+def test_filter_tracks_a_constant_acceleration_through_noise() -> None:
+    rng = np.random.default_rng(0)
+    f = AlongTrackFilter(EstimatorOptions(gps_sigma_m=3.0))
+    for k in range(120):
+        t = float(k)
+        f.update(t, 15.0 * t + 0.05 * t * t + rng.normal(0, 3.0))
+    s, u, a, valid = f.state(119.5)
+    assert valid
+    assert s == pytest.approx(15 * 119.5 + 0.05 * 119.5**2, abs=6.0)
+    assert u == pytest.approx(15 + 0.1 * 119.5, abs=1.5)
+    assert a == pytest.approx(0.1, abs=0.3)
+    assert not f.state(119.0 + 10.0)[3]  # a long gap: no longer valid
+
+
+def test_projector_finds_the_arc_length_and_respects_the_window() -> None:
+    # A hairpin: out along y = 0, back along y = 10.
+    s = np.arange(0.0, 231.0)
+    x = np.where(s <= 100, s, np.where(s <= 130, 100 + 5 * np.sin((s - 100) / 30 * math.pi), 230 - s))
+    y = np.where(s <= 100, 0.0, np.where(s <= 130, 5 - 5 * np.cos((s - 100) / 30 * math.pi), 10.0))
+    proj = RouteProjector(s, x, y)
+    assert proj.project(40.0, 1.0)[0] == pytest.approx(40.0, abs=0.1)
+    # The same place seen on the way back (s ≈ 190) when the search is held near there.
+    s_back, d = proj.project(40.0, 4.0, 150.0, 230.0)
+    assert s_back == pytest.approx(190.0, abs=0.1) and d == pytest.approx(6.0, abs=0.1)
+
+
+def test_low_pass_settles_and_measures_the_rate() -> None:
+    lp = LowPass(tau_s=0.2)
+    for k in range(200):
+        lp(0.5 * k * 0.05, k * 0.05)
+    assert lp.rate == pytest.approx(0.5, abs=0.02)
+    assert lp.value == pytest.approx(0.5 * 199 * 0.05 - 0.5 * 0.2, abs=0.02)  # lags by rate·τ

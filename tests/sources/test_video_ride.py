@@ -1,0 +1,79 @@
+"""Video frames at the analysis rate, and ride folders with their configuration and errors."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from curveguard.errors import RideError, VideoError
+from curveguard.sources.ride import find_ride, read_config, time_offset_s
+from curveguard.sources.video import iter_frames, video_info
+
+
+def _write_video(path: Path, n: int, fps: int = 30) -> None:
+    import av
+
+    with av.open(str(path), mode="w", format="mp4") as c:
+        st = c.add_stream("libx264", rate=fps)
+        st.width, st.height, st.pix_fmt = 64, 48, "yuv420p"
+        for k in range(n):
+            img = np.full((48, 64, 3), (k * 7) % 256, np.uint8)
+            for p in st.encode(av.VideoFrame.from_ndarray(img, format="rgb24")):
+                c.mux(p)
+        for p in st.encode(None):
+            c.mux(p)
+
+
+def test_frames_at_10_hz_from_30_fps(tmp_path: Path) -> None:
+    video = tmp_path / "video.mp4"
+    _write_video(video, 90)
+    info = video_info(video)
+    assert (info.width_px, info.height_px, info.fps, info.frames) == (64, 48, 30.0, 90)
+    times = [t for t, _ in iter_frames(video, 10.0)]
+    assert len(times) == 30
+    assert times == pytest.approx(np.arange(30) / 10.0, abs=1e-9)
+    # Slower video than the rate: each frame at most once.
+    slow = [t for t, _ in iter_frames(video, 60.0)]
+    assert len(slow) == len(set(slow)) == 90
+
+
+def test_bad_videos_give_one_clear_error(tmp_path: Path) -> None:
+    empty = tmp_path / "empty.mp4"
+    empty.write_bytes(b"")
+    with pytest.raises(VideoError, match="not a readable video"):
+        video_info(empty)
+    with pytest.raises(VideoError, match="not found"):
+        video_info(tmp_path / "none.mp4")
+    junk = tmp_path / "junk.mp4"
+    junk.write_bytes(b"\x00\x00\x00\x18ftypmp42" + bytes(200))
+    with pytest.raises(VideoError):
+        list(iter_frames(junk))
+
+
+def test_ride_folder_and_its_config(tmp_path: Path) -> None:
+    _write_video(tmp_path / "video.mp4", 3)
+    with pytest.raises(RideError, match="no GPS file"):
+        find_ride(tmp_path)
+    (tmp_path / "ride.gpx").write_text("<gpx/>")
+    (tmp_path / "ride.toml").write_text("[camera]\nheight_m = 1.3\nhfov_deg = 120\n[time]\noffset_s = 2.5\n")
+    ride = find_ride(tmp_path)
+    assert ride.video.name == "video.mp4" and ride.gps.name == "ride.gpx"
+    assert ride.config.camera.hfov_rad == pytest.approx(math.radians(120))
+    assert ride.config.vehicle.camera_height == 1.3
+    assert time_offset_s(ride, None, None) == (2.5, "ride.toml")
+    (tmp_path / "other.csv").write_text("time,lat,lon\n")
+    with pytest.raises(RideError, match="more than one GPS file"):
+        find_ride(tmp_path)
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [("[camera\n", "not valid TOML"), ("[wheels]\n", "unknown section"), ("[lane]\nwidth_m = 9\n", "lane.width_m")],
+)
+def test_bad_ride_toml_is_refused(tmp_path: Path, text: str, message: str) -> None:
+    (tmp_path / "ride.toml").write_text(text)
+    with pytest.raises(RideError, match=message):
+        read_config(tmp_path / "ride.toml")

@@ -19,7 +19,7 @@ from rich.table import Table
 
 from curveguard._io import atomic_open
 from curveguard.errors import CurveguardError, InputError
-from curveguard.planning import Planner, PlannerOptions, PlanProblem, PlanSolution
+from curveguard.planning import Planner, PlannerOptions, PlanSolution
 from curveguard.planning.scenario import load_scenario_file, parse_scenario, solution_to_json
 
 app = typer.Typer(
@@ -107,7 +107,9 @@ def plan(
 
 @app.command()
 def demo(
-    out_dir: Annotated[Path, typer.Option("--out", help="Folder for the ride and its analysis.")] = Path("out/demo"),
+    out_dir: Annotated[Path, typer.Option("--out", help="Folder for the ride and its analysis.")] = Path(
+        "out/demo"
+    ),
     seconds: Annotated[float, typer.Option(help="Length of the simulated ride, s.")] = 60.0,
 ) -> None:
     """The main job on the embedded default: a simulated ride on the bundled Écrins mountain road,
@@ -117,10 +119,22 @@ def demo(
     result = run_demo(out_dir, seconds=seconds)
     q = result["quality"]
     analysis = result["analysis"]
-    table = Table(title="curveguard demo: a simulated ride on the Écrins mountain road (IGN)", show_header=False)
-    table.add_row("ride", f"{analysis.results[-1].time_s:.0f} s, {analysis.route.profile.length_m / 1000:.2f} km, seed {result['seed']}")
-    table.add_row("warnings shown", f"{len(analysis.warnings)} ({sum(w['level'] == 'danger' for w in analysis.warnings)} danger)")
-    table.add_row("dangerous approaches (truth)", f"{q.dangerous}, warned ≥ 3 s ahead: {q.warned}, at all: {q.warned_any}")
+    table = Table(
+        title="curveguard demo: a simulated ride on the Écrins mountain road (IGN)", show_header=False
+    )
+    table.add_row(
+        "ride",
+        f"{analysis.results[-1].time_s:.0f} s, {analysis.route.profile.length_m / 1000:.2f} km, "
+        f"seed {result['seed']}",
+    )
+    table.add_row(
+        "warnings shown",
+        f"{len(analysis.warnings)} ({sum(w['level'] == 'danger' for w in analysis.warnings)} danger)",
+    )
+    table.add_row(
+        "dangerous approaches (truth)",
+        f"{q.dangerous}, warned ≥ 3 s ahead: {q.warned}, at all: {q.warned_any}",
+    )
     table.add_row("median lead time", f"{q.median_lead_s:.1f} s")
     table.add_row("false dangers", f"{q.false_dangers} over {q.safe_km:.2f} km of safe riding")
     table.add_row("time per stage", ", ".join(f"{k} {v:.1f} s" for k, v in analysis.timings_s.items()))

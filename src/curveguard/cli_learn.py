@@ -130,16 +130,22 @@ def export_cmd(
     out.print(f"wrote {out_path}")
 
 
-
-
 def analyze_cmd(
-    ride_dir: Annotated[Path, typer.Argument(help="Ride folder: video, one GPS file (or a GoPro MP4), ride.toml.")],
-    map_path: Annotated[Path, typer.Option("--map", help="OSM file or GIS line layer with the ride's roads.")],
+    ride_dir: Annotated[
+        Path, typer.Argument(help="Ride folder: video, one GPS file (or a GoPro MP4), ride.toml.")
+    ],
+    map_path: Annotated[
+        Path, typer.Option("--map", help="OSM file or GIS line layer with the ride's roads.")
+    ],
     dem: Annotated[Path | None, typer.Option(help="DEM for the grades (any raster GDAL reads).")] = None,
-    out_dir: Annotated[Path | None, typer.Option("--out", help="Output folder (default: RIDE_DIR/analysis).")] = None,
+    out_dir: Annotated[
+        Path | None, typer.Option("--out", help="Output folder (default: RIDE_DIR/analysis).")
+    ] = None,
     horizon_m: Annotated[float, typer.Option(help="Planning look-ahead, m.")] = 300.0,
     no_overlay: Annotated[bool, typer.Option("--no-overlay", help="Skip overlay.mp4.")] = False,
-    refractory_s: Annotated[float, typer.Option(help="Show a danger within this long of the last as caution (0: off).")] = 0.0,
+    refractory_s: Annotated[
+        float, typer.Option(help="Show a danger within this long of the last as caution (0: off).")
+    ] = 0.0,
 ) -> None:
     """Analyse a recorded ride: timeline.parquet/.csv, warnings.csv, report.html, overlay.mp4."""
     from dataclasses import replace
@@ -150,12 +156,17 @@ def analyze_cmd(
     from curveguard.planning.warning import WarningPolicy
 
     out_dir = out_dir or ride_dir / "analysis"
-    opts = AnalyzeOptions(stream=replace(StreamOptions(), horizon_m=horizon_m, policy=WarningPolicy(refractory_s=refractory_s)))
+    opts = AnalyzeOptions(
+        stream=replace(StreamOptions(), horizon_m=horizon_m, policy=WarningPolicy(refractory_s=refractory_s))
+    )
     overlay = None if no_overlay else out_dir / "overlay.mp4"
     analysis = analyze_ride(ride_dir, map_path, dem, options=opts, overlay_path=overlay)
     paths = write_outputs(analysis, out_dir)
     danger = sum(1 for w in analysis.warnings if w["level"] == "danger")
-    out.print(f"{len(analysis.results)} frames, {len(analysis.warnings)} warnings ({danger} danger); report: {paths['report']}")
+    out.print(
+        f"{len(analysis.results)} frames, {len(analysis.warnings)} warnings ({danger} danger); "
+        f"report: {paths['report']}"
+    )
 
 
 def register(app: typer.Typer) -> None:

@@ -6,7 +6,6 @@ import numpy as np
 import pytest
 
 import curveguard
-
 from curveguard.road.elevation import Dem
 from curveguard.road.gis import read_gis
 from curveguard.road.route import profile_along, route_via

@@ -71,7 +71,11 @@ def test_ride_folder_and_its_config(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize(
     "text, message",
-    [("[camera\n", "not valid TOML"), ("[wheels]\n", "unknown section"), ("[lane]\nwidth_m = 9\n", "lane.width_m")],
+    [
+        ("[camera\n", "not valid TOML"),
+        ("[wheels]\n", "unknown section"),
+        ("[lane]\nwidth_m = 9\n", "lane.width_m"),
+    ],
 )
 def test_bad_ride_toml_is_refused(tmp_path: Path, text: str, message: str) -> None:
     (tmp_path / "ride.toml").write_text(text)

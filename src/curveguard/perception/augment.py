@@ -71,8 +71,9 @@ def photometric(img: Image.Image, rng: np.random.Generator) -> Image.Image:
     if rng.random() < 0.3:
         img = img.filter(ImageFilter.GaussianBlur(rng.uniform(0.3, 1.5)))
     if rng.random() < 0.3:
-        arr = np.asarray(img, dtype=np.float32)
-        arr = arr + rng.normal(0, rng.uniform(2, 10), arr.shape)
+        arr = np.asarray(img, dtype=np.float64) + rng.normal(
+            0, rng.uniform(2, 10), (img.size[1], img.size[0], 3)
+        )
         img = Image.fromarray(np.clip(arr, 0, 255).astype(np.uint8))
     return img
 

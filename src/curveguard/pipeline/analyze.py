@@ -106,7 +106,9 @@ def warning_events(results: list[FrameResult], route: RouteProfile, vehicle: Veh
     return events
 
 
-def _events(fix_times: np.ndarray, frame_iter: Iterator[tuple[float, np.ndarray]]) -> Iterator[tuple[str, float, Any]]:
+def _events(
+    fix_times: np.ndarray, frame_iter: Iterator[tuple[float, np.ndarray]]
+) -> Iterator[tuple[str, float, Any]]:
     """Fixes and frames merged in time order (a fix at the same time as a frame comes first)."""
     k = 0
     for t, frame in frame_iter:
@@ -138,7 +140,9 @@ def analyze_ride(
     from curveguard.sources.ride import find_ride, time_offset_s
     from curveguard.sources.video import iter_frames, video_info
 
-    timings: dict[str, float] = {k: 0.0 for k in ("decode", "perception", "matching", "profile", "planning", "report")}
+    timings: dict[str, float] = {
+        k: 0.0 for k in ("decode", "perception", "matching", "profile", "planning", "report")
+    }
     notes: list[str] = []
     ride = find_ride(ride_dir)
     info = video_info(ride.video)
@@ -173,7 +177,14 @@ def analyze_ride(
     if overlay_path is not None and options.overlay:
         from curveguard.report.overlay import OverlayWriter
 
-        overlay = OverlayWriter(overlay_path, info.width_px, info.height_px, options.rate_hz, vehicle.camera_height, ride.config.camera)
+        overlay = OverlayWriter(
+            overlay_path,
+            info.width_px,
+            info.height_px,
+            options.rate_hz,
+            vehicle.camera_height,
+            ride.config.camera,
+        )
     total = int(info.duration_s * options.rate_hz) if info.duration_s > 0 else None
     frames = iter_frames(ride.video, options.rate_hz)
     batch: list[tuple[float, np.ndarray]] = []

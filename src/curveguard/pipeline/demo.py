@@ -11,8 +11,6 @@ from importlib.resources import files
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from curveguard.errors import InputError
 
 SEEDS = range(1, 40)
@@ -43,7 +41,9 @@ def choose_seed(seconds: float, opts: Any) -> int:
     raise InputError("no demo ride with both a safe and a dangerous approach was found")
 
 
-def run_demo(out_dir: str | Path, seconds: float = 60.0, width_px: int = 480, height_px: int = 270, fps: float = 15.0) -> dict[str, Any]:
+def run_demo(
+    out_dir: str | Path, seconds: float = 60.0, width_px: int = 480, height_px: int = 270, fps: float = 15.0
+) -> dict[str, Any]:
     """Simulate, analyse, report; returns paths and the warning quality against the truth."""
     from curveguard.params import Camera
     from curveguard.pipeline.analyze import analyze_ride
@@ -54,7 +54,13 @@ def run_demo(out_dir: str | Path, seconds: float = 60.0, width_px: int = 480, he
 
     out = Path(out_dir)
     ride_dir, analysis_dir = out / "ride", out / "analysis"
-    cam = Camera(width_px=width_px, height_px=height_px, hfov_rad=math.radians(110), distortion=-0.15, pitch_rad=math.radians(5))
+    cam = Camera(
+        width_px=width_px,
+        height_px=height_px,
+        hfov_rad=math.radians(110),
+        distortion=-0.15,
+        pitch_rad=math.radians(5),
+    )
     opts = RideOptions(seconds=seconds, fps=fps, camera=cam, rider=RiderStyle(danger_share=0.4))
     seed = choose_seed(seconds, opts)
     roads, dem = bundled_road()

@@ -86,7 +86,11 @@ class AlongTrackFilter:
         F = np.array([[1, dt, dt * dt / 2], [0, 1, dt], [0, 0, 1]])
         q = self.opts.jerk_psd
         Q = q * np.array(
-            [[dt**5 / 20, dt**4 / 8, dt**3 / 6], [dt**4 / 8, dt**3 / 3, dt**2 / 2], [dt**3 / 6, dt**2 / 2, dt]]
+            [
+                [dt**5 / 20, dt**4 / 8, dt**3 / 6],
+                [dt**4 / 8, dt**3 / 3, dt**2 / 2],
+                [dt**3 / 6, dt**2 / 2, dt],
+            ]
         )
         return F @ self.x, F @ self.P @ F.T + Q
 

@@ -19,13 +19,32 @@ def write_outputs(analysis: Any, out_dir: str | Path, *, report: bool = True) ->
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     table = pa.table({k: np.asarray(v) for k, v in analysis.timeline().items()})
-    paths = {"timeline": out / "timeline.parquet", "timeline_csv": out / "timeline.csv", "warnings": out / "warnings.csv"}
+    paths = {
+        "timeline": out / "timeline.parquet",
+        "timeline_csv": out / "timeline.csv",
+        "warnings": out / "warnings.csv",
+    }
     with atomic_path(paths["timeline"]) as tmp:
         pq.write_table(table, tmp)
     with atomic_path(paths["timeline_csv"]) as tmp:
         pacsv.write_csv(table, tmp)
-    keys = ["time", "level", "lat", "lon", "s", "speed_kmh", "jerk_now", "curve_start_s", "curve_radius_m", "lead_time_s"]
-    warnings = pa.table({k: [w[k] for w in analysis.warnings] for k in keys}) if analysis.warnings else pa.table({k: pa.array([], pa.float64()) for k in keys})
+    keys = [
+        "time",
+        "level",
+        "lat",
+        "lon",
+        "s",
+        "speed_kmh",
+        "jerk_now",
+        "curve_start_s",
+        "curve_radius_m",
+        "lead_time_s",
+    ]
+    warnings = (
+        pa.table({k: [w[k] for w in analysis.warnings] for k in keys})
+        if analysis.warnings
+        else pa.table({k: pa.array([], pa.float64()) for k in keys})
+    )
     with atomic_path(paths["warnings"]) as tmp:
         pacsv.write_csv(warnings, tmp)
     if report:

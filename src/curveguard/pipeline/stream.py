@@ -18,6 +18,7 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -51,6 +52,11 @@ class StreamOptions:
     are raised to it, so only what the road's geometry demands warns (speed estimates from 1 Hz GPS
     wander by 2–3 m/s, which against a hard limit raises false alarms)."""
     limit_margin_mps: float = 1.0
+    brake_floor_mps2: float = 0.5
+    """A plan warns only if it decelerates harder than this (m/s²) within ``brake_window_s``: a
+    negative jerk that merely eases off the throttle or corrects an acceleration estimate is not a
+    warning."""
+    brake_window_s: float = 3.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -91,7 +97,9 @@ class RideStream:
     def __init__(
         self,
         route: RouteProfile,
-        to_xy: Callable[[NDArray[np.float64], NDArray[np.float64]], tuple[NDArray[np.float64], NDArray[np.float64]]],
+        to_xy: Callable[
+            [NDArray[np.float64], NDArray[np.float64]], tuple[NDArray[np.float64], NDArray[np.float64]]
+        ],
         planner: Planner,
         vehicle: Vehicle = Vehicle(),
         weights: CostWeights = CostWeights(),
@@ -117,7 +125,9 @@ class RideStream:
         if s_pred is None or time_s - self.track.last_fix_t > opts.max_fix_age_s:
             s, d = self.projector.project(float(x[0]), float(y[0]))
         else:
-            s, d = self.projector.project(float(x[0]), float(y[0]), s_pred - opts.search_back_m, s_pred + opts.search_ahead_m)
+            s, d = self.projector.project(
+                float(x[0]), float(y[0]), s_pred - opts.search_back_m, s_pred + opts.search_ahead_m
+            )
         if d > opts.max_offroute_m:
             return False
         self.track.update(time_s, s, speed_mps)
@@ -127,7 +137,11 @@ class RideStream:
         """One frame whose LNet/RNet outputs are known (NaN where there are none)."""
         prof = self.route.profile
         s, u, a_meas, gps_ok = self.track.state(time_s)
-        vision_ok = math.isfinite(lane_offset_m) and math.isfinite(roll_rad) and abs(lane_offset_m) <= self.options.max_offset_m
+        vision_ok = (
+            math.isfinite(lane_offset_m)
+            and math.isfinite(roll_rad)
+            and abs(lane_offset_m) <= self.options.max_offset_m
+        )
         roll = self.roll(roll_rad if math.isfinite(roll_rad) else 0.0, time_s)
         offset = self.offset(lane_offset_m if vision_ok else 0.0, time_s)
         s_clip = float(np.clip(s, prof.s_m[0], prof.s_m[-1])) if math.isfinite(s) else float(prof.s_m[0])
@@ -137,7 +151,7 @@ class RideStream:
         h = self.vehicle.camera_height
         n = width / 2 + offset - h * math.sin(roll)
         idx = min(int(np.searchsorted(prof.s_m, s_clip)), prof.s_m.size - 1)
-        common = {
+        common: dict[str, Any] = {
             "time_s": time_s,
             "s_m": s,
             "speed_mps": u,
@@ -158,7 +172,14 @@ class RideStream:
         if not gps_ok or u < max(self.options.policy.min_speed_mps, 2.0):
             level = self.warning.update(time_s, Level.SAFE, 0.0)
             why = "no position" if not gps_ok else "too slow to plan"
-            return FrameResult(**common, level=UNKNOWN if not gps_ok else str(level), raw_level=UNKNOWN, jerk_now_mps3=math.nan, status=why, solve_ms=0.0)
+            return FrameResult(
+                **common,
+                level=UNKNOWN if not gps_ok else str(level),
+                raw_level=UNKNOWN,
+                jerk_now_mps3=math.nan,
+                status=why,
+                solve_ms=0.0,
+            )
         alpha = float(np.clip(self.offset.rate / max(u, 1.0), -0.15, 0.15)) if vision_ok else 0.0
         state = RiderState(
             n=float(np.clip(n, 0.05, width - 0.05)),
@@ -173,15 +194,26 @@ class RideStream:
         if self.options.lane_width_m is not None:
             road = road.with_(width_m=np.full(road.n_samples, self.options.lane_width_m))
         if self.options.limit_policy == "tolerant":
-            road = road.with_(speed_limit_mps=np.maximum(road.speed_limit_mps, u + self.options.limit_margin_mps))
+            road = road.with_(
+                speed_limit_mps=np.maximum(road.speed_limit_mps, u + self.options.limit_margin_mps)
+            )
         t0 = time.perf_counter()
         try:
             warm = self._last_plan
             shift = s_clip - self._last_plan_s if warm is not None else 0.0
-            sol = self.planner.solve(PlanProblem(road, state, self.vehicle, self.weights), warm_start=warm, shift_m=shift)
+            sol = self.planner.solve(
+                PlanProblem(road, state, self.vehicle, self.weights), warm_start=warm, shift_m=shift
+            )
         except StartStateError as exc:
             level = self.warning.update(time_s, Level.SAFE, u)
-            return FrameResult(**common, level=str(level), raw_level=UNKNOWN, jerk_now_mps3=math.nan, status=f"not planned: {exc}", solve_ms=0.0)
+            return FrameResult(
+                **common,
+                level=str(level),
+                raw_level=UNKNOWN,
+                jerk_now_mps3=math.nan,
+                status=f"not planned: {exc}",
+                solve_ms=0.0,
+            )
         ms = 1000 * (time.perf_counter() - t0)
         if sol.solved:
             self._last_plan, self._last_plan_s = sol, s_clip
@@ -191,12 +223,29 @@ class RideStream:
         # or the tyres' grip is danger; riding over the speed limit alone is not a curve warning.
         tol = self.planner.options.violation_tol
         violated = any(sol.violations.get(k, 0.0) > tol for k in ("lane_left", "lane_right", "gg"))
-        raw = classify(sol.jerk_now_mps3, solved=sol.solved, violated=violated, thresholds=self.planner.thresholds)
+        raw = classify(
+            sol.jerk_now_mps3, solved=sol.solved, violated=violated, thresholds=self.planner.thresholds
+        )
+        if sol.solved and raw != Level.SAFE and not self._brakes(sol, u):
+            raw = Level.SAFE
         if not sol.solved and "Maximum" in sol.status and self._last_raw is not None:
             raw = self._last_raw  # out of time or iterations: hold the last level for this frame
         self._last_raw = raw
         level = self.warning.update(time_s, raw, u)
-        return FrameResult(**common, level=str(level), raw_level=str(raw), jerk_now_mps3=sol.jerk_now_mps3, status=sol.status, solve_ms=ms, plan=sol)
+        return FrameResult(
+            **common,
+            level=str(level),
+            raw_level=str(raw),
+            jerk_now_mps3=sol.jerk_now_mps3,
+            status=sol.status,
+            solve_ms=ms,
+            plan=sol,
+        )
+
+    def _brakes(self, sol: PlanSolution, speed_mps: float) -> bool:
+        """Whether the plan decelerates by more than the floor within the window ahead."""
+        ahead = sol.s_m <= max(speed_mps, 1.0) * self.options.brake_window_s
+        return bool(sol.state("accel")[ahead].min() < -self.options.brake_floor_mps2)
 
     def push_frame(self, time_s: float, frame: NDArray[np.uint8], perception: object) -> FrameResult:
         """One video frame: LNet and RNet (a :class:`~curveguard.perception.infer.Perception`) run

@@ -83,7 +83,8 @@ class WarningState:
     """The shown level over time, from the raw plan levels, by a :class:`WarningPolicy`.
 
     >>> w = WarningState(WarningPolicy(confirm_s=0.0, clear_after_s=0.5))
-    >>> [str(w.update(t, lvl, 20.0)) for t, lvl in [(0.0, Level.DANGER), (0.2, Level.SAFE), (0.8, Level.SAFE)]]
+    >>> raws = [(0.0, Level.DANGER), (0.2, Level.SAFE), (0.8, Level.SAFE)]
+    >>> [str(w.update(t, lvl, 20.0)) for t, lvl in raws]
     ['danger', 'danger', 'safe']
     """
 
@@ -98,16 +99,20 @@ class WarningState:
         order = list(Level)
         if speed_mps < self.policy.min_speed_mps:
             raw = Level.SAFE
-        if raw == Level.DANGER and self.level != Level.DANGER:
-            if time_s - self._danger_cleared_at < self.policy.refractory_s:
-                raw = Level.CAUTION
+        quick_repeat = time_s - self._danger_cleared_at < self.policy.refractory_s
+        if raw == Level.DANGER and self.level != Level.DANGER and quick_repeat:
+            raw = Level.CAUTION
         for lvl in order:  # since when the plans have asked for at least each level
             if order.index(raw) >= order.index(lvl):
                 self._above_since.setdefault(lvl, time_s)
             else:
                 self._above_since.pop(lvl, None)
         if order.index(raw) > order.index(self.level):
-            held = [lvl for lvl in order[1:] if time_s - self._above_since.get(lvl, np.inf) >= self.policy.confirm_s]
+            held = [
+                lvl
+                for lvl in order[1:]
+                if time_s - self._above_since.get(lvl, np.inf) >= self.policy.confirm_s
+            ]
             confirmed = [Level.SAFE, *held]
             if order.index(confirmed[-1]) > order.index(self.level):
                 self.level, self._below_since = confirmed[-1], None

@@ -58,12 +58,23 @@ def write_report(path: str | Path, analysis: Any, title: str = "curveguard ride 
         parts.append("<ul>" + "".join(f"<li>{html.escape(n)}</li>" for n in analysis.notes) + "</ul>")
     parts.append("<h2>Warnings</h2>")
     if analysis.warnings:
-        head = ["time (s)", "level", "lat", "lon", "s (m)", "speed (km/h)", "j*(0) (m/s³)", "curve radius (m)", "lead time (s)"]
+        head = [
+            "time (s)",
+            "level",
+            "lat",
+            "lon",
+            "s (m)",
+            "speed (km/h)",
+            "j*(0) (m/s³)",
+            "curve radius (m)",
+            "lead time (s)",
+        ]
         parts.append("<table><tr>" + "".join(f"<th>{h}</th>" for h in head) + "</tr>")
         for w in analysis.warnings:
             cells = [
                 _fmt(w["time"]), w["level"], _fmt(w["lat"], 5), _fmt(w["lon"], 5), _fmt(w["s"], 0),
-                _fmt(w["speed_kmh"], 0), _fmt(w["jerk_now"], 2), _fmt(w["curve_radius_m"], 0), _fmt(w["lead_time_s"]),
+                _fmt(w["speed_kmh"], 0), _fmt(w["jerk_now"], 2), _fmt(w["curve_radius_m"], 0),
+                _fmt(w["lead_time_s"]),
             ]  # fmt: skip
             parts.append(f"<tr class='{w['level']}'>" + "".join(f"<td>{c}</td>" for c in cells) + "</tr>")
         parts.append("</table>")
@@ -72,7 +83,8 @@ def write_report(path: str | Path, analysis: Any, title: str = "curveguard ride 
     parts.append("<h2>The ride</h2>")
     parts.append(f"<img alt='ride over time' src='{_png(ride_figure(timeline))}'>")
     parts.append("<h2>Route</h2>")
-    parts.append(f"<img alt='route by level' src='{_png(route_map_figure(timeline, analysis.route.lat, analysis.route.lon))}'>")
+    route_png = _png(route_map_figure(timeline, analysis.route.lat, analysis.route.lon))
+    parts.append(f"<img alt='route by level' src='{route_png}'>")
     shown = 0
     for w in analysis.warnings:
         if shown >= MAX_CURVE_FIGURES:
@@ -84,14 +96,21 @@ def write_report(path: str | Path, analysis: Any, title: str = "curveguard ride 
         plan = analysis.plans[near[0]]
         s0 = float(timeline["s"][near[0]])
         ahead = (timeline["s"] >= s0) & (timeline["s"] <= s0 + plan.s_m[-1])
-        rider = {"s": timeline["s"][ahead] - s0, "speed": timeline["speed"][ahead], "roll": timeline["roll"][ahead], "n": timeline["n"][ahead]}
+        rider = {
+            "s": timeline["s"][ahead] - s0,
+            "speed": timeline["speed"][ahead],
+            "roll": timeline["roll"][ahead],
+            "n": timeline["n"][ahead],
+        }
         fig = plan_figure(plan, title=f"{w['level']} at t = {w['time']:.1f} s", rider=rider)
         parts.append(f"<h3>{html.escape(str(w['level']).capitalize())} at t = {w['time']:.1f} s</h3>")
         parts.append(f"<img alt='plan at the warning' src='{_png(fig)}'>")
         shown += 1
     timing = ", ".join(f"{k} {v:.1f} s" for k, v in analysis.timings_s.items())
     parts.append(f"<h2>Processing time</h2><p>{html.escape(timing)}</p>")
-    parts.append("<p><small>Map data © OpenStreetMap contributors where an OSM map was used.</small></p></body></html>")
+    parts.append(
+        "<p><small>Map data © OpenStreetMap contributors where an OSM map was used.</small></p></body></html>"
+    )
     with atomic_open(path) as fh:
         fh.write("\n".join(parts))
     return Path(path)

@@ -18,10 +18,17 @@ from curveguard.params import Camera
 from curveguard.sim.camera import lean_pose, project
 from curveguard.sim.roads import centreline_xy
 
-LEVEL_RGB = {"safe": (40, 170, 70), "caution": (240, 180, 20), "danger": (220, 40, 40), "unknown": (130, 130, 130)}
+LEVEL_RGB = {
+    "safe": (40, 170, 70),
+    "caution": (240, 180, 20),
+    "danger": (220, 40, 40),
+    "unknown": (130, 130, 130),
+}
 
 
-def plan_pixels(plan: Any, roll_rad: float, cam: Camera, max_m: float = 150.0) -> tuple[np.ndarray, np.ndarray]:
+def plan_pixels(
+    plan: Any, roll_rad: float, cam: Camera, max_m: float = 150.0
+) -> tuple[np.ndarray, np.ndarray]:
     """Image points of the planned contact-point path ahead, seen from the camera at the plan's start
     (road geometry from the plan's curvature, flat ground)."""
     road = plan.problem.road
@@ -40,16 +47,30 @@ def plan_pixels(plan: Any, roll_rad: float, cam: Camera, max_m: float = 150.0) -
 
 
 class OverlayWriter:
-    def __init__(self, path: str | Path, width_px: int, height_px: int, fps: float, camera_height_m: float, camera: Camera) -> None:
+    def __init__(
+        self,
+        path: str | Path,
+        width_px: int,
+        height_px: int,
+        fps: float,
+        camera_height_m: float,
+        camera: Camera,
+    ) -> None:
         import av
 
         self._atomic = atomic_path(path)
         self._tmp = self._atomic.__enter__()
         self.container = av.open(str(self._tmp), mode="w", format="mp4")
         self.stream = self.container.add_stream("libx264", rate=Fraction(fps).limit_denominator(1001))
-        self.stream.width, self.stream.height, self.stream.pix_fmt = width_px - width_px % 2, height_px - height_px % 2, "yuv420p"
+        self.stream.width, self.stream.height, self.stream.pix_fmt = (
+            width_px - width_px % 2,
+            height_px - height_px % 2,
+            "yuv420p",
+        )
         self.stream.options = {"crf": "26", "preset": "veryfast"}
-        self.cam = dataclasses.replace(camera, width_px=width_px, height_px=height_px, height_m=camera_height_m)
+        self.cam = dataclasses.replace(
+            camera, width_px=width_px, height_px=height_px, height_m=camera_height_m
+        )
         self.scale = max(width_px / 640.0, 0.5)
 
     def draw(self, frame: NDArray[np.uint8], res: Any) -> NDArray[np.uint8]:
@@ -65,7 +86,11 @@ class OverlayWriter:
         # roll: a horizon bar through the centre, turned by the estimated roll
         r = 0.18 * w
         c, s = math.cos(res.roll_rad), math.sin(res.roll_rad)
-        d.line([(w / 2 - r * c, h / 2 + r * s), (w / 2 + r * c, h / 2 - r * s)], fill=(255, 255, 255), width=max(int(2 * k), 1))
+        d.line(
+            [(w / 2 - r * c, h / 2 + r * s), (w / 2 + r * c, h / 2 - r * s)],
+            fill=(255, 255, 255),
+            width=max(int(2 * k), 1),
+        )
         # lane position gauge at the bottom
         lane = res.lane_width_m if math.isfinite(res.lane_width_m) else 3.5
         gx0, gx1, gy = 0.3 * w, 0.7 * w, h - 18 * k
@@ -87,7 +112,9 @@ class OverlayWriter:
         import av
 
         img = self.draw(frame, res)[: self.stream.height, : self.stream.width]
-        for packet in self.stream.encode(av.VideoFrame.from_ndarray(np.ascontiguousarray(img), format="rgb24")):
+        for packet in self.stream.encode(
+            av.VideoFrame.from_ndarray(np.ascontiguousarray(img), format="rgb24")
+        ):
             self.container.mux(packet)
 
     def close(self) -> None:

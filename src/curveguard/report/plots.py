@@ -145,7 +145,9 @@ def sweep_figure(truth: np.ndarray, pred: np.ndarray, kind: str) -> Figure:
     return fig
 
 
-def ride_figure(timeline: dict[str, np.ndarray], thresholds: WarningThresholds = WarningThresholds()) -> Figure:
+def ride_figure(
+    timeline: dict[str, np.ndarray], thresholds: WarningThresholds = WarningThresholds()
+) -> Figure:
     """A whole ride over time: speed against the limit, roll, lane offset and the optimal jerk now
     with the thresholds; the shown warning level as coloured bands."""
     t = timeline["time"]
@@ -169,7 +171,16 @@ def ride_figure(timeline: dict[str, np.ndarray], thresholds: WarningThresholds =
     for name in ("caution", "danger"):
         on = level == name
         for ax in axes:
-            ax.fill_between(t, 0, 1, where=on, color=_LEVEL_COLOURS[name], alpha=0.2, transform=ax.get_xaxis_transform(), step="mid")
+            ax.fill_between(
+                t,
+                0,
+                1,
+                where=on,
+                color=_LEVEL_COLOURS[name],
+                alpha=0.2,
+                transform=ax.get_xaxis_transform(),
+                step="mid",
+            )
     for ax in axes:
         ax.grid(True, alpha=0.3)
         ax.legend(loc="upper right", fontsize=8)

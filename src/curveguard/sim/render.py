@@ -30,9 +30,7 @@ FAR_M = 600.0
 """Ground beyond this distance is drawn as haze."""
 
 
-def _coverage(
-    distance_m: NDArray[np.float32], half_m: float, footprint_m: NDArray[np.float32]
-) -> NDArray[np.float32]:
+def _coverage(distance_m: np.ndarray, half_m: float | np.ndarray, footprint_m: np.ndarray) -> np.ndarray:
     """Share of a pixel covered by a band |x| ≤ half_m, box-filtered over the footprint."""
     w = np.maximum(footprint_m, 1e-3)
     lo = np.clip((distance_m + half_m) / w + 0.5, 0, 1)
@@ -40,9 +38,7 @@ def _coverage(
     return (lo - hi).astype(np.float32)
 
 
-def _dash_coverage(
-    s_m: NDArray[np.float32], dash_m: float, gap_m: float, footprint_m: NDArray[np.float32]
-) -> NDArray[np.float32]:
+def _dash_coverage(s_m: np.ndarray, dash_m: float, gap_m: float, footprint_m: np.ndarray) -> np.ndarray:
     """Share of a pixel on the painted part of a dashed line (period dash + gap), box-filtered along s;
     a footprint longer than a period averages to the duty cycle."""
     period = dash_m + gap_m
@@ -53,7 +49,7 @@ def _dash_coverage(
     return cov * (1 - blend) + blend * dash_m / period
 
 
-def _sample(tile: NDArray[np.float32], x: NDArray, y: NDArray, scale: float) -> NDArray[np.float32]:
+def _sample(tile: np.ndarray, x: NDArray, y: NDArray, scale: float) -> np.ndarray:
     """Bilinear look-up of a tileable texture at plane coordinates × ``scale`` texels per metre."""
     size = tile.shape[0]
     fx, fy = (x * scale).astype(np.float32), (y * scale).astype(np.float32)
@@ -69,7 +65,7 @@ def _sample(tile: NDArray[np.float32], x: NDArray, y: NDArray, scale: float) -> 
 
 def _ground(
     world: World, x: NDArray, y: NDArray, t: NDArray, grazing: NDArray, focal_px: float
-) -> NDArray[np.float32]:
+) -> np.ndarray:
     """Colour of ground points (linear RGB, shape (k, 3))."""
     st, scene = world.style, world.scene
     s, n, _ = scene.road_coords(x, y)
@@ -110,7 +106,10 @@ def _ground(
         edge_paint = np.clip(_coverage(n - b_r, half, across) + _coverage(n + b_l, half, across), 0, 1)
     if st.wear > 0:
         worn = np.clip(1 - st.wear * (1 + 0.8 * _sample(world.shadow, x, y, 20.0)), 0, 1)
-        centre_paint, edge_paint = centre_paint * worn, edge_paint * worn
+        centre_paint, edge_paint = (
+            (centre_paint * worn).astype(np.float32),
+            (edge_paint * worn).astype(np.float32),
+        )
     colour = colour * (1 - centre_paint)[:, None] + centre_paint[:, None] * np.asarray(
         st.centre_rgb, np.float32
     )
@@ -121,7 +120,7 @@ def _ground(
     return colour.astype(np.float32)
 
 
-def _sky(world: World, dirs: NDArray[np.float32]) -> NDArray[np.float32]:
+def _sky(world: World, dirs: np.ndarray) -> np.ndarray:
     st = world.style
     elevation = np.arcsin(np.clip(dirs[:, 2], -1, 1))
     azimuth = np.arctan2(dirs[:, 1], dirs[:, 0])

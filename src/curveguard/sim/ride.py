@@ -149,7 +149,13 @@ def gps_fixes(
     )
     # Receivers measure speed from the carrier's Doppler shift: a few tenths of a m/s.
     speed = np.maximum(q["speed_mps"] + rng.normal(0, opts.gps_speed_sigma_mps, t.size), 0.0)
-    return {"time": t[keep], "lat": lat[keep], "lon": lon[keep], "ele": np.asarray(ele)[keep], "speed": speed[keep]}
+    return {
+        "time": t[keep],
+        "lat": lat[keep],
+        "lon": lon[keep],
+        "ele": np.asarray(ele)[keep],
+        "speed": speed[keep],
+    }
 
 
 def write_gpx(path: Path, fixes: dict[str, FloatArray], start_utc: str = START_UTC) -> None:
@@ -161,7 +167,9 @@ def write_gpx(path: Path, fixes: dict[str, FloatArray], start_utc: str = START_U
     gpx = gpxpy.gpx.GPX()
     track = gpxpy.gpx.GPXTrack(name="curveguard simulated ride")
     segment = gpxpy.gpx.GPXTrackSegment()
-    for t, lat, lon, ele, speed in zip(fixes["time"], fixes["lat"], fixes["lon"], fixes["ele"], fixes["speed"], strict=True):
+    for t, lat, lon, ele, speed in zip(
+        fixes["time"], fixes["lat"], fixes["lon"], fixes["ele"], fixes["speed"], strict=True
+    ):
         segment.points.append(
             gpxpy.gpx.GPXTrackPoint(
                 float(lat),
@@ -271,7 +279,8 @@ def truth_tables(
             "end_s",
             "radius_m",
             "direction",
-            "entry_time", "exit_time",
+            "entry_time",
+            "exit_time",
             "entry_speed",
             "allowed_speed",
             "dangerous",

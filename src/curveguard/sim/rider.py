@@ -97,13 +97,14 @@ def find_curves(
     edges = np.diff(np.concatenate([[0], inside.astype(np.int8), [0]]))
     starts, ends = np.nonzero(edges == 1)[0], np.nonzero(edges == -1)[0] - 1
     runs: list[list[int]] = []
-    for a, b in zip(starts, ends, strict=True):
-        if runs and s[a] - s[runs[-1][1]] < 10.0 and np.sign(k[a]) == np.sign(k[runs[-1][1]]):
-            runs[-1][1] = int(b)
+    for first, last in zip(starts.tolist(), ends.tolist(), strict=True):
+        if runs and s[first] - s[runs[-1][1]] < 10.0 and np.sign(k[first]) == np.sign(k[runs[-1][1]]):
+            runs[-1][1] = last
         else:
-            runs.append([int(a), int(b)])
-    curves = []
-    for a, b in runs:
+            runs.append([first, last])
+    curves: list[Curve] = []
+    for run in runs:
+        a, b = run
         if s[b] - s[a] < MIN_CURVE_M:
             continue
         peak = float(k[a + int(np.argmax(np.abs(k[a : b + 1])))])

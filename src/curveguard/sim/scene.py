@@ -252,10 +252,10 @@ def make_world(scene: RoadScene, style: Style, rng: np.random.Generator) -> Worl
         s_posts = np.arange(
             scene.s_m[0] + rng.uniform(0, style.post_spacing_m), scene.s_m[-1], style.post_spacing_m
         )
-        for side in (1.0, -1.0):
-            b = np.interp(s_posts, scene.s_m, scene.lane_width_m if side > 0 else scene.left_width_m)
+        for post_side in (1.0, -1.0):
+            b = np.interp(s_posts, scene.s_m, scene.lane_width_m if post_side > 0 else scene.left_width_m)
             s_list.append(s_posts)
-            n_list.append(side * (b + style.shoulder_m + 0.6))
+            n_list.append(post_side * (b + style.shoulder_m + 0.6))
             w_list.append(np.full(s_posts.size, 0.12))
             h_list.append(np.full(s_posts.size, 1.0))
             kinds.append(np.zeros(s_posts.size, np.int8))
@@ -264,13 +264,13 @@ def make_world(scene: RoadScene, style: Style, rng: np.random.Generator) -> Worl
     if n_trees:
         s_t = rng.uniform(scene.s_m[0], scene.s_m[-1], n_trees)
         side = rng.choice([-1.0, 1.0], n_trees)
-        b = np.where(
+        b_side = np.where(
             side > 0,
             np.interp(s_t, scene.s_m, scene.lane_width_m),
             np.interp(s_t, scene.s_m, scene.left_width_m),
         )
         s_list.append(s_t)
-        n_list.append(side * (b + style.shoulder_m + rng.uniform(2.5, 25.0, n_trees)))
+        n_list.append(side * (b_side + style.shoulder_m + rng.uniform(2.5, 25.0, n_trees)))
         w_list.append(rng.uniform(2.0, 6.0, n_trees))
         h_list.append(rng.uniform(4.0, 14.0, n_trees))
         kinds.append(np.ones(n_trees, np.int8))

@@ -72,7 +72,9 @@ def read_config(path: Path) -> RideConfig:
         raise RideError(f"{path}: lane.width_m must be within 2 … 6 m, got {width}")
     if camera.height_m != vehicle.camera_height and "camera" in data and "height_m" in data["camera"]:
         vehicle = Vehicle.from_dict({**vehicle.to_dict(), "camera_height": camera.height_m})
-    return RideConfig(camera, None if offset is None else float(offset), None if width is None else float(width), vehicle)
+    return RideConfig(
+        camera, None if offset is None else float(offset), None if width is None else float(width), vehicle
+    )
 
 
 def _has_gpmf(video: Path) -> bool:

@@ -64,7 +64,9 @@ def video_info(path: str | Path) -> VideoInfo:
                 utc = dt.datetime.fromisoformat(created.replace("Z", "+00:00"))
             except ValueError:
                 utc = None
-        return VideoInfo(path, stream.codec_context.width, stream.codec_context.height, fps, duration, stream.frames, utc)
+        return VideoInfo(
+            path, stream.codec_context.width, stream.codec_context.height, fps, duration, stream.frames, utc
+        )
 
 
 def iter_frames(
@@ -93,7 +95,7 @@ def iter_frames(
             while t >= target:
                 pick = prev if prev is not None and target - prev[0] < t - target else (t, frame)
                 if pick[0] != last_given:
-                    yield pick[0], pick[1].to_ndarray(format="rgb24")
+                    yield pick[0], np.asarray(pick[1].to_ndarray(format="rgb24"), dtype=np.uint8)
                     last_given = pick[0]
                     produced += 1
                 target += step

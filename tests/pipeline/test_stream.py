@@ -1,0 +1,75 @@
+"""The live path on a ride with a known answer: a rider who arrives far too fast at a tight curve is
+warned seconds ahead; one who slows early in comfort is not. Perception is replaced by the ride's
+true offset and roll (an oracle), so the test isolates estimation, planning and the warning policy."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from curveguard.params import Vehicle
+from curveguard.pipeline.quality import warning_quality
+from curveguard.pipeline.stream import RideStream, StreamOptions, live_planner
+from curveguard.road.route import RouteProfile
+from curveguard.sim.ride import RideOptions, SimRoad, gps_fixes
+from curveguard.sim.rider import RiderStyle, ride_motion
+from curveguard.sim.roads import Segment, road_from_segments
+from curveguard.sim.scene import RoadScene
+
+
+@pytest.fixture(scope="module")
+def road() -> SimRoad:
+    prof = road_from_segments([Segment(450.0), Segment(90.0, 1 / 40.0), Segment(250.0)], speed_limit_mps=25.0)
+    return SimRoad(prof, RoadScene.from_profile(prof), 6.1, 44.97)
+
+
+def _run(road: SimRoad, style: RiderStyle) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict]:
+    rng = np.random.default_rng(1)
+    vehicle = Vehicle()
+    motion = ride_motion(road.profile, vehicle, style, rng)
+    opts = RideOptions(seconds=float(motion.time_s[-1]) - 1.0, video=False, dropouts_per_min=0.0)
+    fixes = gps_fixes(motion, road, opts, rng)
+    lon, lat = road.to_lonlat(road.scene.x_m, road.scene.y_m)
+    fine = road.profile.resample(0.5)
+    route = RouteProfile(
+        fine, lat, lon, np.ones(lat.size, np.int64), None, "flat", False, np.zeros(0, np.int64)
+    )
+    from curveguard.road.network import local_projection
+
+    proj = local_projection(road.lon0, road.lat0)
+    stream = RideStream(
+        route, lambda lo, la: proj.transform(lo, la), live_planner(), vehicle, options=StreamOptions()
+    )
+    times = np.arange(0.0, opts.seconds, 0.2)
+    q = motion.at_time(times)
+    k, levels = 0, []
+    for i, t in enumerate(times):
+        while k < fixes["time"].size and fixes["time"][k] <= t:
+            stream.push_fix(fixes["time"][k], fixes["lat"][k], fixes["lon"][k], fixes["speed"][k])
+            k += 1
+        offset = q["n_m"][i] + vehicle.camera_height * np.sin(q["roll_rad"][i]) - 1.75
+        levels.append(stream.push_observation(float(t), float(offset), float(q["roll_rad"][i])).level)
+    (curve,) = motion.curves
+    entry = float(np.interp(curve.start_m, motion.s_m, motion.time_s))
+    exit_ = float(np.interp(curve.end_m, motion.s_m, motion.time_s))
+    speed = np.interp(curve.start_m, motion.s_m, motion.speed_mps)
+    truth = {
+        "curve": np.array([0]),
+        "entry_time": np.array([entry]),
+        "exit_time": np.array([exit_]),
+        "dangerous": np.array([speed > curve.allowed_mps]),
+    }
+    return times, np.asarray(levels), q["speed_mps"], truth
+
+
+def test_too_fast_approach_is_warned_ahead(road: SimRoad) -> None:
+    times, levels, speed, truth = _run(road, RiderStyle(danger_share=1.0, overspeed=(1.3, 1.3)))
+    assert truth["dangerous"][0]
+    q = warning_quality(times, levels, speed, truth)
+    assert q.warned == 1 and q.lead_times_s[0] >= 3.0
+
+
+def test_comfortable_approach_is_not_warned(road: SimRoad) -> None:
+    _, levels, _, truth = _run(road, RiderStyle(danger_share=0.0, lateral_mps2=2.0, brake_mps2=1.5))
+    assert not truth["dangerous"][0]
+    assert "danger" not in set(levels.tolist())

@@ -135,6 +135,8 @@ def train(
         model.load_state_dict(loaded.model.state_dict())
         if "optimizer" in loaded.checkpoint:
             optimizer.load_state_dict(loaded.checkpoint["optimizer"])
+            for group in optimizer.param_groups:  # the resumed run's learning rate is this config's
+                group["lr"] = cfg.lr
         start_epoch = int(loaded.checkpoint["epoch"])
         history = list(loaded.checkpoint["metrics"].get("history", []))
         best = min((h["val_mae"] for h in history), default=math.inf)

@@ -14,7 +14,6 @@ safe riding; and the same scores for other danger thresholds, recomputed from th
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import tempfile
 import time
 from pathlib import Path

@@ -8,20 +8,20 @@ from tests.planning.test_scenario import run_cli
 
 
 def test_every_command_has_help():
-    for args in ([], ["plan"], ["demo"]):
+    for args in ([], ["plan"], ["demo"], ["sim", "ride"], ["sim", "dataset"], ["train"], ["eval"], ["analyze"]):
         res = run_cli(*args, "--help")
         assert res.returncode == 0 and "Usage" in res.stdout
 
 
-def test_demo_writes_its_results(tmp_path):
-    res = run_cli("demo", "--out", str(tmp_path))
+@pytest.mark.slow
+def test_demo_runs_end_to_end(tmp_path):
+    """The embedded default: a simulated Écrins ride analysed end to end (minutes: a slow test)."""
+    res = run_cli("demo", "--out", str(tmp_path), "--seconds", "40")
     assert res.returncode == 0, res.stderr
-    for kmh in (80, 100):
-        data = json.loads((tmp_path / f"case_study_{kmh}kmh.json").read_text())
-        assert data["status"] == "optimal" and data["level"] == "danger"
-        assert (tmp_path / f"case_study_{kmh}kmh.png").stat().st_size > 10_000
-    assert str(tmp_path) in res.stdout.replace("\n", "")
-    assert not list(tmp_path.glob("*.tmp*"))  # nothing half-written left behind
+    assert (tmp_path / "analysis" / "report.html").stat().st_size > 50_000
+    assert (tmp_path / "analysis" / "overlay.mp4").is_file()
+    assert "report:" in res.stdout
+    assert not list(tmp_path.rglob("*.tmp*"))  # nothing half-written left behind
 
 
 def test_unknown_solver_is_one_line():

@@ -38,7 +38,9 @@ class FrameDataset(Dataset[tuple[torch.Tensor, torch.Tensor]]):
 
     ``train`` turns on augmentation; ``seed`` makes augmentation and RNet's evaluation rolls
     reproducible (each row draws from a generator seeded by (seed, epoch, row)). ``as_recorded``
-    evaluates RNet on the images as they are, against their ``roll_deg``.
+    evaluates RNet on the images as they are, against their ``roll_deg``: ``True`` for every row
+    (all must have it), ``"auto"`` for the rows that have it (the others by the rotation protocol),
+    ``False`` never.
     """
 
     def __init__(
@@ -49,11 +51,11 @@ class FrameDataset(Dataset[tuple[torch.Tensor, torch.Tensor]]):
         *,
         train: bool,
         seed: int = 0,
-        as_recorded: bool = False,
+        as_recorded: bool | str = False,
     ) -> None:
         if indices.size == 0:
             raise ManifestError(f"{manifest.root}: no images in the requested split")
-        if as_recorded and not np.isfinite(manifest.roll_deg[indices]).all():
+        if as_recorded is True and not np.isfinite(manifest.roll_deg[indices]).all():
             raise ManifestError(f"{manifest.root}: roll_deg is missing on some rows")
         self.manifest, self.indices, self.spec = manifest, indices, spec
         self.train, self.seed, self.as_recorded = train, seed, as_recorded
@@ -66,6 +68,11 @@ class FrameDataset(Dataset[tuple[torch.Tensor, torch.Tensor]]):
         """The label of item ``k`` without loading its image (RNet's drawn roll included)."""
         return self._item_target(k)[0]
 
+    def _recorded(self, row: int) -> bool:
+        if self.as_recorded == "auto":
+            return bool(np.isfinite(self.manifest.roll_deg[row]))
+        return bool(self.as_recorded)
+
     def _item_target(self, k: int) -> tuple[float, np.random.Generator]:
         row = int(self.indices[k])
         rng = np.random.default_rng([self.seed, self.epoch if self.train else 0, row])
@@ -73,7 +80,7 @@ class FrameDataset(Dataset[tuple[torch.Tensor, torch.Tensor]]):
             return float(self.manifest.offset_m[row]), rng
         recorded = self.manifest.roll_deg[row]
         base = math.radians(recorded) if np.isfinite(recorded) else 0.0
-        if self.as_recorded:
+        if self._recorded(row):
             return base, rng
         phi = rng.uniform(-MAX_ROLL_RAD, MAX_ROLL_RAD) - base
         return base + phi, rng
@@ -84,7 +91,7 @@ class FrameDataset(Dataset[tuple[torch.Tensor, torch.Tensor]]):
         if self.spec.task == "lnet":
             if self.train:
                 img = lnet_augment(img, rng)
-        elif not self.as_recorded:
+        elif not self._recorded(int(self.indices[k])):
             recorded = self.manifest.roll_deg[int(self.indices[k])]
             phi = target - (math.radians(recorded) if np.isfinite(recorded) else 0.0)
             img = (

@@ -73,14 +73,14 @@ def evaluate_dataset(
 ) -> dict[str, Any]:
     """Metrics of a model on a split of a dataset (``split`` None: every row; where the split is empty
     the whole manifest is used, so a folder of test images only works as it is). RNet is evaluated
-    on the images as they are where every row has ``roll_deg``, else by the rotation protocol with
-    rolls drawn from ``seed``."""
+    on the images as they are where a row has ``roll_deg``, and by the rotation protocol (rolls
+    drawn from ``seed``) where it has not."""
     manifest = read_manifest(data_dir)
     idx = manifest.select(split)
     if idx.size == 0:
         idx = manifest.select(None)
-    as_recorded = loaded.spec.task == "rnet" and bool(np.isfinite(manifest.roll_deg[idx]).all())
-    dataset = FrameDataset(manifest, idx, loaded.spec, train=False, seed=seed, as_recorded=as_recorded)
+    recorded = int(np.isfinite(manifest.roll_deg[idx]).sum())
+    dataset = FrameDataset(manifest, idx, loaded.spec, train=False, seed=seed, as_recorded="auto")
     loader = DataLoader(dataset, batch_size=batch_size, num_workers=workers)
     pred, target = evaluate_loader(loaded.model, loader, torch.device(device))
     out = metrics(loaded.spec.task, pred, target)
@@ -88,7 +88,12 @@ def evaluate_dataset(
         model=loaded.spec.name, data=str(data_dir), split=split if manifest.select(split).size else "all"
     )
     if loaded.spec.task == "rnet":
-        out["protocol"] = "as recorded (roll_deg)" if as_recorded else "rotation (paper §III-C)"
+        if recorded == idx.size:
+            out["protocol"] = "as recorded (roll_deg)"
+        elif recorded == 0:
+            out["protocol"] = "rotation (paper §III-C)"
+        else:
+            out["protocol"] = f"{recorded} rows as recorded (roll_deg), {idx.size - recorded} by rotation"
     return out
 
 

@@ -1,0 +1,57 @@
+"""``curveguard sim ride`` → ``curveguard analyze``: a short simulated ride analysed through the CLI
+with the shipped models (video decoding, LNet/RNet, matching, profile, planning, outputs)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+
+from tests.planning.test_scenario import run_cli
+
+
+@pytest.fixture(scope="module")
+def ride(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("cli_ride")
+    res = run_cli("sim", "ride", "--out", str(out), "--seconds", "8", "--width", "320", "--height", "180", "--fps", "10", "--seed", "3")
+    assert res.returncode == 0, res.stderr
+    return out
+
+
+def test_analyze_writes_the_timeline_and_report(ride: Path) -> None:
+    out = ride / "analysis"
+    res = run_cli("analyze", str(ride), "--map", str(ride / "map.osm"), "--out", str(out))
+    assert res.returncode == 0, res.stderr
+    table = pq.read_table(out / "timeline.parquet").to_pydict()
+    for column in ("time", "lat", "lon", "s", "way_id", "curvature", "grade", "lane_width", "speed_limit",
+                   "speed", "lane_offset", "roll", "level", "jerk_now", "status"):  # fmt: skip
+        assert column in table
+    assert len(table["time"]) == 80
+    assert set(table["level"]) <= {"safe", "caution", "danger", "unknown"}
+    truth = pq.read_table(ride / "truth.parquet").to_pydict()
+    # The shipped LNet and RNet read the rendered frames: errors of a simulator-trained model.
+    t = np.asarray(table["time"])
+    roll_true = np.interp(t, truth["time"], truth["roll"])
+    offset_true = np.interp(t, truth["time"], truth["offset_m"])
+    assert np.median(np.abs(np.asarray(table["roll"]) - roll_true)) < np.radians(5.0)
+    assert np.median(np.abs(np.asarray(table["lane_offset"]) - offset_true)) < 0.3
+    s = np.asarray(table["s"])
+    ok = np.asarray(table["gps_valid"])
+    assert ok[-40:].all() and np.all(np.diff(s[ok]) > -1.0)
+    assert (out / "report.html").stat().st_size > 20_000
+    assert (out / "overlay.mp4").stat().st_size > 10_000
+    assert (out / "timeline.csv").read_text().startswith("\\"time\\"")
+
+
+def test_analyze_refuses_an_empty_video_in_one_line(ride: Path, tmp_path: Path) -> None:
+    bad = tmp_path / "bad"
+    bad.mkdir()
+    (bad / "video.mp4").write_bytes(b"")
+    (bad / "ride.gpx").write_bytes((ride / "ride.gpx").read_bytes())
+    res = run_cli("analyze", str(bad), "--map", str(ride / "map.osm"))
+    assert res.returncode == 2
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("curveguard: error:") and "video" in lines[0]
+    assert not (bad / "analysis").exists()

@@ -8,7 +8,16 @@ from tests.planning.test_scenario import run_cli
 
 
 def test_every_command_has_help():
-    for args in ([], ["plan"], ["demo"], ["sim", "ride"], ["sim", "dataset"], ["train"], ["eval"], ["analyze"]):
+    for args in (
+        [],
+        ["plan"],
+        ["demo"],
+        ["sim", "ride"],
+        ["sim", "dataset"],
+        ["train"],
+        ["eval"],
+        ["analyze"],
+    ):
         res = run_cli(*args, "--help")
         assert res.returncode == 0 and "Usage" in res.stdout
 
@@ -83,7 +92,6 @@ def test_profile_errors_are_one_line(tmp_path):
 
 def test_match_writes_the_contract_files(tmp_path):
     import csv
-    import json
 
     import numpy as np
 

@@ -30,9 +30,10 @@ app = typer.Typer(
     pretty_exceptions_enable=False,
 )
 from curveguard.cli_learn import register as _register_learning  # noqa: E402
-from curveguard.cli_sim import sim_app  # noqa: E402
+from curveguard.cli_sim import dataset_app, sim_app  # noqa: E402
 
 app.add_typer(sim_app, name="sim")
+app.add_typer(dataset_app, name="dataset")
 _register_learning(app)
 err = Console(stderr=True)
 out = Console()

@@ -103,3 +103,67 @@ def ride_cmd(
         f"({summary['dangerous']} approached too fast); "
         f"folder: {out_dir}"
     )
+
+
+dataset_app = typer.Typer(help="Learning datasets from real recordings.", no_args_is_help=True)
+
+
+@dataset_app.command("from-rig")
+def from_rig_cmd(
+    videos: Annotated[list[Path], typer.Argument(help="One video per camera, left to right.")],
+    out_dir: Annotated[
+        Path, typer.Option("--out", help="Dataset folder (images, manifest.parquet, sync.json).")
+    ],
+    offsets: Annotated[
+        str | None,
+        typer.Option(help="Camera offsets from the lane centre, m, comma-separated, left to right."),
+    ] = None,
+    spacing: Annotated[
+        float | None, typer.Option(help="Or: the rig's camera spacing, m (centred on the lane).")
+    ] = None,
+    rate_hz: Annotated[float, typer.Option(help="Frames extracted per second.")] = 10.0,
+    image_format: Annotated[str, typer.Option("--format", help="jpg or png.")] = "jpg",
+    size: Annotated[str | None, typer.Option(help="Resize to WxH (default: keep).")] = None,
+    sequence_s: Annotated[float, typer.Option(help="Sequence length, s (also split at gaps).")] = 60.0,
+    split: Annotated[str, typer.Option(help="Shares of sequences in train,val,test.")] = "0.75,0.05,0.2",
+    seed: Annotated[int, typer.Option(help="Seed of the split.")] = 0,
+    gps: Annotated[Path | None, typer.Option(help="GPS track of the rig (for --min-speed).")] = None,
+    gps_offset_s: Annotated[float, typer.Option(help="GPS time = camera 0's video time + this, s.")] = 0.0,
+    min_speed: Annotated[float, typer.Option(help="With --gps: drop frames slower than this, m/s.")] = 0.0,
+) -> None:
+    """Synchronise a camera rig's videos, extract frames at common instants and write the manifest
+    (resumable: run the same command again after an interruption)."""
+    from curveguard.errors import InputError
+    from curveguard.rig import RigOptions, write_rig_dataset
+
+    if (offsets is None) == (spacing is None):
+        raise InputError("give the cameras' positions as --offsets or as --spacing (one of the two)")
+    try:
+        if offsets is not None:
+            offs = [float(v) for v in offsets.split(",")]
+        else:
+            offs = [round(float(spacing) * (k - (len(videos) - 1) / 2), 4) for k in range(len(videos))]  # type: ignore[arg-type]
+        shares = tuple(float(v) for v in split.split(","))
+        wh = tuple(int(v) for v in size.lower().split("x")) if size else None
+    except ValueError:
+        raise InputError(
+            "--offsets, --split and --size must be numbers (e.g. -0.9,-0.6 / 0.75,0.05,0.2 / 640x360)"
+        ) from None
+    if len(shares) != 3 or (wh is not None and len(wh) != 2):
+        raise InputError("--split takes three shares and --size one WxH")
+    opts = RigOptions(
+        rate_hz=rate_hz,
+        sequence_s=sequence_s,
+        split=shares,
+        seed=seed,
+        image_format=image_format,
+        size=wh,
+        min_speed_mps=min_speed,
+    )
+    summary = write_rig_dataset(videos, offs, out_dir, opts, gps=gps, gps_offset_s=gps_offset_s)
+    sync = summary["sync"]
+    for k, (o, c) in enumerate(zip(sync.offsets_s, sync.confidence, strict=True)):  # type: ignore[attr-defined]
+        out.print(f"camera {k}: {videos[k].name}  offset {o:+.3f} s  confidence {c:.2f}")
+    method = sync.method  # type: ignore[attr-defined]
+    out.print(f"synchronised by {method}; {summary['images']} images in {summary['sequences']} sequences")
+    out.print(f"manifest: {out_dir / 'manifest.parquet'}")

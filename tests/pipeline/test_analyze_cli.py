@@ -15,7 +15,8 @@ from tests.planning.test_scenario import run_cli
 @pytest.fixture(scope="module")
 def ride(tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("cli_ride")
-    res = run_cli("sim", "ride", "--out", str(out), "--seconds", "8", "--width", "320", "--height", "180", "--fps", "10", "--seed", "3")
+    args = ["--seconds", "8", "--width", "320", "--height", "180", "--fps", "10", "--seed", "3"]
+    res = run_cli("sim", "ride", "--out", str(out), *args)
     assert res.returncode == 0, res.stderr
     return out
 
@@ -42,7 +43,7 @@ def test_analyze_writes_the_timeline_and_report(ride: Path) -> None:
     assert ok[-40:].all() and np.all(np.diff(s[ok]) > -1.0)
     assert (out / "report.html").stat().st_size > 20_000
     assert (out / "overlay.mp4").stat().st_size > 10_000
-    assert (out / "timeline.csv").read_text().startswith("\\"time\\"")
+    assert (out / "timeline.csv").read_text().startswith('"time"')
 
 
 def test_analyze_refuses_an_empty_video_in_one_line(ride: Path, tmp_path: Path) -> None:

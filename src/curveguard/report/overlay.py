@@ -98,14 +98,19 @@ class OverlayWriter:
         if math.isfinite(res.lane_offset_m):
             gx = gx0 + (gx1 - gx0) * (0.5 + res.lane_offset_m / lane)
             d.rectangle([gx - 3 * k, gy - 9 * k, gx + 3 * k, gy + 9 * k], fill=(60, 160, 255))
-        d.rectangle([0, 0, w, 22 * k], fill=colour)
+        d.rectangle([0, 0, w, 26 * k + 12], fill=colour)
         jerk = f"{res.jerk_now_mps3:+.2f} m/s³" if math.isfinite(res.jerk_now_mps3) else "–"
         speed = f"{res.speed_mps * 3.6:.0f} km/h" if math.isfinite(res.speed_mps) else "–"
-        text = (
-            f"{res.level.upper()}  j* {jerk}  {speed} (limit {res.speed_limit_mps * 3.6:.0f})  "
-            f"roll {math.degrees(res.roll_rad):+.0f}°  lane {res.lane_offset_m:+.2f} m  t {res.time_s:.1f} s"
+        d.text(
+            (6 * k, 3 * k),
+            f"{res.level.upper()}  j* {jerk}  {speed} (limit {res.speed_limit_mps * 3.6:.0f})",
+            fill=(0, 0, 0),
         )
-        d.text((6 * k, 4 * k), text, fill=(0, 0, 0))
+        d.text(
+            (6 * k, 3 * k + 13),
+            f"roll {math.degrees(res.roll_rad):+.0f}°  lane {res.lane_offset_m:+.2f} m  t {res.time_s:.1f} s",
+            fill=(0, 0, 0),
+        )
         return np.asarray(img)
 
     def write(self, frame: NDArray[np.uint8], res: Any) -> None:

@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from curveguard.errors import InputError
+from curveguard.errors import InputError, VideoError
 from curveguard.params import Vehicle
 from curveguard.pipeline.stream import FrameResult, RideStream, StreamOptions, live_planner
 from curveguard.planning import Planner
@@ -218,16 +218,21 @@ def analyze_ride(
     with Progress(disable=not progress, transient=True) as bar:
         task = bar.add_task("analysing the ride", total=total)
         t_d = time.perf_counter()
-        for kind, t, item in _events(fix_video_t, frames):
-            if kind == "fix":
-                pending_fixes.append((t, int(item)))
-                continue
-            timings["decode"] += time.perf_counter() - t_d
-            batch.append((t, item))
-            if len(batch) >= options.batch:
-                flush()
-                bar.advance(task, options.batch)
-            t_d = time.perf_counter()
+        try:
+            for kind, t, item in _events(fix_video_t, frames):
+                if kind == "fix":
+                    pending_fixes.append((t, int(item)))
+                    continue
+                timings["decode"] += time.perf_counter() - t_d
+                batch.append((t, item))
+                if len(batch) >= options.batch:
+                    flush()
+                    bar.advance(task, options.batch)
+                t_d = time.perf_counter()
+        except VideoError as exc:
+            if not results and not batch:
+                raise
+            notes.append(f"video: {exc}; analysed up to there")
         flush()
     if overlay is not None:
         overlay.close()

@@ -116,6 +116,7 @@ class RideStream:
         self._last_plan: PlanSolution | None = None
         self._last_plan_s = math.nan
         self._last_raw: Level | None = None
+        self._cut_since: float | None = None
 
     def push_fix(self, time_s: float, lat: float, lon: float, speed_mps: float = math.nan) -> bool:
         """Feed one fix (time on the video's clock); False if it was too far from the route."""
@@ -205,10 +206,10 @@ class RideStream:
                 PlanProblem(road, state, self.vehicle, self.weights), warm_start=warm, shift_m=shift
             )
         except StartStateError as exc:
-            level = self.warning.update(time_s, Level.SAFE, u)
+            # not judged: never shown as safe
             return FrameResult(
                 **common,
-                level=str(level),
+                level=UNKNOWN,
                 raw_level=UNKNOWN,
                 jerk_now_mps3=math.nan,
                 status=f"not planned: {exc}",
@@ -228,8 +229,20 @@ class RideStream:
         )
         if sol.solved and raw != Level.SAFE and not self._brakes(sol, u):
             raw = Level.SAFE
-        if not sol.solved and "Maximum" in sol.status and self._last_raw is not None:
-            raw = self._last_raw  # out of time or iterations: hold the last level for this frame
+        cut_short = not sol.solved and "Maximum" in sol.status
+        if cut_short:
+            # Out of time or iterations: the last level holds for up to a second, then the frame is
+            # not judged (never shown as safe).
+            if self._cut_since is None:
+                self._cut_since = time_s
+            if self._last_raw is None or time_s - self._cut_since > 1.0:
+                return FrameResult(
+                    **common, level=UNKNOWN, raw_level=UNKNOWN, jerk_now_mps3=sol.jerk_now_mps3,
+                    status=sol.status, solve_ms=ms, plan=None,
+                )  # fmt: skip
+            raw = self._last_raw
+        else:
+            self._cut_since = None
         self._last_raw = raw
         level = self.warning.update(time_s, raw, u)
         return FrameResult(

@@ -75,6 +75,9 @@ def test_onnx_runtime_agrees_with_torch(tiny_dataset: Path, trained: Path, tmp_p
     onnx_out = Perception(lnet, rnet, backend="onnx", onnx_dir=tmp_path).predict(frames)
     for a, b in zip(torch_out, onnx_out, strict=True):
         assert a == pytest.approx(b, abs=1e-4)
+    smooth = Perception(lnet, rnet).predict_smoothed(frames, [0.0, 0.1, 0.2, 0.3, 0.4], tau_s=0.2)
+    assert smooth[0][0] == pytest.approx(torch_out[0][0], abs=1e-6)  # the first value passes through
+    assert np.ptp(smooth[0]) <= np.ptp(torch_out[0]) + 1e-9
 
 
 def test_smoother_is_a_first_order_lag() -> None:

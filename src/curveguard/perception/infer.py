@@ -146,3 +146,22 @@ class Perception:
         if not offsets:
             return np.zeros(0), np.zeros(0)
         return np.concatenate(offsets), np.concatenate(rolls)
+
+    def predict_smoothed(
+        self,
+        frames: Sequence[NDArray[np.uint8]],
+        times_s: Sequence[float],
+        tau_s: float = 0.2,
+        batch_size: int = 32,
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """:meth:`predict` over consecutive frames, each series then low-passed causally with time
+        constant ``tau_s`` (:class:`Smoother`)."""
+        offsets, rolls = self.predict(frames, batch_size)
+        so, sr = Smoother(tau_s), Smoother(tau_s)
+        t = [float(x) for x in times_s]
+        if len(t) != len(frames):
+            raise ModelError("give one time per frame")
+        return (
+            np.array([so(float(v), ti) for v, ti in zip(offsets, t, strict=True)]),
+            np.array([sr(float(v), ti) for v, ti in zip(rolls, t, strict=True)]),
+        )

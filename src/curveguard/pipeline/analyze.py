@@ -215,25 +215,30 @@ def analyze_ride(
         batch.clear()
 
     pending_fixes: list[tuple[float, int]] = []
-    with Progress(disable=not progress, transient=True) as bar:
-        task = bar.add_task("analysing the ride", total=total)
-        t_d = time.perf_counter()
-        try:
-            for kind, t, item in _events(fix_video_t, frames):
-                if kind == "fix":
-                    pending_fixes.append((t, int(item)))
-                    continue
-                timings["decode"] += time.perf_counter() - t_d
-                batch.append((t, item))
-                if len(batch) >= options.batch:
-                    flush()
-                    bar.advance(task, options.batch)
-                t_d = time.perf_counter()
-        except VideoError as exc:
-            if not results and not batch:
-                raise
-            notes.append(f"video: {exc}; analysed up to there")
-        flush()
+    try:
+        with Progress(disable=not progress, transient=True) as bar:
+            task = bar.add_task("analysing the ride", total=total)
+            t_d = time.perf_counter()
+            try:
+                for kind, t, item in _events(fix_video_t, frames):
+                    if kind == "fix":
+                        pending_fixes.append((t, int(item)))
+                        continue
+                    timings["decode"] += time.perf_counter() - t_d
+                    batch.append((t, item))
+                    if len(batch) >= options.batch:
+                        flush()
+                        bar.advance(task, options.batch)
+                    t_d = time.perf_counter()
+            except VideoError as exc:
+                if not results and not batch:
+                    raise
+                notes.append(f"video: {exc}; analysed up to there")
+            flush()
+    except BaseException:
+        if overlay is not None:
+            overlay.abort()
+        raise
     if overlay is not None:
         overlay.close()
     if not results:

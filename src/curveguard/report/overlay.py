@@ -122,6 +122,13 @@ class OverlayWriter:
         ):
             self.container.mux(packet)
 
+    def abort(self) -> None:
+        """Give up: close the encoder and remove the temporary file (nothing half-written stays)."""
+        try:
+            self.container.close()
+        finally:
+            self._atomic.__exit__(RuntimeError, RuntimeError("aborted"), None)
+
     def close(self) -> None:
         for packet in self.stream.encode(None):
             self.container.mux(packet)

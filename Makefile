@@ -29,6 +29,10 @@ bench: $(STAMP)  ## benchmarks; results in benchmarks/results/ (see BENCHMARKS.m
 	$(BIN)/python benchmarks/studies.py
 	$(BIN)/python benchmarks/bench_roads.py
 	$(BIN)/python benchmarks/bench_matching.py
+	$(BIN)/python benchmarks/bench_render.py
+	$(BIN)/python benchmarks/bench_perception.py
+	$(BIN)/python benchmarks/bench_pipeline.py
+	$(BIN)/python benchmarks/bench_warnings.py
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks

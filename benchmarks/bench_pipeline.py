@@ -33,7 +33,8 @@ def main() -> None:
         "frames": len(analysis.results),
         "stages_s": stages,
         "analysis_s": analysed,
-        "realtime_factor": analysed / ride_s,
+        "analysis_wall_s": result["analysis_wall_s"],
+        "realtime_factor": result["analysis_wall_s"] / ride_s,
         "demo_total_s": total,
         "quality": {
             "dangerous": q.dangerous,

@@ -140,9 +140,8 @@ def analyze_ride(
     from curveguard.sources.ride import find_ride, time_offset_s
     from curveguard.sources.video import iter_frames, video_info
 
-    timings: dict[str, float] = {
-        k: 0.0 for k in ("decode", "perception", "matching", "profile", "planning", "report")
-    }
+    stages = ("decode", "perception", "matching", "profile", "planning", "overlay", "report")
+    timings: dict[str, float] = {k: 0.0 for k in stages}
     notes: list[str] = []
     ride = find_ride(ride_dir)
     info = video_info(ride.video)
@@ -211,7 +210,9 @@ def analyze_ride(
                 last_kept = t
             results.append(replace(res, plan=None))
             if overlay is not None:
+                t_o = time.perf_counter()
                 overlay.write(frame, res)
+                timings["overlay"] += time.perf_counter() - t_o
         batch.clear()
 
     pending_fixes: list[tuple[float, int]] = []

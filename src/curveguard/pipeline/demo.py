@@ -6,6 +6,7 @@ then scored against the simulation's ground truth."""
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import replace
 from importlib.resources import files
 from pathlib import Path
@@ -65,8 +66,13 @@ def run_demo(
     seed = choose_seed(seconds, opts)
     roads, dem = bundled_road()
     write_ride(ride_dir, opts, seed, map_path=roads, dem_path=dem)
+    t0 = time.perf_counter()
     analysis = analyze_ride(ride_dir, roads, dem, overlay_path=analysis_dir / "overlay.mp4")
     paths = write_outputs(analysis, analysis_dir)
+    wall = time.perf_counter() - t0
     tl = analysis.timeline()
     quality = warning_quality(tl["time"], tl["level"], tl["speed"], read_curves(ride_dir))
-    return {"seed": seed, "ride": ride_dir, "paths": paths, "quality": quality, "analysis": analysis}
+    return {
+        "seed": seed, "ride": ride_dir, "paths": paths, "quality": quality, "analysis": analysis,
+        "analysis_wall_s": wall,
+    }  # fmt: skip

@@ -45,8 +45,10 @@ def main() -> None:
     }
     for k, v in stages.items():
         print(f"{k:10s} {v:6.1f} s  ({1000 * v / len(analysis.results):.1f} ms/frame)")
+    wall = result["analysis_wall_s"]
     print(
-        f"analysis {analysed:.1f} s for {ride_s:.1f} s of ride: {analysed / ride_s:.2f}× real time; whole demo {total:.0f} s"
+        f"stages {analysed:.1f} s; analysis wall time (reading to report, overlay included) {wall:.1f} s "
+        f"for {ride_s:.1f} s of ride: {wall / ride_s:.2f}× real time; whole demo {total:.0f} s"
     )
     print("wrote", write_result("pipeline", out))
 

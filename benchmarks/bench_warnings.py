@@ -14,6 +14,7 @@ safe riding; and the same scores for other danger thresholds, recomputed from th
 from __future__ import annotations
 
 import argparse
+import math
 import tempfile
 import time
 from pathlib import Path
@@ -36,7 +37,7 @@ from curveguard.sources.gps import clean, read_gps
 
 def ride_levels(ride: Path, map_path: Path, dem: Path | None) -> dict[str, np.ndarray]:
     """The live path over one simulated ride with oracle perception; per frame time, speed, shown
-    level, raw j_x*(0) and whether the plan brakes."""
+    level, raw j_x*(0) and the plan's lowest acceleration within the brake window."""
     import pyarrow.parquet as pq
 
     net = load_map(map_path)
@@ -47,36 +48,39 @@ def ride_levels(ride: Path, map_path: Path, dem: Path | None) -> dict[str, np.nd
     t_all = np.asarray(truth["time"])
     frames = np.arange(0, t_all.size, 3)  # 30 fps truth → 10 Hz
     k = 0
-    out: dict[str, list] = {"time": [], "speed": [], "level": [], "jerk": [], "brakes": []}
+    out: dict[str, list] = {"time": [], "speed": [], "level": [], "jerk": [], "min_accel": []}
     for i in frames:
         t = float(t_all[i])
         while k < trace.time_s.size and trace.time_s[k] <= t:
             stream.push_fix(trace.time_s[k], trace.lat[k], trace.lon[k], trace.speed_mps[k])
             k += 1
         r = stream.push_observation(t, float(truth["offset_m"][i]), float(truth["roll"][i]))
-        brakes = r.plan is not None and stream._brakes(r.plan, r.speed_mps)
+        min_accel = math.nan
+        if r.plan is not None:
+            ahead = r.plan.s_m <= max(r.speed_mps, 1.0) * stream.options.brake_window_s
+            min_accel = float(r.plan.state("accel")[ahead].min())
         for key, value in (
             ("time", t),
             ("speed", r.speed_mps),
             ("level", r.level),
             ("jerk", r.jerk_now_mps3),
-            ("brakes", brakes),
+            ("min_accel", min_accel),
         ):
             out[key].append(value)
     return {key: np.asarray(v) for key, v in out.items()}
 
 
-def relevel(rec: dict[str, np.ndarray], danger: float, caution: float) -> np.ndarray:
-    """Shown levels for other thresholds, with the default policy, from the logged jerks."""
+def relevel(rec: dict[str, np.ndarray], danger: float, caution: float, floor: float) -> np.ndarray:
+    """Shown levels for another jerk threshold and brake floor (the deceleration, m/s², the plan must
+    reach within the window for a warning), with the default policy, from the logged plans."""
     state = WarningState(WarningPolicy())
     shown = []
-    for t, u, j, b in zip(rec["time"], rec["speed"], rec["jerk"], rec["brakes"], strict=True):
-        if not np.isfinite(j):
+    for t, u, j, a in zip(rec["time"], rec["speed"], rec["jerk"], rec["min_accel"], strict=True):
+        brakes = bool(np.isfinite(a) and a < -floor)
+        if not (np.isfinite(j) and brakes):
             raw = Level.SAFE
         else:
-            raw = (
-                Level.DANGER if (j <= danger and b) else Level.CAUTION if (j < caution and b) else Level.SAFE
-            )
+            raw = Level.DANGER if j <= danger else Level.CAUTION if j < caution else Level.SAFE
         shown.append(str(state.update(float(t), raw, float(u) if np.isfinite(u) else 0.0)))
     return np.asarray(shown)
 
@@ -88,7 +92,7 @@ def main() -> None:
     ap.add_argument("--sets", default="procedural,ecrins")
     args = ap.parse_args()
     roads, dem = bundled_road()
-    thresholds = [-0.5, -0.35, -0.25, -0.15]
+    variants = [(j, f) for f in (0.5, 1.0, 1.5, 2.0, 2.5) for j in (-0.5, -0.25)]
     result: dict[str, object] = {
         "machine": machine(),
         "rides_per_set": args.rides,
@@ -110,14 +114,10 @@ def main() -> None:
                 recs.append(rec)
                 curves.append(read_curves(tmp))
         rows = []
-        for thr in thresholds:
+        for thr, floor in variants:
+            caution = WarningThresholds().caution_mps3
             qs = [
-                warning_quality(
-                    r["time"],
-                    relevel(r, thr, WarningThresholds().caution_mps3 if thr < -0.1 else thr + 0.05),
-                    r["speed"],
-                    c,
-                )
+                warning_quality(r["time"], relevel(r, thr, caution, floor), r["speed"], c)
                 for r, c in zip(recs, curves, strict=True)
             ]
             dangerous = sum(q.dangerous for q in qs)
@@ -126,13 +126,14 @@ def main() -> None:
             false = sum(q.false_dangers for q in qs)
             km = sum(q.safe_km for q in qs)
             rows.append({
-                "danger_threshold": thr, "dangerous": dangerous, "warned_3s": warned,
+                "danger_threshold": thr, "brake_floor": floor, "dangerous": dangerous, "warned_3s": warned,
                 "warned_share": warned / dangerous if dangerous else None,
                 "median_lead_s": float(np.median(leads)) if leads else None,
                 "false_dangers": false, "safe_km": km, "false_per_100km": 100 * false / km if km else None,
             })  # fmt: skip
             print(
-                f"{name:10s} j ≤ {thr:+.2f}: warned ≥3 s {warned}/{dangerous}, median lead {rows[-1]['median_lead_s']}, false {false} in {km:.1f} km"
+                f"{name:10s} j ≤ {thr:+.2f}, plan brakes > {floor:.1f} m/s²: warned ≥3 s {warned}/{dangerous}, "
+                f"median lead {rows[-1]['median_lead_s']}, false {false} in {km:.1f} km"
             )
         result["sets"][name] = {"rows": rows, "seconds_taken": time.perf_counter() - t0}  # type: ignore[index]
     print("wrote", write_result("warnings", result))

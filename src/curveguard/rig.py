@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -179,12 +178,6 @@ def synchronise(videos: list[Path], opts: RigOptions) -> Sync:
     return Sync(tuple(foot), tuple(conf), "motion energy cross-correlation")
 
 
-def _frames_at(path: Path, start_s: float, rate_hz: float) -> Iterator[tuple[float, NDArray[np.uint8]]]:
-    from curveguard.sources.video import iter_frames
-
-    yield from iter_frames(path, rate_hz, start_s=max(start_s, 0.0))
-
-
 def _load_done(path: Path) -> dict[int, list[dict[str, object]]]:
     done: dict[int, list[dict[str, object]]] = {}
     if path.is_file():
@@ -213,7 +206,7 @@ def write_rig_dataset(
     from rich.progress import Progress
 
     from curveguard.manifest import write_manifest
-    from curveguard.sources.video import video_info
+    from curveguard.sources.video import iter_frames, video_info
 
     if len(videos) != len(offsets_m):
         raise RigError(f"{len(videos)} videos but {len(offsets_m)} offsets; give one offset per camera")
@@ -257,7 +250,10 @@ def write_rig_dataset(
 
     log_path = out / "rows.jsonl"
     done = _load_done(log_path)
-    gens = [_frames_at(v, t_start + o, opts.rate_hz) for v, o in zip(videos, sync.offsets_s, strict=True)]
+    gens = [
+        iter_frames(v, opts.rate_hz, start_s=max(t_start + o, 0.0))
+        for v, o in zip(videos, sync.offsets_s, strict=True)
+    ]
     half_frame = [0.5 / i.fps for i in infos]
     written = 0
     with Progress(disable=not progress, transient=True) as bar, open(log_path, "a", encoding="utf-8") as log:

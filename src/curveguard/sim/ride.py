@@ -81,14 +81,10 @@ class SimRoad:
     scene: RoadScene
     lon0: float
     lat0: float
-    x0_m: float = 0.0
-    y0_m: float = 0.0
-    """Offset added to scene coordinates before the inverse projection (map roads)."""
+    """Centre of the local projection the scene's plane coordinates are in."""
 
     def to_lonlat(self, x: FloatArray, y: FloatArray) -> tuple[FloatArray, FloatArray]:
-        lon, lat = local_projection(self.lon0, self.lat0).transform(
-            x + self.x0_m, y + self.y0_m, direction="INVERSE"
-        )
+        lon, lat = local_projection(self.lon0, self.lat0).transform(x, y, direction="INVERSE")
         return np.asarray(lon), np.asarray(lat)
 
 

@@ -90,6 +90,8 @@ def main() -> None:
     ap.add_argument("--rides", type=int, default=4)
     ap.add_argument("--seconds", type=float, default=90.0)
     ap.add_argument("--sets", default="procedural,ecrins")
+    ap.add_argument("--seed-offset", type=int, default=0, help="Another set of rides (a check set: e.g. 50).")
+    ap.add_argument("--out", default="warnings", help="Result name under benchmarks/results/.")
     args = ap.parse_args()
     roads, dem = bundled_road()
     variants = [(j, f) for f in (0.5, 1.0, 1.5, 2.0, 2.5) for j in (-0.5, -0.25)]
@@ -106,10 +108,12 @@ def main() -> None:
             with tempfile.TemporaryDirectory() as tmp:
                 opts = RideOptions(seconds=args.seconds, video=False, rider=RiderStyle(danger_share=0.4))
                 if name == "ecrins":
-                    write_ride(tmp, opts, 100 + seed, map_path=roads, dem_path=dem, progress=False)
+                    write_ride(
+                        tmp, opts, 100 + args.seed_offset + seed, map_path=roads, dem_path=dem, progress=False
+                    )
                     rec = ride_levels(Path(tmp), roads, dem)
                 else:
-                    write_ride(tmp, opts, 200 + seed, progress=False)
+                    write_ride(tmp, opts, 200 + args.seed_offset + seed, progress=False)
                     rec = ride_levels(Path(tmp), Path(tmp) / "map.osm", None)
                 recs.append(rec)
                 curves.append(read_curves(tmp))
@@ -136,7 +140,8 @@ def main() -> None:
                 f"median lead {rows[-1]['median_lead_s']}, false {false} in {km:.1f} km"
             )
         result["sets"][name] = {"rows": rows, "seconds_taken": time.perf_counter() - t0}  # type: ignore[index]
-    print("wrote", write_result("warnings", result))
+    result["seed_offset"] = args.seed_offset
+    print("wrote", write_result(args.out, result))
 
 
 if __name__ == "__main__":

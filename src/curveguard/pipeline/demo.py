@@ -23,7 +23,7 @@ def bundled_road() -> tuple[Path, Path]:
     return root / "roads.geojson", root / "dem_5m_lamb93.tif"
 
 
-def choose_seed(seconds: float, opts: Any) -> int:
+def choose_seed(opts: Any) -> int:
     """The first seed whose ride has at least one safe and one dangerous curve approach (checked on
     GPS and ground truth only, which is quick)."""
     import tempfile
@@ -63,7 +63,7 @@ def run_demo(
         pitch_rad=math.radians(5),
     )
     opts = RideOptions(seconds=seconds, fps=fps, camera=cam, rider=RiderStyle(danger_share=0.4))
-    seed = choose_seed(seconds, opts)
+    seed = choose_seed(opts)
     roads, dem = bundled_road()
     write_ride(ride_dir, opts, seed, map_path=roads, dem_path=dem)
     t0 = time.perf_counter()

@@ -49,8 +49,8 @@ class StreamOptions:
     limit_policy: str = "tolerant"
     """``map``: plan against the map's speed limits as the paper does, so riding over the limit is by
     itself a warning; ``tolerant``: limits below the rider's current speed (plus ``limit_margin_mps``)
-    are raised to it, so only what the road's geometry demands warns (speed estimates from 1 Hz GPS
-    wander by 2–3 m/s, which against a hard limit raises false alarms)."""
+    are raised to it, so only what the road's geometry demands warns (a speed estimated from 1 Hz
+    fixes wanders by metres per second, which against a hard limit raises false alarms)."""
     limit_margin_mps: float = 1.0
     brake_floor_mps2: float = 0.5
     """A plan warns only if it decelerates harder than this (m/s²) within ``brake_window_s``: a

@@ -86,10 +86,10 @@ def write_report(path: str | Path, analysis: Any, title: str = "curveguard ride 
     route_png = _png(route_map_figure(timeline, analysis.route.lat, analysis.route.lon))
     parts.append(f"<img alt='route by level' src='{route_png}'>")
     shown = 0
+    frames = sorted(analysis.plans)
     for w in analysis.warnings:
         if shown >= MAX_CURVE_FIGURES:
             break
-        frames = sorted(analysis.plans)
         near = [f for f in frames if abs(f - w["frame"]) <= 2]
         if not near:
             continue

@@ -10,7 +10,7 @@ sky and a distant relief silhouette. Roadside objects are boards drawn far to ne
 illumination, vignetting, blur, noise and a JPEG round trip.
 
 A game engine would do more, but none installs from the registries and runs offline here without a
-display; 320×180 frames render at about 40 per second on one core (benchmarks/bench_render.py).
+display; 320×180 frames render at about 30 per second on one core (benchmarks/bench_render.py).
 """
 
 from __future__ import annotations

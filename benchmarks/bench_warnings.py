@@ -2,13 +2,17 @@
 
 Each ride is simulated (procedural country roads, or routes of the bundled Écrins layer over its
 DEM), its GPX map-matched and profiled, and fed through the live path (``RideStream``) at 10 Hz.
-Perception is the ride's true lane offset and roll (``--perception oracle``, quick: it isolates
-estimation, planning and the warning policy) or LNet/RNet on the rendered video (``--perception
-models``, slow: every frame is rendered). Reported per set: the share of dangerous approaches warned
+The GPS and the road go on ``TAIL_S`` seconds past the analysed frames, as a ride does, so that a
+curve just after the last frame is on the map. Perception is the ride's true lane offset and roll
+(``--perception oracle``, quick: it isolates estimation, planning and the warning policy) or
+LNet/RNet on the rendered video through ``analyze_ride`` (``--perception models``: every frame is
+rendered and decoded, a few minutes a ride). Reported per set: the dangerous approaches warned
 (danger) at least 3 s before curve entry, the median lead time, and false dangers per 100 km of
-safe riding; and the same scores for other danger thresholds, recomputed from the logged j_x*(0).
+safe riding (``pipeline/quality.py``); and the same scores for other brake floors, re-levelled
+offline from the logged plans with the default policy.
 
     python benchmarks/bench_warnings.py [--rides 4] [--seconds 90] [--sets procedural,ecrins]
+        [--seed-offset 0] [--perception oracle|models] [--jobs 2] [--out warnings]
 """
 
 from __future__ import annotations
@@ -17,28 +21,29 @@ import argparse
 import math
 import tempfile
 import time
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
 
 from _common import machine, write_result
-from curveguard.matching.along import profile_along_trace
-from curveguard.params import WarningThresholds
-from curveguard.pipeline.demo import bundled_road
 from curveguard.pipeline.quality import read_curves, warning_quality
-from curveguard.pipeline.stream import RideStream, live_planner
-from curveguard.planning.warning import Level, WarningPolicy, WarningState
-from curveguard.road.elevation import Dem
-from curveguard.road.maps import load_map
-from curveguard.sim.ride import RideOptions, write_ride
-from curveguard.sim.rider import RiderStyle
-from curveguard.sources.gps import clean, read_gps
+from curveguard.pipeline.stream import UNKNOWN, FrameResult, RideStream, StreamOptions, live_planner
+from curveguard.planning import PlannerOptions
+from curveguard.planning.warning import Level, WarningState
+
+TAIL_S = 15.0
+FLOORS = (0.5, 1.0, 1.5, 2.0, 2.5)
 
 
-def ride_levels(ride: Path, map_path: Path, dem: Path | None) -> dict[str, np.ndarray]:
-    """The live path over one simulated ride with oracle perception; per frame time, speed, shown
-    level, raw j_x*(0) and the plan's lowest acceleration within the brake window."""
+def oracle_results(ride: Path, map_path: Path, dem: Path | None, seconds: float) -> list[FrameResult]:
+    """The live path over the first ``seconds`` of a simulated ride, perception being the truth."""
     import pyarrow.parquet as pq
+
+    from curveguard.matching.along import profile_along_trace
+    from curveguard.road.elevation import Dem
+    from curveguard.road.maps import load_map
+    from curveguard.sources.gps import clean, read_gps
 
     net = load_map(map_path)
     trace, _ = clean(read_gps(ride / "ride.gpx"))
@@ -46,43 +51,118 @@ def ride_levels(ride: Path, map_path: Path, dem: Path | None) -> dict[str, np.nd
     stream = RideStream(route, net.to_xy, live_planner())
     truth = pq.read_table(ride / "truth.parquet").to_pydict()
     t_all = np.asarray(truth["time"])
-    frames = np.arange(0, t_all.size, 3)  # 30 fps truth → 10 Hz
-    k = 0
-    out: dict[str, list] = {"time": [], "speed": [], "level": [], "jerk": [], "min_accel": []}
-    for i in frames:
+    out, k = [], 0
+    for i in np.arange(0, t_all.size, 3):  # 30 fps truth → 10 Hz
         t = float(t_all[i])
+        if t > seconds:
+            break
         while k < trace.time_s.size and trace.time_s[k] <= t:
             stream.push_fix(trace.time_s[k], trace.lat[k], trace.lon[k], trace.speed_mps[k])
             k += 1
-        r = stream.push_observation(t, float(truth["offset_m"][i]), float(truth["roll"][i]))
-        min_accel = math.nan
+        out.append(stream.push_observation(t, float(truth["offset_m"][i]), float(truth["roll"][i])))
+    return out
+
+
+def model_results(ride: Path, map_path: Path, dem: Path | None, seconds: float) -> list[FrameResult]:
+    """LNet and RNet on the rendered video, through the whole analysis (``analyze_ride``)."""
+    from curveguard.pipeline.analyze import AnalyzeOptions, analyze_ride
+
+    a = analyze_ride(ride, map_path, dem, options=AnalyzeOptions(overlay=False), progress=False)
+    return [r for r in a.results if r.time_s <= seconds]
+
+
+def features(results: list[FrameResult], window_s: float) -> dict[str, np.ndarray]:
+    """Per frame: time, speed, shown level, raw level, j_x*(0), whether the plan's level was forced
+    to danger (failed or violated), and the plan's lowest acceleration within the brake window."""
+    tol = PlannerOptions().violation_tol
+    names = ("time", "speed", "level", "raw", "jerk", "forced", "cut", "min_accel")
+    cols: dict[str, list] = {k: [] for k in names}
+    for r in results:
+        min_accel, forced, cut = math.nan, False, False
         if r.plan is not None:
-            ahead = r.plan.s_m <= max(r.speed_mps, 1.0) * stream.options.brake_window_s
+            ahead = r.plan.s_m <= max(r.speed_mps, 1.0) * window_s
             min_accel = float(r.plan.state("accel")[ahead].min())
+            cut = not r.plan.solved and "Maximum" in r.plan.status
+            violated = any(r.plan.violations.get(k, 0.0) > tol for k in ("lane_left", "lane_right", "gg"))
+            forced = (not r.plan.solved and not cut) or violated
         for key, value in (
-            ("time", t),
-            ("speed", r.speed_mps),
-            ("level", r.level),
-            ("jerk", r.jerk_now_mps3),
-            ("min_accel", min_accel),
-        ):
-            out[key].append(value)
-    return {key: np.asarray(v) for key, v in out.items()}
+            ("time", r.time_s), ("speed", r.speed_mps), ("level", r.level), ("raw", r.raw_level),
+            ("jerk", r.jerk_now_mps3), ("forced", forced), ("cut", cut), ("min_accel", min_accel),
+        ):  # fmt: skip
+            cols[key].append(value)
+    return {k: np.asarray(v) for k, v in cols.items()}
 
 
-def relevel(rec: dict[str, np.ndarray], danger: float, caution: float, floor: float) -> np.ndarray:
-    """Shown levels for another jerk threshold and brake floor (the deceleration, m/s², the plan must
-    reach within the window for a warning), with the default policy, from the logged plans."""
-    state = WarningState(WarningPolicy())
-    shown = []
-    for t, u, j, a in zip(rec["time"], rec["speed"], rec["jerk"], rec["min_accel"], strict=True):
-        brakes = bool(np.isfinite(a) and a < -floor)
-        if not (np.isfinite(j) and brakes):
+def relevel(rec: dict[str, np.ndarray], floor: float, options: StreamOptions) -> np.ndarray:
+    """Shown levels for another brake floor (m/s²), from the logged plans, with the default jerk
+    thresholds and policy; frames not judged stay unknown."""
+    from curveguard.params import WarningThresholds
+
+    thr = WarningThresholds()
+    state = WarningState(options.policy)
+    shown, last = [], Level.SAFE
+    for t, u, raw0, j, forced, cut, a in zip(
+        rec["time"], rec["speed"], rec["raw"], rec["jerk"], rec["forced"], rec["cut"], rec["min_accel"],
+        strict=True,
+    ):  # fmt: skip
+        if raw0 == UNKNOWN:
+            shown.append(UNKNOWN)
+            continue
+        if cut:  # a solve cut short holds the last level (RideStream)
+            raw = last
+        elif forced:
+            raw = Level.DANGER
+        elif not (np.isfinite(j) and np.isfinite(a) and a < -floor):
             raw = Level.SAFE
         else:
-            raw = Level.DANGER if j <= danger else Level.CAUTION if j < caution else Level.SAFE
+            raw = (
+                Level.DANGER
+                if j <= thr.danger_mps3
+                else Level.CAUTION
+                if j < thr.caution_mps3
+                else Level.SAFE
+            )
+        last = raw
         shown.append(str(state.update(float(t), raw, float(u) if np.isfinite(u) else 0.0)))
     return np.asarray(shown)
+
+
+def one_ride(job: tuple[str, int, float, str]) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+    from curveguard.pipeline.demo import bundled_road
+    from curveguard.sim.ride import RideOptions, write_ride
+    from curveguard.sim.rider import RiderStyle
+
+    name, seed, seconds, perception = job
+    roads, dem = bundled_road()
+    run = oracle_results if perception == "oracle" else model_results
+    with tempfile.TemporaryDirectory() as tmp:
+        opts = RideOptions(
+            seconds=seconds + TAIL_S, video=perception == "models", rider=RiderStyle(danger_share=0.4)
+        )
+        if name == "ecrins":
+            write_ride(tmp, opts, 100 + seed, map_path=roads, dem_path=dem, progress=False)
+            results = run(Path(tmp), roads, dem, seconds)
+        else:
+            write_ride(tmp, opts, 200 + seed, progress=False)
+            results = run(Path(tmp), Path(tmp) / "map.osm", None, seconds)
+        return features(results, StreamOptions().brake_window_s), read_curves(tmp)
+
+
+def score(recs: list, curves: list, levels: list[np.ndarray]) -> dict[str, float | int | None]:
+    qs = [
+        warning_quality(r["time"], lv, r["speed"], c) for r, c, lv in zip(recs, curves, levels, strict=True)
+    ]
+    dangerous = sum(q.dangerous for q in qs)
+    warned = sum(q.warned for q in qs)
+    leads = [x for q in qs for x in q.lead_times_s if x >= 3.0]
+    false = sum(q.false_dangers for q in qs)
+    km = sum(q.safe_km for q in qs)
+    return {
+        "dangerous": dangerous, "unscored": sum(q.unscored for q in qs), "warned_3s": warned,
+        "warned_any": sum(q.warned_any for q in qs), "warned_share": warned / dangerous if dangerous else None,
+        "median_lead_s": float(np.median(leads)) if leads else None, "false_dangers": false, "safe_km": km,
+        "false_per_100km": 100 * false / km if km else None,
+    }  # fmt: skip
 
 
 def main() -> None:
@@ -91,56 +171,42 @@ def main() -> None:
     ap.add_argument("--seconds", type=float, default=90.0)
     ap.add_argument("--sets", default="procedural,ecrins")
     ap.add_argument("--seed-offset", type=int, default=0, help="Another set of rides (a check set: e.g. 50).")
+    ap.add_argument("--perception", choices=("oracle", "models"), default="oracle")
+    ap.add_argument("--jobs", type=int, default=2, help="Rides simulated and analysed at once.")
     ap.add_argument("--out", default="warnings", help="Result name under benchmarks/results/.")
     args = ap.parse_args()
-    roads, dem = bundled_road()
-    variants = [(j, f) for f in (0.5, 1.0, 1.5, 2.0, 2.5) for j in (-0.5, -0.25)]
+    options = StreamOptions()
     result: dict[str, object] = {
-        "machine": machine(),
-        "rides_per_set": args.rides,
-        "seconds": args.seconds,
-        "sets": {},
-    }
+        "machine": machine(), "rides_per_set": args.rides, "seconds": args.seconds,
+        "seed_offset": args.seed_offset, "perception": args.perception, "sets": {},
+    }  # fmt: skip
     for name in args.sets.split(","):
-        recs, curves = [], []
         t0 = time.perf_counter()
-        for seed in range(args.rides):
-            with tempfile.TemporaryDirectory() as tmp:
-                opts = RideOptions(seconds=args.seconds, video=False, rider=RiderStyle(danger_share=0.4))
-                if name == "ecrins":
-                    write_ride(
-                        tmp, opts, 100 + args.seed_offset + seed, map_path=roads, dem_path=dem, progress=False
-                    )
-                    rec = ride_levels(Path(tmp), roads, dem)
-                else:
-                    write_ride(tmp, opts, 200 + args.seed_offset + seed, progress=False)
-                    rec = ride_levels(Path(tmp), Path(tmp) / "map.osm", None)
-                recs.append(rec)
-                curves.append(read_curves(tmp))
-        rows = []
-        for thr, floor in variants:
-            caution = WarningThresholds().caution_mps3
-            qs = [
-                warning_quality(r["time"], relevel(r, thr, caution, floor), r["speed"], c)
-                for r, c in zip(recs, curves, strict=True)
-            ]
-            dangerous = sum(q.dangerous for q in qs)
-            warned = sum(q.warned for q in qs)
-            leads = [x for q in qs for x in q.lead_times_s]
-            false = sum(q.false_dangers for q in qs)
-            km = sum(q.safe_km for q in qs)
-            rows.append({
-                "danger_threshold": thr, "brake_floor": floor, "dangerous": dangerous, "warned_3s": warned,
-                "warned_share": warned / dangerous if dangerous else None,
-                "median_lead_s": float(np.median(leads)) if leads else None,
-                "false_dangers": false, "safe_km": km, "false_per_100km": 100 * false / km if km else None,
-            })  # fmt: skip
-            print(
-                f"{name:10s} j ≤ {thr:+.2f}, plan brakes > {floor:.1f} m/s²: warned ≥3 s {warned}/{dangerous}, "
-                f"median lead {rows[-1]['median_lead_s']}, false {false} in {km:.1f} km"
+        jobs = [(name, args.seed_offset + k, args.seconds, args.perception) for k in range(args.rides)]
+        with ProcessPoolExecutor(max_workers=args.jobs) as pool:
+            done = list(pool.map(one_ride, jobs))
+        recs, curves = [d[0] for d in done], [d[1] for d in done]
+        shown = score(recs, curves, [r["level"] for r in recs])
+        agree = float(
+            np.mean(
+                np.concatenate([relevel(r, options.brake_floor_mps2, options) == r["level"] for r in recs])
             )
-        result["sets"][name] = {"rows": rows, "seconds_taken": time.perf_counter() - t0}  # type: ignore[index]
-    result["seed_offset"] = args.seed_offset
+        )
+        rows = []
+        for floor in FLOORS:
+            rows.append(
+                {"brake_floor": floor, **score(recs, curves, [relevel(r, floor, options) for r in recs])}
+            )
+            print(f"{name:10s} floor {floor:.1f} m/s²: {rows[-1]}", flush=True)
+        print(
+            f"{name:10s} as shown: {shown} (re-levelled at the default floor agrees on {agree:.1%} of frames)"
+        )
+        result["sets"][name] = {  # type: ignore[index]
+            "shown": shown,
+            "relevel_agreement": agree,
+            "rows": rows,
+            "seconds_taken": time.perf_counter() - t0,
+        }
     print("wrote", write_result(args.out, result))
 
 

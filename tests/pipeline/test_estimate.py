@@ -34,6 +34,13 @@ def test_projector_finds_the_arc_length_and_respects_the_window() -> None:
     # The same place seen on the way back (s ≈ 190) when the search is held near there.
     s_back, d = proj.project(40.0, 4.0, 150.0, 230.0)
     assert s_back == pytest.approx(190.0, abs=0.1) and d == pytest.approx(6.0, abs=0.1)
+    # A fix 6 m off the outward leg, nearer the leg back (4 m): the prediction (s ≈ 40, ± 5 m) keeps
+    # it on the outward leg, at the same arc length; without it, the nearest leg wins.
+    assert proj.project(40.0, 6.0)[0] == pytest.approx(190.0, abs=0.1)
+    s_out, d_out = proj.project(40.0, 6.0, 0.0, 230.0, prior=(41.0, 5.0, 4.0))
+    assert s_out == pytest.approx(40.0, abs=0.1) and d_out == pytest.approx(6.0, abs=0.1)
+    # a prediction far from every piece of route near the fix does not drag it along the road
+    assert proj.project(40.0, 1.0, prior=(60.0, 5.0, 4.0))[0] == pytest.approx(40.0, abs=0.1)
 
 
 def test_low_pass_settles_and_measures_the_rate() -> None:

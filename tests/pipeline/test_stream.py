@@ -12,7 +12,7 @@ from curveguard.pipeline.quality import warning_quality
 from curveguard.pipeline.stream import RideStream, StreamOptions, live_planner
 from curveguard.road.route import RouteProfile
 from curveguard.sim.ride import RideOptions, SimRoad, gps_fixes
-from curveguard.sim.rider import RiderStyle, ride_motion
+from curveguard.sim.rider import RiderStyle, grip_usage, ride_motion
 from curveguard.sim.roads import Segment, road_from_segments
 from curveguard.sim.scene import RoadScene
 
@@ -52,12 +52,12 @@ def _run(road: SimRoad, style: RiderStyle) -> tuple[np.ndarray, np.ndarray, np.n
     (curve,) = motion.curves
     entry = float(np.interp(curve.start_m, motion.s_m, motion.time_s))
     exit_ = float(np.interp(curve.end_m, motion.s_m, motion.time_s))
-    speed = np.interp(curve.start_m, motion.s_m, motion.speed_mps)
+    inside = (motion.s_m >= curve.start_m) & (motion.s_m <= curve.end_m)
     truth = {
         "curve": np.array([0]),
         "entry_time": np.array([entry]),
         "exit_time": np.array([exit_]),
-        "dangerous": np.array([speed > curve.allowed_mps]),
+        "dangerous": np.array([grip_usage(motion, vehicle)[inside].max() > 1.0]),
     }
     return times, np.asarray(levels), q["speed_mps"], truth
 

@@ -9,7 +9,7 @@ import pytest
 
 from curveguard.params import GRAVITY_MPS2, Vehicle
 from curveguard.planning.model import roll_acceleration, vehicle_vector
-from curveguard.sim.rider import RiderStyle, find_curves, ride_motion, steady_roll
+from curveguard.sim.rider import RiderMotion, RiderStyle, find_curves, grip_usage, ride_motion, steady_roll
 from curveguard.sim.roads import Segment, random_road, road_from_segments
 
 
@@ -69,3 +69,15 @@ def test_too_fast_approaches_enter_above_the_allowed_speed() -> None:
     assert entry > curve.allowed_mps
     safe = ride_motion(road, Vehicle(), RiderStyle(danger_share=0.0), np.random.default_rng(0))
     assert np.interp(curve.start_m, safe.s_m, safe.speed_mps) < curve.allowed_mps
+    # as ridden, the too-fast approach needs more grip than the vehicle has; the comfortable one not
+    inside = (m.s_m >= curve.start_m) & (m.s_m <= curve.end_m)
+    assert grip_usage(m, Vehicle())[inside].max() > 1.0
+    assert grip_usage(safe, Vehicle())[inside].max() < 0.5
+
+
+def test_grip_usage_of_a_steady_turn_is_its_lateral_share() -> None:
+    # R = 40 m at 12 m/s: a_y = 3.6 m/s², no braking: usage (3.6 / 7)²
+    s = np.linspace(0.0, 100.0, 11)
+    m = RiderMotion(s, s / 12, np.full(11, 1.75), np.zeros(11), np.full(11, 12.0), np.zeros(11),
+                    np.full(11, 12.0 / 40.0), np.zeros(11), ())  # fmt: skip
+    np.testing.assert_allclose(grip_usage(m, Vehicle(ay_max=7.0)), (3.6 / 7.0) ** 2)

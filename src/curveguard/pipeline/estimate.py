@@ -1,8 +1,10 @@
 """Causal state estimation along a known route: where on the route the bike is, how fast, and its
 attitude from the camera (DESIGN §2).
 
-Position: each fix is projected onto the route near the predicted arc length (a local search, so a
-route passing close to itself is not confused), and a constant-acceleration Kalman filter on
+Position: each fix is projected onto the route near the predicted arc length: within a window, the
+point that best explains both the fix (its distance, at the GPS error) and the prediction (its arc
+length, at the prediction's error), so that a route passing close to itself — the legs of a stack of
+hairpins — is not confused; a constant-acceleration Kalman filter on
 (s, u, a) — white jerk as process noise — fuses the projected arc lengths and, where the receiver
 gives it, its speed over ground (Bar-Shalom et al., *Estimation with Applications to Tracking and
 Navigation*, 2001, §6.3). Between fixes it predicts, so every video frame gets s, u and a.
@@ -55,8 +57,17 @@ class RouteProjector:
         self._dx, self._dy = np.diff(x_m), np.diff(y_m)
         self._len2 = np.maximum(seg * seg, 1e-12)
 
-    def project(self, x: float, y: float, lo_m: float = -np.inf, hi_m: float = np.inf) -> tuple[float, float]:
-        """(s, distance) of the nearest point of the route between arc lengths lo_m and hi_m."""
+    def project(
+        self,
+        x: float,
+        y: float,
+        lo_m: float = -np.inf,
+        hi_m: float = np.inf,
+        prior: tuple[float, float, float] | None = None,
+    ) -> tuple[float, float]:
+        """(s, distance) of the nearest point of the route between arc lengths lo_m and hi_m; with
+        ``prior = (s_predicted, sigma_s, sigma_gps)`` (m), of the legs of the route passing near the
+        fix (each leg's nearest point), the one that minimises (d/σ_gps)² + ((s − s_predicted)/σ_s)²."""
         i0 = max(int(np.searchsorted(self.s, lo_m)) - 1, 0)
         i1 = min(int(np.searchsorted(self.s, hi_m)) + 1, self.s.size - 1)
         if i1 <= i0:
@@ -66,9 +77,18 @@ class RouteProjector:
         t = np.clip(((x - px) * dx + (y - py) * dy) / self._len2[i0:i1], 0.0, 1.0)
         qx, qy = px + t * dx, py + t * dy
         d = np.hypot(x - qx, y - qy)
-        k = int(np.argmin(d))
-        s = self.s[i0 + k] + t[k] * (self.s[i0 + k + 1] - self.s[i0 + k])
-        return float(s), float(d[k])
+        s_at = self.s[i0:i1] + t * (self.s[i0 + 1 : i1 + 1] - self.s[i0:i1])
+        if prior is None:
+            k = int(np.argmin(d))
+        else:
+            # candidates: the nearest point of each leg (local minima of the distance along the
+            # route); the prior only chooses between legs, it never moves the point along one
+            pad = np.r_[np.inf, d, np.inf]
+            legs = np.nonzero((d <= pad[:-2]) & (d <= pad[2:]))[0]
+            s_pred, sigma_s, sigma_gps = prior
+            cost = (d[legs] / sigma_gps) ** 2 + ((s_at[legs] - s_pred) / sigma_s) ** 2
+            k = int(legs[np.argmin(cost)])
+        return float(s_at[k]), float(d[k])
 
 
 class AlongTrackFilter:
@@ -98,6 +118,12 @@ class AlongTrackFilter:
         if self.x is None:
             return None
         return float(self._predicted(max(t - self.t, 0.0))[0][0])
+
+    def predict_sigma_s(self, t: float) -> float:
+        """Standard deviation of the predicted arc length at time t, m (inf before the first fix)."""
+        if self.x is None:
+            return math.inf
+        return float(math.sqrt(self._predicted(max(t - self.t, 0.0))[1][0, 0]))
 
     def update(self, t: float, s_m: float, speed_mps: float = math.nan) -> None:
         if self.x is None:

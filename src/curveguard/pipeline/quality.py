@@ -1,10 +1,13 @@
 """How good the warnings are, against a simulated ride's ground truth (``curves.parquet``).
 
-A dangerous approach (entered faster than the curve allows at the vehicle's limits) is *warned* if
+A dangerous approach (a curve that, as ridden, needed more grip than the vehicle has) is *warned* if
 the shown level was danger at some moment between ``window_s`` and ``lead_s`` seconds before the
-curve's entry; its lead time is entry time minus the first such moment. A danger onset that is
-neither in a dangerous approach's window nor inside a dangerous curve (entry to exit) is a *false*
-danger; false dangers are counted per 100 km ridden outside those windows and curves.
+curve's entry; its lead time is entry time minus the first such moment. An approach is scored only
+if the analysed frames cover its entry and began at least ``lead_s + settle_s`` before it (a curve
+entered in the first seconds of a recording could not have been warned in time by anything). A
+danger onset that is neither in a dangerous approach's window nor inside a dangerous curve (entry to
+exit) is a *false* danger; false dangers are counted per 100 km ridden outside those windows and
+curves.
 """
 
 from __future__ import annotations
@@ -19,6 +22,7 @@ from numpy.typing import NDArray
 @dataclass(frozen=True)
 class WarningQuality:
     dangerous: int
+    """Dangerous approaches scored (see the module docstring)."""
     warned: int
     """Dangerous approaches with danger shown at least ``lead_s`` before entry."""
     warned_any: int
@@ -26,6 +30,8 @@ class WarningQuality:
     lead_times_s: tuple[float, ...]
     false_dangers: int
     safe_km: float
+    unscored: int = 0
+    """Dangerous approaches at the very start or beyond the end of the frames, not scored."""
 
     @property
     def warned_share(self) -> float:
@@ -55,6 +61,7 @@ def warning_quality(
     *,
     lead_s: float = 3.0,
     window_s: float = 15.0,
+    settle_s: float = 2.0,
 ) -> WarningQuality:
     """Score one ride's shown levels (per frame) against its curve truth."""
     danger = level == "danger"
@@ -64,8 +71,11 @@ def warning_quality(
     bad = curves["dangerous"].astype(bool) if curves["curve"].size else np.zeros(0, bool)
     entries = curves["entry_time"][bad] if bad.size else np.zeros(0)
     exits = curves["exit_time"][bad] if bad.size else np.zeros(0)
+    t_first = float(time_s[0]) if time_s.size else 0.0
+    t_last = float(time_s[-1]) if time_s.size else 0.0
+    scored = (entries >= t_first + lead_s + settle_s) & (entries <= t_last)
     warned, warned_any, leads = 0, 0, []
-    for entry in entries:
+    for entry in entries[scored]:
         inside = (time_s >= entry - window_s) & (time_s <= entry) & danger
         if inside.any():
             warned_any += 1
@@ -79,4 +89,6 @@ def warning_quality(
     for entry, leave in zip(entries, exits, strict=True):
         in_window |= (time_s >= entry - window_s) & (time_s <= leave)
     safe_km = float(np.nansum(speed_mps * dt * ~in_window)) / 1000.0
-    return WarningQuality(int(entries.size), warned, warned_any, tuple(leads), false, safe_km)
+    return WarningQuality(
+        int(scored.sum()), warned, warned_any, tuple(leads), false, safe_km, int((~scored).sum())
+    )

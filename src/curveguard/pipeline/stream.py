@@ -48,10 +48,15 @@ class StreamOptions:
     """Lane offsets beyond this (m) are not believed: the lane centre is used instead."""
     limit_policy: str = "tolerant"
     """``map``: plan against the map's speed limits as the paper does, so riding over the limit is by
-    itself a warning; ``tolerant``: limits below the rider's current speed (plus ``limit_margin_mps``)
-    are raised to it, so only what the road's geometry demands warns (a speed estimated from 1 Hz
-    fixes wanders by metres per second, which against a hard limit raises false alarms)."""
+    itself a warning; ``tolerant``: limits below the rider's current speed (plus
+    ``limit_margin_mps``, plus ``limit_headroom_s`` of the current acceleration) are raised to it, so
+    only what the road's geometry demands warns (a speed estimated from 1 Hz fixes wanders by metres
+    per second, which against a hard limit raises false alarms)."""
     limit_margin_mps: float = 1.0
+    limit_headroom_s: float = 3.0
+    """Seconds of the rider's current (positive) acceleration added to a raised limit, s: without
+    it, a rider accelerating past the map's limit meets a raised limit at once, and the plan's
+    sharp cut of the throttle reads as a warning."""
     brake_floor_mps2: float = 0.5
     """A plan warns only if it decelerates harder than this (m/s²) within ``brake_window_s``: a
     negative jerk that merely eases off the throttle or corrects an acceleration estimate is not a
@@ -126,9 +131,12 @@ class RideStream:
         if s_pred is None or time_s - self.track.last_fix_t > opts.max_fix_age_s:
             s, d = self.projector.project(float(x[0]), float(y[0]))
         else:
+            # the fix's own error plus the prediction's, floored: a wrong prior must not hold on
+            sigma_s = max(math.hypot(self.track.predict_sigma_s(time_s), opts.gps_sigma_m), 5.0)
             s, d = self.projector.project(
-                float(x[0]), float(y[0]), s_pred - opts.search_back_m, s_pred + opts.search_ahead_m
-            )
+                float(x[0]), float(y[0]), s_pred - opts.search_back_m, s_pred + opts.search_ahead_m,
+                prior=(s_pred, sigma_s, opts.gps_sigma_m),
+            )  # fmt: skip
         if d > opts.max_offroute_m:
             return False
         self.track.update(time_s, s, speed_mps)
@@ -195,9 +203,8 @@ class RideStream:
         if self.options.lane_width_m is not None:
             road = road.with_(width_m=np.full(road.n_samples, self.options.lane_width_m))
         if self.options.limit_policy == "tolerant":
-            road = road.with_(
-                speed_limit_mps=np.maximum(road.speed_limit_mps, u + self.options.limit_margin_mps)
-            )
+            raised = u + self.options.limit_margin_mps + self.options.limit_headroom_s * max(a_meas, 0.0)
+            road = road.with_(speed_limit_mps=np.maximum(road.speed_limit_mps, raised))
         t0 = time.perf_counter()
         try:
             warm = self._last_plan

@@ -5,7 +5,8 @@ never sit in memory), ``ride.gpx``, ``ride.toml`` (camera, time offset), ``map.o
 road as an OSM map; for a real road, the user's map is the map), and the ground truth:
 ``truth.parquet`` (per frame: time, s, n, lane offset of the camera, roll, speed, …, lat, lon) and
 ``curves.parquet`` (per curve: entry time and speed, the speed the curve allows at the vehicle's
-lateral limit, and whether the approach was dangerous: entered faster than that).
+lateral limit, the peak g-g usage as ridden, and whether the approach was dangerous: a usage above 1,
+more grip than the vehicle has, somewhere in the curve).
 
 GPS error is a first-order Gauss–Markov process per axis (σ, correlation time τ; the usual model of
 the slowly wandering error of consumer receivers) plus white noise, with dropouts.
@@ -28,7 +29,7 @@ from curveguard.road.network import local_projection
 from curveguard.road.profile import RoadProfile
 from curveguard.sim.camera import lean_pose
 from curveguard.sim.render import render
-from curveguard.sim.rider import RiderMotion, RiderStyle, ride_motion
+from curveguard.sim.rider import RiderMotion, RiderStyle, grip_usage, ride_motion
 from curveguard.sim.roads import random_road
 from curveguard.sim.scene import RoadScene, World, make_world, random_style
 
@@ -279,11 +280,13 @@ def truth_tables(
             "exit_time",
             "entry_speed",
             "allowed_speed",
+            "peak_grip",
             "dangerous",
             "intended_too_fast",
             "peak_roll_deg",
         )
     }
+    usage = grip_usage(motion, opts.vehicle)
     for i, c in enumerate(motion.curves):
         t_entry = float(np.interp(c.start_m, motion.s_m, motion.time_s))
         if t_entry > end_t:
@@ -299,7 +302,9 @@ def truth_tables(
         rows["exit_time"].append(float(np.interp(c.end_m, motion.s_m, motion.time_s)))
         rows["entry_speed"].append(entry_speed)
         rows["allowed_speed"].append(c.allowed_mps)
-        rows["dangerous"].append(entry_speed > c.allowed_mps)
+        peak = float(usage[inside].max()) if inside.any() else 0.0
+        rows["peak_grip"].append(peak)
+        rows["dangerous"].append(peak > 1.0)
         rows["intended_too_fast"].append(c.too_fast)
         rows["peak_roll_deg"].append(float(np.degrees(np.abs(motion.roll_rad[inside]).max())))
     return frames, {k: np.asarray(v) for k, v in rows.items()}

@@ -5,8 +5,10 @@ Speed: the rider wants the speed limit (times a personal factor) and, in a curve
 the lateral acceleration is the rider's comfortable one; a forward pass with the rider's
 acceleration and a backward pass with the comfortable braking make the profile reachable. Some
 curves are approached too fast on purpose: the rider means to enter at 1.1–1.35 × the speed the
-curve allows at the vehicle's lateral limit (√(a_y,max/κ_peak)) and then brakes hard inside it —
-those approaches are *dangerous* in the ground truth, every other one is *safe*.
+curve allows at the vehicle's lateral limit (√(a_y,max/κ_peak)) and then brakes hard inside it.
+The ground truth calls an approach *dangerous* where the curve, as ridden, needed more grip than the
+vehicle has: a g-g usage (a_x/a_x,max)² + (u·ω/a_y,max)² above 1 somewhere in it
+(:func:`grip_usage`, the planner's own limit, DESIGN §3); every other approach is *safe*.
 
 Line: the lane centre plus a slow drift, moved towards the inside of each curve (cutting it).
 Lean: the steady-turn roll of the paper's model (DESIGN §3, ẇ_φ = 0 at w_φ = 0) for the speed and the
@@ -111,6 +113,21 @@ def find_curves(
         flag = bool(too_fast[len(curves)]) if too_fast is not None and len(curves) < too_fast.size else False
         curves.append(Curve(float(s[a]), float(s[b]), peak, math.sqrt(vehicle.ay_max / abs(peak)), flag))
     return curves
+
+
+def grip_usage(motion: RiderMotion, vehicle: Vehicle) -> FloatArray:
+    """The g-g usage of the ride as ridden, per sample: (u̇/a_x,max)² + (u·ω/a_y,max)², with u̇ the
+    speed's rate of change (a_x − g·grade in the model) and u·ω the lateral acceleration. Above 1 the
+    ride needs more grip than the vehicle has (DESIGN §3's ellipse).
+
+    >>> import numpy as np
+    >>> m = RiderMotion(*(np.array([0.0]),) * 3, np.array([0.0]), np.array([20.0]), np.array([0.0]),
+    ...                 np.array([0.35]), np.array([2.0]), ())
+    >>> round(float(grip_usage(m, Vehicle(ax_max=4.0, ay_max=7.0))[0]), 3)
+    1.25
+    """
+    lateral = motion.speed_mps * motion.yaw_rate_rps
+    return (motion.accel_mps2 / vehicle.ax_max) ** 2 + (lateral / vehicle.ay_max) ** 2
 
 
 def steady_roll(speed_mps: FloatArray, yaw_rate_rps: FloatArray, vehicle: Vehicle) -> FloatArray:

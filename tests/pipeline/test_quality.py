@@ -1,0 +1,39 @@
+"""Warning scores on hand-made timelines with known answers."""
+
+import numpy as np
+
+from curveguard.pipeline.quality import warning_quality
+
+
+def _curves(entries, exits, dangerous):
+    return {
+        "curve": np.arange(len(entries)),
+        "entry_time": np.asarray(entries, float),
+        "exit_time": np.asarray(exits, float),
+        "dangerous": np.asarray(dangerous, bool),
+    }
+
+
+def test_scores_leads_false_onsets_and_safe_distance() -> None:
+    t = np.arange(0.0, 100.0, 0.1)
+    level = np.full(t.size, "safe", dtype=object)
+    level[(t >= 25.0) & (t < 31.0)] = "danger"  # 5 s ahead of the curve entered at 30 s
+    level[(t >= 56.0) & (t < 59.0)] = "danger"  # 1.5 s ahead of the one at 57.5 s: too late
+    level[(t >= 80.0) & (t < 81.0)] = "danger"  # nowhere near a dangerous curve: false
+    speed = np.full(t.size, 20.0)
+    curves = _curves([30.0, 57.5, 70.0], [35.0, 60.0, 75.0], [True, True, False])
+    q = warning_quality(t, level.astype(str), speed, curves)
+    assert (q.dangerous, q.warned, q.warned_any, q.false_dangers, q.unscored) == (2, 1, 2, 1, 0)
+    np.testing.assert_allclose(q.lead_times_s, [5.0, 1.5], atol=1e-6)
+    # safe distance: 100 s at 20 m/s less the windows [15, 35] and [42.5, 60] (37.5 s)
+    np.testing.assert_allclose(q.safe_km, (100.0 - 37.5) * 20.0 / 1000.0, atol=0.01)
+    np.testing.assert_allclose(q.false_per_100km, 100.0 / q.safe_km)
+
+
+def test_approaches_at_the_edges_of_the_frames_are_not_scored() -> None:
+    t = np.arange(10.0, 60.0, 0.1)
+    level = np.full(t.size, "safe")
+    curves = _curves([12.0, 40.0, 65.0], [14.0, 45.0, 70.0], [True, True, True])
+    q = warning_quality(t, level, np.full(t.size, 15.0), curves)
+    # entered 2 s after the first frame (no time to warn) and after the last frame: not scored
+    assert (q.dangerous, q.warned, q.unscored) == (1, 0, 2)

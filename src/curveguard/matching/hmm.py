@@ -54,6 +54,9 @@ class MatchParams:
     """Fixes nearer than this many σ_z to the previously kept fix are left out of the HMM and placed
     on the matched route afterwards (N&K §4.1 use 2; 5 was chosen on simulated 1 Hz drives apart from
     the benchmark's own, ``benchmarks/bench_matching.py --spacing-study``); 0 keeps every fix."""
+    spacing_smooth: int = 0
+    """Half-width, in fixes, of the moving average the spacing rule measures distances on (0: the
+    raw fixes)."""
     heading_sigma_deg: float = 45.0
     """Spread of the course-vs-road heading plausibility (used where the trace gives course and
     speed above 3 m/s); 0 turns it off."""

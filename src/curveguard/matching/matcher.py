@@ -127,13 +127,23 @@ def _route_between(
     return paths
 
 
-def _spaced(x: FloatArray, y: FloatArray, time_s: FloatArray, min_m: float, gap_s: float) -> IntArray:
+def _spaced(
+    x: FloatArray, y: FloatArray, time_s: FloatArray, min_m: float, gap_s: float, smooth: int = 0
+) -> IntArray:
     """Fixes at least ``min_m`` from the previously kept one (and every fix after a time gap), the
-    first and last always kept."""
+    first and last always kept. With ``smooth`` > 0 the distances are measured on the track averaged
+    over ``2·smooth + 1`` fixes: on raw fixes the rule keeps, of each run, the first fix whose error
+    happens to carry it far enough, a selection biased towards large errors."""
+    if smooth > 0 and x.size > 2 * smooth + 1:
+        kernel = np.ones(2 * smooth + 1) / (2 * smooth + 1)
+        xs = np.convolve(np.pad(x, smooth, mode="edge"), kernel, mode="valid")
+        ys = np.convolve(np.pad(y, smooth, mode="edge"), kernel, mode="valid")
+    else:
+        xs, ys = x, y
     keep = [0]
     for i in range(1, x.size - 1):
         k = keep[-1]
-        if math.hypot(x[i] - x[k], y[i] - y[k]) >= min_m or time_s[i] - time_s[k] > gap_s:
+        if math.hypot(xs[i] - xs[k], ys[i] - ys[k]) >= min_m or time_s[i] - time_s[k] > gap_s:
             keep.append(i)
     if x.size > 1:
         keep.append(x.size - 1)
@@ -170,7 +180,7 @@ def match(net: RoadNetwork, trace: GpsTrace, params: MatchParams = MatchParams()
         )
     sigma = params.sigma_m if params.sigma_m is not None else estimate_sigma(c_all)
     n = x.size
-    kept = _spaced(x, y, trace.time_s, params.min_spacing_sigmas * sigma, params.gap_s)
+    kept = _spaced(x, y, trace.time_s, params.min_spacing_sigmas * sigma, params.gap_s, params.spacing_smooth)
     if kept.size == n:
         c, sub = c_all, trace
     else:

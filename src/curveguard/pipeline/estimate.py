@@ -33,6 +33,13 @@ class EstimatorOptions:
     """Error of the receiver's speed over ground, m/s."""
     jerk_psd: float = 0.3
     """Spectral density of the white jerk driving the filter, (m/s³)²/Hz."""
+    bend_inflation: float = 3.0
+    """Where the route bends within reach of the GPS error, a fix says less about the arc length
+    (near the centre of a hairpin, every point of the bend is about as near): the arc length's
+    error is the GPS error times 1 + bend_inflation·σ_gps·|κ| (dimensionless, ≥ 0)."""
+    gate_sigmas: float = 4.0
+    """A projected arc length further than this many standard deviations from the prediction is
+    not used (an outlier, or a fix projected onto the wrong part of a bend)."""
     search_back_m: float = 60.0
     search_ahead_m: float = 200.0
     max_offroute_m: float = 40.0
@@ -43,9 +50,11 @@ class EstimatorOptions:
     offset_tau_s: float = 0.3
 
     def __post_init__(self) -> None:
-        for name in ("gps_sigma_m", "speed_sigma_mps", "jerk_psd", "max_fix_age_s"):
+        for name in ("gps_sigma_m", "speed_sigma_mps", "jerk_psd", "max_fix_age_s", "gate_sigmas"):
             if not getattr(self, name) > 0:
                 raise InputError(f"EstimatorOptions.{name} must be positive")
+        if not self.bend_inflation >= 0:
+            raise InputError("EstimatorOptions.bend_inflation must be >= 0")
 
 
 class RouteProjector:
@@ -125,7 +134,13 @@ class AlongTrackFilter:
             return math.inf
         return float(math.sqrt(self._predicted(max(t - self.t, 0.0))[1][0, 0]))
 
-    def update(self, t: float, s_m: float, speed_mps: float = math.nan) -> None:
+    def update(
+        self, t: float, s_m: float, speed_mps: float = math.nan, s_sigma_m: float | None = None
+    ) -> None:
+        """Fuse one fix: its arc length on the route (error ``s_sigma_m``, default the GPS error) and
+        the receiver's speed where it gives one. An arc length more than ``gate_sigmas`` standard
+        deviations from the prediction is left out (the speed still counts)."""
+        sigma_s = self.opts.gps_sigma_m if s_sigma_m is None else s_sigma_m
         if self.x is None:
             u0 = speed_mps if math.isfinite(speed_mps) else 10.0
             self.x = np.array([s_m, u0, 0.0])
@@ -133,11 +148,16 @@ class AlongTrackFilter:
             self.t = self.last_fix_t = t
             return
         x, P = self._predicted(max(t - self.t, 0.0))
-        rows, z, r = [[1.0, 0.0, 0.0]], [s_m], [self.opts.gps_sigma_m**2]
+        rows, z, r = [], [], []
+        if abs(s_m - x[0]) <= self.opts.gate_sigmas * math.sqrt(P[0, 0] + sigma_s**2):
+            rows, z, r = [[1.0, 0.0, 0.0]], [s_m], [sigma_s**2]
         if math.isfinite(speed_mps):
             rows.append([0.0, 1.0, 0.0])
             z.append(speed_mps)
             r.append(self.opts.speed_sigma_mps**2)
+        if not rows:
+            self.x, self.P, self.t = x, P, t
+            return
         H = np.array(rows)
         S = H @ P @ H.T + np.diag(r)
         K = P @ H.T @ np.linalg.inv(S)

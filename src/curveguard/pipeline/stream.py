@@ -139,13 +139,21 @@ class RideStream:
             )  # fmt: skip
         if d > opts.max_offroute_m:
             return False
-        self.track.update(time_s, s, speed_mps)
+        prof = self.route.profile
+        kappa = float(np.interp(s, prof.s_m, prof.curvature))
+        sigma_s = opts.gps_sigma_m * (1.0 + opts.bend_inflation * opts.gps_sigma_m * abs(kappa))
+        # the receiver's speed is the bike's over the ground; the filter's is the reference line's
+        # ṡ = u / (1 − nκ) (DESIGN §3 with α ≈ 0): a bike on the inside of a hairpin covers more of
+        # the line than it rides, and without this the arc length drifts by metres per bend
+        width = self.options.lane_width_m or float(np.interp(s, prof.s_m, prof.width_m))
+        n = width / 2 + (self.offset.value if math.isfinite(self.offset.value) else 0.0)
+        self.track.update(time_s, s, speed_mps / self._ground_factor(n, kappa), sigma_s)
         return True
 
     def push_observation(self, time_s: float, lane_offset_m: float, roll_rad: float) -> FrameResult:
         """One frame whose LNet/RNet outputs are known (NaN where there are none)."""
         prof = self.route.profile
-        s, u, a_meas, gps_ok = self.track.state(time_s)
+        s, s_rate, s_accel, gps_ok = self.track.state(time_s)
         vision_ok = (
             math.isfinite(lane_offset_m)
             and math.isfinite(roll_rad)
@@ -159,6 +167,9 @@ class RideStream:
         grade = float(here["grade"][0])
         h = self.vehicle.camera_height
         n = width / 2 + offset - h * math.sin(roll)
+        # the filter runs on the reference line's arc length; the bike's own speed is ṡ·(1 − nκ)
+        ground = self._ground_factor(n, float(here["curvature"][0]))
+        u, a_meas = s_rate * ground, s_accel * ground
         idx = min(int(np.searchsorted(prof.s_m, s_clip)), prof.s_m.size - 1)
         common: dict[str, Any] = {
             "time_s": time_s,
@@ -261,6 +272,11 @@ class RideStream:
             solve_ms=ms,
             plan=sol,
         )
+
+    @staticmethod
+    def _ground_factor(n_m: float, curvature: float) -> float:
+        """1 − nκ: the bike's speed over the reference line's rate of arc length (kept ≥ 0.2)."""
+        return max(1.0 - n_m * curvature, 0.2)
 
     def _brakes(self, sol: PlanSolution, speed_mps: float) -> bool:
         """Whether the plan decelerates by more than the floor within the window ahead."""

@@ -25,24 +25,32 @@ def random_route(
     net: RoadNetwork, rng: np.random.Generator, min_m: float, max_m: float, tries: int = 200
 ) -> NDArray[np.int64]:
     """Node path of a random drivable route of ``min_m``–``max_m`` metres: shortest paths between
-    random nodes, chained leg after leg (on a small map one leg is not long enough)."""
+    random nodes, chained leg after leg (on a small map one leg is not long enough). No leg ends at
+    a dead end and none starts by turning back the way the last one came, so the route never turns
+    round on the spot (a rider does not ride out and back along a spur)."""
     from scipy.sparse.csgraph import dijkstra
 
-    graph = net.graph
+    graph = net.graph.tocsr()
+    through = np.diff(graph.indptr) >= 2  # nodes one can leave by more than one segment
     for _ in range(tries):
         nodes = [int(rng.integers(net.n_nodes))]
         length = 0.0
         for _leg in range(50):
             dist, pred = dijkstra(graph, directed=True, indices=nodes[-1], return_predecessors=True)
-            reach = np.nonzero(np.isfinite(dist) & (dist > 200.0) & (dist <= max_m - length))[0]
-            if reach.size == 0:
+            reach = np.nonzero(np.isfinite(dist) & (dist > 200.0) & (dist <= max_m - length) & through)[0]
+            leg: list[int] = []
+            for b in rng.permutation(reach)[:20].tolist():
+                leg = [int(b)]
+                while leg[-1] != nodes[-1]:
+                    leg.append(int(pred[leg[-1]]))
+                leg = leg[::-1]
+                if len(nodes) < 2 or leg[1] != nodes[-2]:
+                    break
+                leg = []
+            if not leg:
                 break
-            b = int(rng.choice(reach))
-            leg = [b]
-            while leg[-1] != nodes[-1]:
-                leg.append(int(pred[leg[-1]]))
-            nodes += leg[::-1][1:]
-            length += float(dist[b])
+            nodes += leg[1:]
+            length += float(dist[leg[-1]])
             if length >= min_m:
                 return np.asarray(nodes, dtype=np.int64)
     raise RuntimeError(f"no route of {min_m:.0f}–{max_m:.0f} m found in {tries} tries")

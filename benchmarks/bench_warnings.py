@@ -13,6 +13,7 @@ offline from the logged plans with the default policy.
 
     python benchmarks/bench_warnings.py [--rides 4] [--seconds 90] [--sets procedural,ecrins]
         [--seed-offset 0] [--perception oracle|models] [--jobs 2] [--out warnings]
+        [--accel-weight 0.1] [--horizon-m 300] [--no-slope] [--no-lane-limits]   (studies)
 """
 
 from __future__ import annotations
@@ -22,11 +23,13 @@ import math
 import tempfile
 import time
 from concurrent.futures import ProcessPoolExecutor
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
 
 from _common import machine, write_result
+from curveguard.params import CostWeights
 from curveguard.pipeline.quality import read_curves, warning_quality
 from curveguard.pipeline.stream import UNKNOWN, FrameResult, RideStream, StreamOptions, live_planner
 from curveguard.planning import PlannerOptions
@@ -36,7 +39,20 @@ TAIL_S = 15.0
 FLOORS = (0.5, 1.0, 1.5, 2.0, 2.5)
 
 
-def oracle_results(ride: Path, map_path: Path, dem: Path | None, seconds: float) -> list[FrameResult]:
+@dataclass(frozen=True)
+class Variant:
+    """What a study changes in the live path: the g-g usage weight, the horizon, the slope, the
+    roll-dependent lane limits (the paper's studies, DESIGN §3)."""
+
+    accel_weight: float = CostWeights().accel
+    horizon_m: float = StreamOptions().horizon_m
+    slope: bool = True
+    lane_limits: bool = True
+
+
+def oracle_results(
+    ride: Path, map_path: Path, dem: Path | None, seconds: float, v: Variant
+) -> list[FrameResult]:
     """The live path over the first ``seconds`` of a simulated ride, perception being the truth."""
     import pyarrow.parquet as pq
 
@@ -48,7 +64,10 @@ def oracle_results(ride: Path, map_path: Path, dem: Path | None, seconds: float)
     net = load_map(map_path)
     trace, _ = clean(read_gps(ride / "ride.gpx"))
     route, _ = profile_along_trace(net, trace, dem=Dem.read(dem) if dem else None)
-    stream = RideStream(route, net.to_xy, live_planner())
+    stream = RideStream(
+        route, net.to_xy, live_planner(slope=v.slope, roll_lane_limits=v.lane_limits),
+        weights=CostWeights(accel=v.accel_weight), options=StreamOptions(horizon_m=v.horizon_m),
+    )  # fmt: skip
     truth = pq.read_table(ride / "truth.parquet").to_pydict()
     t_all = np.asarray(truth["time"])
     out, k = [], 0
@@ -63,10 +82,14 @@ def oracle_results(ride: Path, map_path: Path, dem: Path | None, seconds: float)
     return out
 
 
-def model_results(ride: Path, map_path: Path, dem: Path | None, seconds: float) -> list[FrameResult]:
+def model_results(
+    ride: Path, map_path: Path, dem: Path | None, seconds: float, v: Variant
+) -> list[FrameResult]:
     """LNet and RNet on the rendered video, through the whole analysis (``analyze_ride``)."""
     from curveguard.pipeline.analyze import AnalyzeOptions, analyze_ride
 
+    if v != Variant():
+        raise SystemExit("the study options apply to --perception oracle only")
     a = analyze_ride(ride, map_path, dem, options=AnalyzeOptions(overlay=False), progress=False)
     return [r for r in a.results if r.time_s <= seconds]
 
@@ -127,12 +150,14 @@ def relevel(rec: dict[str, np.ndarray], floor: float, options: StreamOptions) ->
     return np.asarray(shown)
 
 
-def one_ride(job: tuple[str, int, float, str]) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+def one_ride(
+    job: tuple[str, int, float, str, Variant],
+) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
     from curveguard.pipeline.demo import bundled_road
     from curveguard.sim.ride import RideOptions, write_ride
     from curveguard.sim.rider import RiderStyle
 
-    name, seed, seconds, perception = job
+    name, seed, seconds, perception, variant = job
     roads, dem = bundled_road()
     run = oracle_results if perception == "oracle" else model_results
     with tempfile.TemporaryDirectory() as tmp:
@@ -141,10 +166,10 @@ def one_ride(job: tuple[str, int, float, str]) -> tuple[dict[str, np.ndarray], d
         )
         if name == "ecrins":
             write_ride(tmp, opts, 100 + seed, map_path=roads, dem_path=dem, progress=False)
-            results = run(Path(tmp), roads, dem, seconds)
+            results = run(Path(tmp), roads, dem, seconds, variant)
         else:
             write_ride(tmp, opts, 200 + seed, progress=False)
-            results = run(Path(tmp), Path(tmp) / "map.osm", None, seconds)
+            results = run(Path(tmp), Path(tmp) / "map.osm", None, seconds, variant)
         return features(results, StreamOptions().brake_window_s), read_curves(tmp)
 
 
@@ -173,16 +198,26 @@ def main() -> None:
     ap.add_argument("--seed-offset", type=int, default=0, help="Another set of rides (a check set: e.g. 50).")
     ap.add_argument("--perception", choices=("oracle", "models"), default="oracle")
     ap.add_argument("--jobs", type=int, default=2, help="Rides simulated and analysed at once.")
+    ap.add_argument("--accel-weight", type=float, default=Variant().accel_weight, help="The plans' q_a.")
+    ap.add_argument(
+        "--horizon-m", type=float, default=Variant().horizon_m, help="Look-ahead of each plan, m."
+    )
+    ap.add_argument("--no-slope", action="store_true", help="Plan as if the road were flat.")
+    ap.add_argument("--no-lane-limits", action="store_true", help="Lane limits without the rider's lean.")
     ap.add_argument("--out", default="warnings", help="Result name under benchmarks/results/.")
     args = ap.parse_args()
     options = StreamOptions()
+    variant = Variant(args.accel_weight, args.horizon_m, not args.no_slope, not args.no_lane_limits)
     result: dict[str, object] = {
         "machine": machine(), "rides_per_set": args.rides, "seconds": args.seconds,
-        "seed_offset": args.seed_offset, "perception": args.perception, "sets": {},
+        "seed_offset": args.seed_offset, "perception": args.perception, "variant": asdict(variant),
+        "sets": {},
     }  # fmt: skip
     for name in args.sets.split(","):
         t0 = time.perf_counter()
-        jobs = [(name, args.seed_offset + k, args.seconds, args.perception) for k in range(args.rides)]
+        jobs = [
+            (name, args.seed_offset + k, args.seconds, args.perception, variant) for k in range(args.rides)
+        ]
         with ProcessPoolExecutor(max_workers=args.jobs) as pool:
             done = list(pool.map(one_ride, jobs))
         recs, curves = [d[0] for d in done], [d[1] for d in done]

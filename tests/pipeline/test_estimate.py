@@ -16,6 +16,8 @@ def test_filter_tracks_a_constant_acceleration_through_noise() -> None:
     for k in range(120):
         t = float(k)
         f.update(t, 15.0 * t + 0.05 * t * t + rng.normal(0, 3.0))
+        if k < 2:  # an acceleration needs three fixes
+            assert not f.state(t + 0.5)[3]
     s, u, a, valid = f.state(119.5)
     assert valid
     assert s == pytest.approx(15 * 119.5 + 0.05 * 119.5**2, abs=6.0)

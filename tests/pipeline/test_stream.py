@@ -73,3 +73,36 @@ def test_comfortable_approach_is_not_warned(road: SimRoad) -> None:
     _, levels, _, truth = _run(road, RiderStyle(danger_share=0.0, lateral_mps2=2.0, brake_mps2=1.5))
     assert not truth["dangerous"][0]
     assert "danger" not in set(levels.tolist())
+
+
+def test_arc_length_does_not_drift_on_the_inside_of_a_long_bend() -> None:
+    # Right-hand bends of 25 m radius for 600 m, the rider 1.75 m right of the reference line (the
+    # lane centre): over the ground he rides 7 % less than the line's arc length. Perfect fixes and
+    # Doppler speed; the filter must convert the speed, or its arc length falls behind the truth.
+    prof = road_from_segments(
+        [Segment(100.0), Segment(600.0, 1 / 25.0), Segment(100.0)], speed_limit_mps=12.0
+    )
+    road = SimRoad(prof, RoadScene.from_profile(prof), 6.1, 44.97)
+    rng = np.random.default_rng(0)
+    motion = ride_motion(prof, Vehicle(), RiderStyle(lateral_mps2=6.0, drift_m=0.0, cut_m=0.0), rng)
+    opts = RideOptions(
+        seconds=float(motion.time_s[-1]) - 1.0, video=False, dropouts_per_min=0.0, gps_sigma_m=0.0,
+        gps_white_m=0.0, gps_speed_sigma_mps=0.0,
+    )  # fmt: skip
+    fixes = gps_fixes(motion, road, opts, rng)
+    lon, lat = road.to_lonlat(road.scene.x_m, road.scene.y_m)
+    route = RouteProfile(
+        prof.resample(0.5), lat, lon, np.ones(lat.size, np.int64), None, "flat", False, np.zeros(0, np.int64)
+    )
+    from curveguard.road.network import local_projection
+
+    proj = local_projection(road.lon0, road.lat0)
+    stream = RideStream(route, lambda lo, la: proj.transform(lo, la), live_planner())
+    errors = []
+    for t, la, lo, u in zip(fixes["time"], fixes["lat"], fixes["lon"], fixes["speed"], strict=True):
+        assert stream.push_fix(t, la, lo, u)
+        # half a second after each fix: the prediction, which leans on the speed
+        s_est = stream.track.state(t + 0.5)[0]
+        errors.append(s_est - float(np.interp(t + 0.5, motion.time_s, motion.s_m)))
+    inside = (fixes["time"] > 20.0) & (fixes["time"] < opts.seconds - 20.0)
+    assert np.abs(np.asarray(errors)[inside]).max() < 0.5

@@ -46,6 +46,9 @@ class EstimatorOptions:
     """A fix farther than this from the route is ignored."""
     max_fix_age_s: float = 4.0
     """Without a fix for this long the position is no longer valid."""
+    min_fixes: int = 3
+    """Fixes the filter needs before its state is valid: an acceleration needs three positions (a
+    ride's first seconds would otherwise start every plan from an acceleration of zero)."""
     roll_tau_s: float = 0.15
     offset_tau_s: float = 0.3
 
@@ -53,6 +56,8 @@ class EstimatorOptions:
         for name in ("gps_sigma_m", "speed_sigma_mps", "jerk_psd", "max_fix_age_s", "gate_sigmas"):
             if not getattr(self, name) > 0:
                 raise InputError(f"EstimatorOptions.{name} must be positive")
+        if not (isinstance(self.min_fixes, int) and self.min_fixes >= 1):
+            raise InputError("EstimatorOptions.min_fixes must be an integer >= 1")
         if not self.bend_inflation >= 0:
             raise InputError("EstimatorOptions.bend_inflation must be >= 0")
 
@@ -109,6 +114,7 @@ class AlongTrackFilter:
         self.P = np.diag([opts.gps_sigma_m**2, 25.0, 4.0])
         self.t = -np.inf
         self.last_fix_t = -np.inf
+        self.n_fixes = 0
 
     def _predicted(self, dt: float) -> tuple[FloatArray, FloatArray]:
         assert self.x is not None
@@ -141,6 +147,7 @@ class AlongTrackFilter:
         the receiver's speed where it gives one. An arc length more than ``gate_sigmas`` standard
         deviations from the prediction is left out (the speed still counts)."""
         sigma_s = self.opts.gps_sigma_m if s_sigma_m is None else s_sigma_m
+        self.n_fixes += 1
         if self.x is None:
             u0 = speed_mps if math.isfinite(speed_mps) else 10.0
             self.x = np.array([s_m, u0, 0.0])
@@ -166,14 +173,18 @@ class AlongTrackFilter:
         self.t = self.last_fix_t = t
 
     def state(self, t: float) -> tuple[float, float, float, bool]:
-        """(s, u, a, valid) at time t (prediction from the last fix; invalid before the first fix,
-        after a long gap, or while the speed is not yet observed)."""
+        """(s, u, a, valid) at time t (prediction from the last fix; invalid before ``min_fixes``
+        fixes, after a long gap, or while the speed is not yet observed)."""
         if self.x is None:
             return math.nan, math.nan, math.nan, False
         x, P = self._predicted(max(t - self.t, 0.0))
         # 1 Hz fixes of 4 m give a speed error of about 2–3 m/s between fixes (steady state at
         # jerk_psd 0.3); a speed less certain than 4 m/s (1σ) is not planned on.
-        valid = (t - self.last_fix_t) <= self.opts.max_fix_age_s and P[1, 1] < 16.0
+        valid = (
+            (t - self.last_fix_t) <= self.opts.max_fix_age_s
+            and P[1, 1] < 16.0
+            and self.n_fixes >= self.opts.min_fixes
+        )
         return float(x[0]), max(float(x[1]), 0.0), float(x[2]), bool(valid)
 
 

@@ -7,6 +7,10 @@ time (DESIGN §2: n(0) = b_r/2 + offset − h_c·sin φ), plans the road ahead a
 :class:`FrameResult`. Every step is causal: nothing after the frame's time is used, so offline
 analysis (``analyze``) goes through exactly this path.
 
+The along-track filter runs on the reference line's arc length (the lane divider, DESIGN §2): the
+receiver's speed over the ground is turned into that line's rate ṡ = u/(1 − nκ) before it is fused,
+and the filter's rate back into the bike's speed for planning.
+
 The yaw rate is taken as the steady-turn value g·tan φ / u of the estimated roll, which keeps the
 start state consistent with the model's roll dynamics (a noisy independent yaw rate would start the
 plan far from balance and ask for violent corrections that are not the rider's).
@@ -90,10 +94,11 @@ class FrameResult:
     plan: PlanSolution | None = field(default=None, repr=False)
 
 
-def live_planner(max_cpu_s: float = 0.3, max_iter: int = 150) -> Planner:
+def live_planner(max_cpu_s: float = 0.3, max_iter: int = 150, **options: Any) -> Planner:
     """The planner for frame-by-frame use: IPOPT with a bound on each solve's time and iterations,
-    so that the latency per frame is bounded (a solve cut short holds the last level)."""
-    return Planner(PlannerOptions(max_iter=max_iter, extra={"ipopt.max_cpu_time": max_cpu_s}))
+    so that the latency per frame is bounded (a solve cut short holds the last level). Further
+    keyword arguments are :class:`PlannerOptions` fields (``slope=False``, …)."""
+    return Planner(PlannerOptions(max_iter=max_iter, extra={"ipopt.max_cpu_time": max_cpu_s}, **options))
 
 
 class RideStream:

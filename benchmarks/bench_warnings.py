@@ -30,7 +30,7 @@ import numpy as np
 
 from _common import machine, write_result
 from curveguard.params import CostWeights
-from curveguard.pipeline.quality import read_curves, warning_quality
+from curveguard.pipeline.quality import false_onsets, read_curves, warning_quality
 from curveguard.pipeline.stream import UNKNOWN, FrameResult, RideStream, StreamOptions, live_planner
 from curveguard.planning import PlannerOptions
 from curveguard.planning.warning import Level, WarningState
@@ -98,7 +98,7 @@ def features(results: list[FrameResult], window_s: float) -> dict[str, np.ndarra
     """Per frame: time, speed, shown level, raw level, j_x*(0), whether the plan's level was forced
     to danger (failed or violated), and the plan's lowest acceleration within the brake window."""
     tol = PlannerOptions().violation_tol
-    names = ("time", "speed", "level", "raw", "jerk", "forced", "cut", "min_accel")
+    names = ("time", "speed", "accel", "level", "raw", "jerk", "forced", "cut", "min_accel")
     cols: dict[str, list] = {k: [] for k in names}
     for r in results:
         min_accel, forced, cut = math.nan, False, False
@@ -109,7 +109,8 @@ def features(results: list[FrameResult], window_s: float) -> dict[str, np.ndarra
             violated = any(r.plan.violations.get(k, 0.0) > tol for k in ("lane_left", "lane_right", "gg"))
             forced = (not r.plan.solved and not cut) or violated
         for key, value in (
-            ("time", r.time_s), ("speed", r.speed_mps), ("level", r.level), ("raw", r.raw_level),
+            ("time", r.time_s), ("speed", r.speed_mps), ("accel", r.accel_mps2), ("level", r.level),
+            ("raw", r.raw_level),
             ("jerk", r.jerk_now_mps3), ("forced", forced), ("cut", cut), ("min_accel", min_accel),
         ):  # fmt: skip
             cols[key].append(value)
@@ -173,6 +174,40 @@ def one_ride(
         return features(results, StreamOptions().brake_window_s), read_curves(tmp)
 
 
+CAUSES = (
+    "limit broken or no optimum",
+    "solve cut short",
+    "rider accelerating",
+    "plan brakes < 1.5 m/s²",
+    "plan brakes ≥ 1.5 m/s²",
+    "other",
+)
+
+
+def false_causes(recs: list, curves: list, levels: list[np.ndarray], confirm_s: float) -> dict[str, int]:
+    """Each false danger by what raised it, from the plans over the confirmation time before its
+    onset: a plan that broke a limit or found no optimum; a solve cut short (the last level held);
+    else the jerk rule, with the rider accelerating (estimated a > 0.5 m/s²) or with a plan braking
+    less, or more, than 1.5 m/s² within the brake window."""
+    counts = dict.fromkeys(CAUSES, 0)
+    for r, c, lv in zip(recs, curves, levels, strict=True):
+        for t in false_onsets(r["time"], lv, c):
+            near = (r["time"] >= t - confirm_s - 0.05) & (r["time"] <= t) & (r["raw"] == "danger")
+            if not near.any():
+                counts["other"] += 1
+            elif r["forced"][near].any():
+                counts["limit broken or no optimum"] += 1
+            elif r["cut"][near].any():
+                counts["solve cut short"] += 1
+            elif np.nanmedian(r["accel"][near]) > 0.5:
+                counts["rider accelerating"] += 1
+            elif np.nanmin(r["min_accel"][near]) > -1.5:
+                counts["plan brakes < 1.5 m/s²"] += 1
+            else:
+                counts["plan brakes ≥ 1.5 m/s²"] += 1
+    return counts
+
+
 def score(recs: list, curves: list, levels: list[np.ndarray]) -> dict[str, float | int | None]:
     qs = [
         warning_quality(r["time"], lv, r["speed"], c) for r, c, lv in zip(recs, curves, levels, strict=True)
@@ -222,22 +257,28 @@ def main() -> None:
             done = list(pool.map(one_ride, jobs))
         recs, curves = [d[0] for d in done], [d[1] for d in done]
         shown = score(recs, curves, [r["level"] for r in recs])
-        agree = float(
-            np.mean(
-                np.concatenate([relevel(r, options.brake_floor_mps2, options) == r["level"] for r in recs])
+        print(f"{name:10s} as shown: {shown}", flush=True)
+        rows: list[dict] = []
+        agree, causes = None, None
+        if args.perception == "oracle":  # analyze_ride keeps only some plans: no re-levelling there
+            agree = float(
+                np.mean(
+                    np.concatenate(
+                        [relevel(r, options.brake_floor_mps2, options) == r["level"] for r in recs]
+                    )
+                )
             )
-        )
-        rows = []
-        for floor in FLOORS:
-            rows.append(
-                {"brake_floor": floor, **score(recs, curves, [relevel(r, floor, options) for r in recs])}
-            )
-            print(f"{name:10s} floor {floor:.1f} m/s²: {rows[-1]}", flush=True)
-        print(
-            f"{name:10s} as shown: {shown} (re-levelled at the default floor agrees on {agree:.1%} of frames)"
-        )
+            for floor in FLOORS:
+                rows.append(
+                    {"brake_floor": floor, **score(recs, curves, [relevel(r, floor, options) for r in recs])}
+                )
+                print(f"{name:10s} floor {floor:.1f} m/s²: {rows[-1]}", flush=True)
+            print(f"{name:10s} re-levelled at the default floor, {agree:.1%} of frames agree with the shown")
+            causes = false_causes(recs, curves, [r["level"] for r in recs], options.policy.confirm_s)
+            print(f"{name:10s} false dangers by cause: {causes}")
         result["sets"][name] = {  # type: ignore[index]
             "shown": shown,
+            "false_causes": causes,
             "relevel_agreement": agree,
             "rows": rows,
             "seconds_taken": time.perf_counter() - t0,

@@ -28,6 +28,9 @@ def main() -> None:
     args = ap.parse_args()
     runs = {name: json.loads((RESULTS / f"{name}.json").read_text()) for name in args.names}
     sets = sorted({s for r in runs.values() for s in r["sets"]})
+    # the names' common stem ("warnings_study_") left off the labels
+    stem = args.names[0].rsplit("_", 1)[0] + "_" if len(args.names) > 1 else ""
+    labels = [n.removeprefix(stem) if all(m.startswith(stem) for m in args.names) else n for n in args.names]
     metrics = (("warned_share", "warned ≥ 3 s ahead (share)"), ("median_lead_s", "median lead (s)"),
                ("false_per_100km", "false dangers / 100 km"))  # fmt: skip
     fig, axes = plt.subplots(
@@ -39,8 +42,8 @@ def main() -> None:
             values = [runs[n]["sets"].get(set_name, {}).get("shown", {}).get(key) for n in args.names]
             ax.bar(range(len(values)), [v if v is not None else 0.0 for v in values], color="#4477aa")
             for k, v in enumerate(values):
-                ax.text(k, v or 0.0, "–" if v is None else f"{v:.2g}", ha="center", va="bottom", fontsize=8)
-            ax.set_xticks(range(len(values)), args.names, rotation=20, fontsize=8)
+                ax.text(k, v or 0.0, "–" if v is None else f"{v:.3g}", ha="center", va="bottom", fontsize=8)
+            ax.set_xticks(range(len(values)), labels, rotation=20, fontsize=8)
             ax.set_title(f"{set_name}: {label}", fontsize=9)
     fig.tight_layout()
     path = RESULTS / args.out

@@ -24,6 +24,11 @@ def test_filter_tracks_a_constant_acceleration_through_noise() -> None:
     assert u == pytest.approx(15 + 0.1 * 119.5, abs=1.5)
     assert a == pytest.approx(0.1, abs=0.3)
     assert not f.state(119.0 + 10.0)[3]  # a long gap: no longer valid
+    # after the gap the filter starts again from the fixes, whatever its stale prediction said
+    for k in range(3):
+        f.update(140.0 + k, 5000.0 + 20.0 * k, 20.0)
+    s, u, _, valid = f.state(142.0)
+    assert valid and s == pytest.approx(5040.0, abs=1.0) and u == pytest.approx(20.0, abs=0.5)
 
 
 def test_projector_finds_the_arc_length_and_respects_the_window() -> None:

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from curveguard.pipeline.quality import warning_quality
+from curveguard.pipeline.quality import false_onsets, warning_quality
 
 
 def _curves(entries, exits, dangerous):
@@ -25,6 +25,7 @@ def test_scores_leads_false_onsets_and_safe_distance() -> None:
     q = warning_quality(t, level.astype(str), speed, curves)
     assert (q.dangerous, q.warned, q.warned_any, q.false_dangers, q.unscored) == (2, 1, 2, 1, 0)
     np.testing.assert_allclose(q.lead_times_s, [5.0, 1.5], atol=1e-6)
+    np.testing.assert_allclose(false_onsets(t, level.astype(str), curves), [80.0], atol=1e-6)
     # safe distance: 100 s at 20 m/s less the windows [15, 35] and [42.5, 60] (37.5 s)
     np.testing.assert_allclose(q.safe_km, (100.0 - 37.5) * 20.0 / 1000.0, atol=0.01)
     np.testing.assert_allclose(q.false_per_100km, 100.0 / q.safe_km)

@@ -5,8 +5,9 @@ Position: each fix is projected onto the route near the predicted arc length: wi
 point that best explains both the fix (its distance, at the GPS error) and the prediction (its arc
 length, at the prediction's error), so that a route passing close to itself — the legs of a stack of
 hairpins — is not confused; a constant-acceleration Kalman filter on
-(s, u, a) — white jerk as process noise — fuses the projected arc lengths and, where the receiver
-gives it, its speed over ground (Bar-Shalom et al., *Estimation with Applications to Tracking and
+(s, u, a) — white jerk as process noise — fuses the projected arc lengths (gated against the
+prediction, their error widened where the route bends within the GPS error's reach) and, where the
+receiver gives it, its speed (Bar-Shalom et al., *Estimation with Applications to Tracking and
 Navigation*, 2001, §6.3). Between fixes it predicts, so every video frame gets s, u and a.
 Attitude: LNet's offset and RNet's roll through first-order low-pass filters; roll rate and the
 drift of the lateral position (the local heading) from their filtered differences.
@@ -148,6 +149,8 @@ class AlongTrackFilter:
         deviations from the prediction is left out (the speed still counts)."""
         sigma_s = self.opts.gps_sigma_m if s_sigma_m is None else s_sigma_m
         self.n_fixes += 1
+        if self.x is not None and t - self.last_fix_t > self.opts.max_fix_age_s:
+            self.x, self.n_fixes = None, 1  # too long without a usable fix: start again from this one
         if self.x is None:
             u0 = speed_mps if math.isfinite(speed_mps) else 10.0
             self.x = np.array([s_m, u0, 0.0])

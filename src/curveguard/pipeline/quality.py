@@ -53,6 +53,20 @@ def read_curves(ride_dir: str | Path) -> dict[str, NDArray]:
     return {k: np.asarray(v) for k, v in table.to_pydict().items()}
 
 
+def false_onsets(
+    time_s: NDArray[np.float64], level: NDArray[np.str_], curves: dict[str, NDArray], window_s: float = 15.0
+) -> NDArray[np.float64]:
+    """Times at which danger was raised outside every dangerous approach's window and curve."""
+    danger = level == "danger"
+    onsets = time_s[1:][danger[1:] & ~danger[:-1]]
+    if danger.size and danger[0]:
+        onsets = np.r_[time_s[0], onsets]
+    bad = curves["dangerous"].astype(bool) if curves["curve"].size else np.zeros(0, bool)
+    entries = curves["entry_time"][bad] if bad.size else np.zeros(0)
+    exits = curves["exit_time"][bad] if bad.size else np.zeros(0)
+    return np.asarray([t for t in onsets if not ((t >= entries - window_s) & (t <= exits)).any()])
+
+
 def warning_quality(
     time_s: NDArray[np.float64],
     level: NDArray[np.str_],
@@ -65,9 +79,6 @@ def warning_quality(
 ) -> WarningQuality:
     """Score one ride's shown levels (per frame) against its curve truth."""
     danger = level == "danger"
-    onsets = time_s[1:][danger[1:] & ~danger[:-1]]
-    if danger.size and danger[0]:
-        onsets = np.r_[time_s[0], onsets]
     bad = curves["dangerous"].astype(bool) if curves["curve"].size else np.zeros(0, bool)
     entries = curves["entry_time"][bad] if bad.size else np.zeros(0)
     exits = curves["exit_time"][bad] if bad.size else np.zeros(0)
@@ -83,7 +94,7 @@ def warning_quality(
             if entry - first >= lead_s:
                 warned += 1
             leads.append(entry - first)
-    false = sum(1 for t in onsets if not ((t >= entries - window_s) & (t <= exits)).any())
+    false = int(false_onsets(time_s, level, curves, window_s).size)
     dt = np.diff(time_s, append=time_s[-1] if time_s.size else 0.0)
     in_window = np.zeros(time_s.size, bool)
     for entry, leave in zip(entries, exits, strict=True):

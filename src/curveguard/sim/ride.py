@@ -99,7 +99,9 @@ def procedural_road(
 def map_road(
     map_path: str | Path, dem_path: str | Path | None, length_m: float, rng: np.random.Generator
 ) -> SimRoad:
-    """A random drivable route of the map at least ``length_m`` long (grades from the DEM)."""
+    """A random drivable route of the map, ``length_m`` long where the map has one, else the longest
+    of 3/4, (3/4)², … of it down to 1 km that it has (a ride on a small map ends where its route does;
+    routes never turn round on the spot, so a small map may have no long one). Grades from the DEM."""
     from curveguard.road.elevation import Dem
     from curveguard.road.maps import load_map
     from curveguard.road.route import profile_along
@@ -107,10 +109,17 @@ def map_road(
 
     net = load_map(map_path)
     dem = Dem.read(dem_path) if dem_path is not None else None
-    try:
-        nodes = random_route(net, rng, length_m, length_m * 1.6 + 2000.0)
-    except RuntimeError:
-        raise InputError(f"{map_path}: no drivable route of {length_m:.0f} m found for the ride") from None
+    want = length_m
+    while True:
+        try:
+            nodes = random_route(net, rng, want, want * 1.6 + 2000.0)
+            break
+        except RuntimeError:
+            if want <= 1000.0:
+                raise InputError(
+                    f"{map_path}: no drivable route of {min(length_m, 1000.0):.0f} m or more for the ride"
+                ) from None
+            want = max(0.75 * want, 1000.0)
     route = profile_along(net, nodes, ds_m=1.0, dem=dem)
     x, y = net.to_xy(route.lon, route.lat)
     scene = RoadScene.from_xy(x, y, route.profile.width_m, z_m=route.elevation_m)

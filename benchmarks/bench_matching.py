@@ -1,7 +1,7 @@
 """Map matching: accuracy and speed on simulated traces over real OSM networks, against
 leuvenmapmatching on the same graph and traces.
 
-    python benchmarks/bench_matching.py [--traces 3] [--no-leuven]
+    python benchmarks/bench_matching.py [--traces 3] [--no-leuven] [--spacing-study | --smoothing-study]
 
 Sets: Monaco and Kotka (Finland) extracts; routes of 2–8 km at 12 m/s; sampling 1 s and 5 s; noise
 σ 5 m and 15 m; 2 % outliers thrown 60 m off. Scores: point accuracy (the fix matched to the right
@@ -107,14 +107,50 @@ def spacing_study() -> None:
                 print(f"| {map_name} | {sigma:g} m | {spacing:g} | {acc:.1%} | {mis:.3f} |", flush=True)
 
 
+def smoothing_study() -> None:
+    """Accuracy against the moving average the spacing rule measures on (``spacing_smooth``), on
+    drives with seeds apart from the benchmark's and the spacing study's (700+), 6 traces per set."""
+    print(
+        "| map | interval | σ | smoothing (fixes each side) | spacing (σ_z) | point accuracy | route mismatch |"
+    )
+    print("| --- | ---: | ---: | ---: | ---: | ---: | ---: |")
+    for map_name, path in MAPS.items():
+        net = read_osm(path)
+        for sigma, interval in itertools.product((5.0, 15.0), (1.0, 5.0)):
+            rng = np.random.default_rng(700 + int(interval * 10 + sigma))
+            sims = [
+                drive(net, random_route(net, rng, 2000, 8000), rng, 12.0, interval, sigma, 0.02)
+                for _ in range(6)
+            ]
+            for smooth, spacing in ((0, 5.0), (2, 5.0), (2, 3.0), (3, 4.0)):
+                params = MatchParams(
+                    radius_m=max(50.0, 3 * sigma + 20), spacing_smooth=smooth, min_spacing_sigmas=spacing
+                )
+                res = [match(net, s.trace, params) for s in sims]
+                acc = np.mean(
+                    [point_accuracy(net, r.seg, s.true_seg) for r, s in zip(res, sims, strict=True)]
+                )
+                mis = np.mean([route_mismatch(net, r.route, s.route) for r, s in zip(res, sims, strict=True)])
+                print(
+                    f"| {map_name} | {interval:g} s | {sigma:g} m | {smooth} | {spacing:g} | {acc:.1%} | {mis:.3f} |",
+                    flush=True,
+                )
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--traces", type=int, default=3, help="traces per set and map")
     ap.add_argument("--no-leuven", action="store_true")
     ap.add_argument("--spacing-study", action="store_true", help="only the spacing study (see spacing_study)")
+    ap.add_argument(
+        "--smoothing-study", action="store_true", help="only the smoothing study (smoothing_study)"
+    )
     args = ap.parse_args()
     if args.spacing_study:
         spacing_study()
+        return
+    if args.smoothing_study:
+        smoothing_study()
         return
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     rows = []

@@ -56,7 +56,10 @@ class MatchParams:
     the benchmark's own, ``benchmarks/bench_matching.py --spacing-study``); 0 keeps every fix."""
     spacing_smooth: int = 0
     """Half-width, in fixes, of the moving average the spacing rule measures distances on (0: the
-    raw fixes)."""
+    raw fixes, as N&K). On raw fixes the rule keeps, of each run, the first fix whose error happens
+    to carry it far enough — a choice biased towards large errors; 2 matched 1 Hz drives better
+    (``benchmarks/bench_matching.py --smoothing-study``) but is not yet the default: the end-to-end
+    benchmarks were measured without it."""
     heading_sigma_deg: float = 45.0
     """Spread of the course-vs-road heading plausibility (used where the trace gives course and
     speed above 3 m/s); 0 turns it off."""

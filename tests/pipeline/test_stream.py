@@ -23,23 +23,28 @@ def road() -> SimRoad:
     return SimRoad(prof, RoadScene.from_profile(prof), 6.1, 44.97)
 
 
+def _stream_on(road: SimRoad, vehicle: Vehicle) -> RideStream:
+    """The live path on the simulated road itself as the route (no map matching)."""
+    from curveguard.road.network import local_projection
+
+    lon, lat = road.to_lonlat(road.scene.x_m, road.scene.y_m)
+    route = RouteProfile(
+        road.profile.resample(0.5), lat, lon, np.ones(lat.size, np.int64), None, "flat", False,
+        np.zeros(0, np.int64),
+    )  # fmt: skip
+    proj = local_projection(road.lon0, road.lat0)
+    return RideStream(
+        route, lambda lo, la: proj.transform(lo, la), live_planner(), vehicle, options=StreamOptions()
+    )
+
+
 def _run(road: SimRoad, style: RiderStyle) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict]:
     rng = np.random.default_rng(1)
     vehicle = Vehicle()
     motion = ride_motion(road.profile, vehicle, style, rng)
     opts = RideOptions(seconds=float(motion.time_s[-1]) - 1.0, video=False, dropouts_per_min=0.0)
     fixes = gps_fixes(motion, road, opts, rng)
-    lon, lat = road.to_lonlat(road.scene.x_m, road.scene.y_m)
-    fine = road.profile.resample(0.5)
-    route = RouteProfile(
-        fine, lat, lon, np.ones(lat.size, np.int64), None, "flat", False, np.zeros(0, np.int64)
-    )
-    from curveguard.road.network import local_projection
-
-    proj = local_projection(road.lon0, road.lat0)
-    stream = RideStream(
-        route, lambda lo, la: proj.transform(lo, la), live_planner(), vehicle, options=StreamOptions()
-    )
+    stream = _stream_on(road, vehicle)
     times = np.arange(0.0, opts.seconds, 0.2)
     q = motion.at_time(times)
     k, levels = 0, []
@@ -90,14 +95,7 @@ def test_arc_length_does_not_drift_on_the_inside_of_a_long_bend() -> None:
         gps_white_m=0.0, gps_speed_sigma_mps=0.0,
     )  # fmt: skip
     fixes = gps_fixes(motion, road, opts, rng)
-    lon, lat = road.to_lonlat(road.scene.x_m, road.scene.y_m)
-    route = RouteProfile(
-        prof.resample(0.5), lat, lon, np.ones(lat.size, np.int64), None, "flat", False, np.zeros(0, np.int64)
-    )
-    from curveguard.road.network import local_projection
-
-    proj = local_projection(road.lon0, road.lat0)
-    stream = RideStream(route, lambda lo, la: proj.transform(lo, la), live_planner())
+    stream = _stream_on(road, Vehicle())
     errors = []
     for t, la, lo, u in zip(fixes["time"], fixes["lat"], fixes["lon"], fixes["speed"], strict=True):
         assert stream.push_fix(t, la, lo, u)

@@ -130,16 +130,12 @@ class AlongTrackFilter:
         )
         return F @ self.x, F @ self.P @ F.T + Q
 
-    def predict_s(self, t: float) -> float | None:
+    def predict_s(self, t: float) -> tuple[float, float] | None:
+        """The predicted arc length at time t and its standard deviation, m (None before a fix)."""
         if self.x is None:
             return None
-        return float(self._predicted(max(t - self.t, 0.0))[0][0])
-
-    def predict_sigma_s(self, t: float) -> float:
-        """Standard deviation of the predicted arc length at time t, m (inf before the first fix)."""
-        if self.x is None:
-            return math.inf
-        return float(math.sqrt(self._predicted(max(t - self.t, 0.0))[1][0, 0]))
+        x, P = self._predicted(max(t - self.t, 0.0))
+        return float(x[0]), float(math.sqrt(P[0, 0]))
 
     def update(
         self, t: float, s_m: float, speed_mps: float = math.nan, s_sigma_m: float | None = None

@@ -53,6 +53,14 @@ def read_curves(ride_dir: str | Path) -> dict[str, NDArray]:
     return {k: np.asarray(v) for k, v in table.to_pydict().items()}
 
 
+def _dangerous(curves: dict[str, NDArray]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Entry and exit times of the dangerous approaches."""
+    bad = curves["dangerous"].astype(bool) if curves["curve"].size else np.zeros(0, bool)
+    if not bad.size:
+        return np.zeros(0), np.zeros(0)
+    return curves["entry_time"][bad], curves["exit_time"][bad]
+
+
 def false_onsets(
     time_s: NDArray[np.float64], level: NDArray[np.str_], curves: dict[str, NDArray], window_s: float = 15.0
 ) -> NDArray[np.float64]:
@@ -61,9 +69,7 @@ def false_onsets(
     onsets = time_s[1:][danger[1:] & ~danger[:-1]]
     if danger.size and danger[0]:
         onsets = np.r_[time_s[0], onsets]
-    bad = curves["dangerous"].astype(bool) if curves["curve"].size else np.zeros(0, bool)
-    entries = curves["entry_time"][bad] if bad.size else np.zeros(0)
-    exits = curves["exit_time"][bad] if bad.size else np.zeros(0)
+    entries, exits = _dangerous(curves)
     return np.asarray([t for t in onsets if not ((t >= entries - window_s) & (t <= exits)).any()])
 
 
@@ -79,9 +85,7 @@ def warning_quality(
 ) -> WarningQuality:
     """Score one ride's shown levels (per frame) against its curve truth."""
     danger = level == "danger"
-    bad = curves["dangerous"].astype(bool) if curves["curve"].size else np.zeros(0, bool)
-    entries = curves["entry_time"][bad] if bad.size else np.zeros(0)
-    exits = curves["exit_time"][bad] if bad.size else np.zeros(0)
+    entries, exits = _dangerous(curves)
     t_first = float(time_s[0]) if time_s.size else 0.0
     t_last = float(time_s[-1]) if time_s.size else 0.0
     scored = (entries >= t_first + lead_s + settle_s) & (entries <= t_last)

@@ -132,12 +132,13 @@ class RideStream:
         """Feed one fix (time on the video's clock); False if it was too far from the route."""
         x, y = self.to_xy(np.array([lon]), np.array([lat]))
         opts = self.options.estimator
-        s_pred = self.track.predict_s(time_s)
-        if s_pred is None or time_s - self.track.last_fix_t > opts.max_fix_age_s:
+        pred = self.track.predict_s(time_s)
+        if pred is None or time_s - self.track.last_fix_t > opts.max_fix_age_s:
             s, d = self.projector.project(float(x[0]), float(y[0]))
         else:
+            s_pred, s_pred_sigma = pred
             # the fix's own error plus the prediction's, floored: a wrong prior must not hold on
-            sigma_s = max(math.hypot(self.track.predict_sigma_s(time_s), opts.gps_sigma_m), 5.0)
+            sigma_s = max(math.hypot(s_pred_sigma, opts.gps_sigma_m), 5.0)
             s, d = self.projector.project(
                 float(x[0]), float(y[0]), s_pred - opts.search_back_m, s_pred + opts.search_ahead_m,
                 prior=(s_pred, sigma_s, opts.gps_sigma_m),

@@ -1,7 +1,9 @@
 """Time per stage of the end-to-end analysis against the ride's own length: the demo's simulated
-Écrins ride (480×270 video at 15 fps, analysed at 10 Hz), with the default models.
+Écrins ride (480×270 video at 15 fps, analysed at 10 Hz), with the default models. The same ride is
+then analysed again with a plan at every frame (``--baseline-plan-period``, default 0), side by
+side, so that the effect of the plan rate is measured on one machine in one run.
 
-    python benchmarks/bench_pipeline.py [--seconds 60]
+    python benchmarks/bench_pipeline.py [--seconds 60] [--baseline-plan-period 0]
 """
 
 from __future__ import annotations
@@ -9,47 +11,83 @@ from __future__ import annotations
 import argparse
 import tempfile
 import time
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
 
 from _common import machine, write_result
-from curveguard.pipeline.demo import run_demo
+from curveguard.pipeline.analyze import Analysis, AnalyzeOptions, analyze_ride
+from curveguard.pipeline.demo import bundled_road, run_demo
+from curveguard.pipeline.output import write_outputs
+from curveguard.pipeline.quality import read_curves, warning_quality
+from curveguard.pipeline.stream import StreamOptions
+
+
+def summary(analysis: Analysis, wall_s: float, ride_dir: Path) -> dict[str, Any]:
+    tl = analysis.timeline()
+    q = warning_quality(tl["time"], tl["level"], tl["speed"], read_curves(ride_dir))
+    ride_s = analysis.results[-1].time_s - analysis.results[0].time_s
+    solves = [r for r in analysis.results if r.solve_ms > 0]
+    return {
+        "ride_s": ride_s,
+        "frames": len(analysis.results),
+        "solves": len(solves),
+        "solves_over_250ms": sum(r.solve_ms > 250 for r in solves),
+        "stages_s": dict(analysis.timings_s),
+        "analysis_wall_s": wall_s,
+        "realtime_factor": wall_s / ride_s,
+        "quality": {
+            "dangerous": q.dangerous,
+            "warned_3s": q.warned,
+            "lead_times_s": [round(float(x), 1) for x in q.lead_times_s],
+            "false_dangers": q.false_dangers,
+            "safe_km": q.safe_km,
+        },
+    }
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--seconds", type=float, default=60.0)
+    ap.add_argument(
+        "--baseline-plan-period", type=float, default=0.0,
+        help="Plan period (s) of the side-by-side baseline run; negative: no baseline.",
+    )  # fmt: skip
     args = ap.parse_args()
+    roads, dem = bundled_road()
+    runs: dict[str, Any] = {}
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
         result = run_demo(tmp, seconds=args.seconds)
         total = time.perf_counter() - t0
-    analysis = result["analysis"]
-    ride_s = analysis.results[-1].time_s - analysis.results[0].time_s
-    stages = dict(analysis.timings_s)
-    analysed = sum(stages.values())
-    q = result["quality"]
-    out = {
-        "machine": machine(),
-        "ride_s": ride_s,
-        "frames": len(analysis.results),
-        "stages_s": stages,
-        "analysis_s": analysed,
-        "analysis_wall_s": result["analysis_wall_s"],
-        "realtime_factor": result["analysis_wall_s"] / ride_s,
-        "demo_total_s": total,
-        "quality": {
-            "dangerous": q.dangerous,
-            "warned_3s": q.warned,
-            "false_dangers": q.false_dangers,
-            "safe_km": q.safe_km,
-        },
-    }
-    for k, v in stages.items():
-        print(f"{k:10s} {v:6.1f} s  ({1000 * v / len(analysis.results):.1f} ms/frame)")
-    wall = result["analysis_wall_s"]
-    print(
-        f"stages {analysed:.1f} s; analysis wall time (reading to report, overlay included) {wall:.1f} s "
-        f"for {ride_s:.1f} s of ride: {wall / ride_s:.2f}× real time; whole demo {total:.0f} s"
-    )
+        ride_dir = Path(result["ride"])
+        period = StreamOptions().plan_period_s
+        runs[f"plan every {period:g} s (default)"] = summary(
+            result["analysis"], result["analysis_wall_s"], ride_dir
+        )
+        if args.baseline_plan_period >= 0:
+            options = AnalyzeOptions(stream=replace(StreamOptions(), plan_period_s=args.baseline_plan_period))
+            t1 = time.perf_counter()
+            base = analyze_ride(
+                ride_dir, roads, dem, options=options, overlay_path=Path(tmp) / "base" / "overlay.mp4"
+            )
+            write_outputs(base, Path(tmp) / "base")
+            runs[f"plan every {args.baseline_plan_period:g} s"] = summary(
+                base, time.perf_counter() - t1, ride_dir
+            )
+    for name, run in runs.items():
+        print(f"== {name}: {run['solves']} solves, {run['solves_over_250ms']} over 250 ms")
+        for k, v in run["stages_s"].items():
+            print(f"{k:10s} {v:6.1f} s  ({1000 * v / run['frames']:.1f} ms/frame)")
+        q = run["quality"]
+        print(
+            f"analysis wall time (reading to report, overlay included) {run['analysis_wall_s']:.1f} s "
+            f"for {run['ride_s']:.1f} s of ride: {run['realtime_factor']:.2f}× real time; "
+            f"{q['warned_3s']} of {q['dangerous']} dangerous warned ≥ 3 s (leads {q['lead_times_s']}), "
+            f"{q['false_dangers']} false dangers"
+        )
+    out = {"machine": machine(), "demo_total_s": total, "seed": result["seed"], "runs": runs}
+    print(f"whole demo (simulation, rendering, analysis) {total:.0f} s")
     print("wrote", write_result("pipeline", out))
 
 

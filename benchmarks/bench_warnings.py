@@ -31,7 +31,7 @@ import numpy as np
 from _common import machine, write_result
 from curveguard.params import CostWeights
 from curveguard.pipeline.quality import false_onsets, read_curves, warning_quality
-from curveguard.pipeline.stream import UNKNOWN, FrameResult, RideStream, StreamOptions, live_planner
+from curveguard.pipeline.stream import HELD, UNKNOWN, FrameResult, RideStream, StreamOptions, live_planner
 from curveguard.planning import PlannerOptions
 from curveguard.planning.warning import Level, WarningState
 
@@ -98,7 +98,7 @@ def features(results: list[FrameResult], window_s: float) -> dict[str, np.ndarra
     """Per frame: time, speed, shown level, raw level, j_x*(0), whether the plan's level was forced
     to danger (failed or violated), and the plan's lowest acceleration within the brake window."""
     tol = PlannerOptions().violation_tol
-    names = ("time", "speed", "accel", "level", "raw", "jerk", "forced", "cut", "min_accel")
+    names = ("time", "speed", "accel", "level", "raw", "jerk", "forced", "cut", "held", "min_accel")
     cols: dict[str, list] = {k: [] for k in names}
     for r in results:
         min_accel, forced, cut = math.nan, False, False
@@ -111,7 +111,8 @@ def features(results: list[FrameResult], window_s: float) -> dict[str, np.ndarra
         for key, value in (
             ("time", r.time_s), ("speed", r.speed_mps), ("accel", r.accel_mps2), ("level", r.level),
             ("raw", r.raw_level),
-            ("jerk", r.jerk_now_mps3), ("forced", forced), ("cut", cut), ("min_accel", min_accel),
+            ("jerk", r.jerk_now_mps3), ("forced", forced), ("cut", cut), ("held", r.status == HELD),
+            ("min_accel", min_accel),
         ):  # fmt: skip
             cols[key].append(value)
     return {k: np.asarray(v) for k, v in cols.items()}
@@ -125,14 +126,15 @@ def relevel(rec: dict[str, np.ndarray], floor: float, options: StreamOptions) ->
     thr = WarningThresholds()
     state = WarningState(options.policy)
     shown, last = [], Level.SAFE
-    for t, u, raw0, j, forced, cut, a in zip(
-        rec["time"], rec["speed"], rec["raw"], rec["jerk"], rec["forced"], rec["cut"], rec["min_accel"],
+    for t, u, raw0, j, forced, cut, held, a in zip(
+        rec["time"], rec["speed"], rec["raw"], rec["jerk"], rec["forced"], rec["cut"], rec["held"],
+        rec["min_accel"],
         strict=True,
     ):  # fmt: skip
         if raw0 == UNKNOWN:
             shown.append(UNKNOWN)
             continue
-        if cut:  # a solve cut short holds the last level (RideStream)
+        if cut or held:  # a solve cut short, or a frame between plans, holds the last level
             raw = last
         elif forced:
             raw = Level.DANGER

@@ -9,10 +9,10 @@ import pytest
 
 from curveguard.params import Vehicle
 from curveguard.pipeline.quality import warning_quality
-from curveguard.pipeline.stream import RideStream, StreamOptions, live_planner
+from curveguard.pipeline.stream import HELD, FrameResult, RideStream, StreamOptions, live_planner
 from curveguard.road.route import RouteProfile
 from curveguard.sim.ride import RideOptions, SimRoad, gps_fixes
-from curveguard.sim.rider import RiderStyle, grip_usage, ride_motion
+from curveguard.sim.rider import RiderMotion, RiderStyle, grip_usage, ride_motion
 from curveguard.sim.roads import Segment, road_from_segments
 from curveguard.sim.scene import RoadScene
 
@@ -23,7 +23,7 @@ def road() -> SimRoad:
     return SimRoad(prof, RoadScene.from_profile(prof), 6.1, 44.97)
 
 
-def _stream_on(road: SimRoad, vehicle: Vehicle) -> RideStream:
+def _stream_on(road: SimRoad, vehicle: Vehicle, options: StreamOptions) -> RideStream:
     """The live path on the simulated road itself as the route (no map matching)."""
     from curveguard.road.network import local_projection
 
@@ -33,27 +33,37 @@ def _stream_on(road: SimRoad, vehicle: Vehicle) -> RideStream:
         np.zeros(0, np.int64),
     )  # fmt: skip
     proj = local_projection(road.lon0, road.lat0)
-    return RideStream(
-        route, lambda lo, la: proj.transform(lo, la), live_planner(), vehicle, options=StreamOptions()
-    )
+    return RideStream(route, lambda lo, la: proj.transform(lo, la), live_planner(), vehicle, options=options)
 
 
-def _run(road: SimRoad, style: RiderStyle) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict]:
+def _frames(
+    road: SimRoad, style: RiderStyle, times: np.ndarray, options: StreamOptions | None = None
+) -> tuple[RiderMotion, list[FrameResult]]:
+    """The ride's frames at ``times`` through the live path, with oracle perception."""
     rng = np.random.default_rng(1)
     vehicle = Vehicle()
     motion = ride_motion(road.profile, vehicle, style, rng)
     opts = RideOptions(seconds=float(motion.time_s[-1]) - 1.0, video=False, dropouts_per_min=0.0)
     fixes = gps_fixes(motion, road, opts, rng)
-    stream = _stream_on(road, vehicle)
-    times = np.arange(0.0, opts.seconds, 0.2)
+    stream = _stream_on(road, vehicle, options or StreamOptions())
     q = motion.at_time(times)
-    k, levels = 0, []
+    k, results = 0, []
     for i, t in enumerate(times):
         while k < fixes["time"].size and fixes["time"][k] <= t:
             stream.push_fix(fixes["time"][k], fixes["lat"][k], fixes["lon"][k], fixes["speed"][k])
             k += 1
         offset = q["n_m"][i] + vehicle.camera_height * np.sin(q["roll_rad"][i]) - 1.75
-        levels.append(stream.push_observation(float(t), float(offset), float(q["roll_rad"][i])).level)
+        results.append(stream.push_observation(float(t), float(offset), float(q["roll_rad"][i])))
+    return motion, results
+
+
+def _run(road: SimRoad, style: RiderStyle) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict]:
+    vehicle = Vehicle()
+    duration = float(ride_motion(road.profile, vehicle, style, np.random.default_rng(1)).time_s[-1])
+    times = np.arange(0.0, duration - 1.0, 0.2)
+    motion, results = _frames(road, style, times)
+    levels = [r.level for r in results]
+    q = motion.at_time(times)
     (curve,) = motion.curves
     entry = float(np.interp(curve.start_m, motion.s_m, motion.time_s))
     exit_ = float(np.interp(curve.end_m, motion.s_m, motion.time_s))
@@ -95,7 +105,7 @@ def test_arc_length_does_not_drift_on_the_inside_of_a_long_bend() -> None:
         gps_white_m=0.0, gps_speed_sigma_mps=0.0,
     )  # fmt: skip
     fixes = gps_fixes(motion, road, opts, rng)
-    stream = _stream_on(road, Vehicle())
+    stream = _stream_on(road, Vehicle(), StreamOptions())
     errors = []
     for t, la, lo, u in zip(fixes["time"], fixes["lat"], fixes["lon"], fixes["speed"], strict=True):
         assert stream.push_fix(t, la, lo, u)
@@ -104,3 +114,24 @@ def test_arc_length_does_not_drift_on_the_inside_of_a_long_bend() -> None:
         errors.append(s_est - float(np.interp(t + 0.5, motion.time_s, motion.s_m)))
     inside = (fixes["time"] > 20.0) & (fixes["time"] < opts.seconds - 20.0)
     assert np.abs(np.asarray(errors)[inside]).max() < 0.5
+
+
+@pytest.mark.parametrize("period_s", [0.0, 0.2])
+def test_frames_between_plans_keep_the_last_plans_level(road: SimRoad, period_s: float) -> None:
+    # 10 Hz frames on the approach to the curve taken too fast: planning at 5 Hz solves every
+    # other frame and the frames between hold the plan's level; period 0 plans every frame.
+    times = np.arange(8.0, 12.0, 0.1)
+    _, results = _frames(
+        road, RiderStyle(danger_share=1.0, overspeed=(1.3, 1.3)), times, StreamOptions(plan_period_s=period_s)
+    )
+    judged = [r for r in results if r.raw_level != "unknown"]
+    assert len(judged) >= 35
+    held = [i for i, r in enumerate(results) if r.status == HELD]
+    if period_s == 0.0:
+        assert held == []
+        return
+    assert len(held) == pytest.approx(len(judged) / 2, abs=1)
+    for i in held:
+        assert results[i].plan is None and results[i - 1].plan is not None
+        assert results[i].raw_level == results[i - 1].raw_level
+        assert results[i].jerk_now_mps3 == results[i - 1].jerk_now_mps3

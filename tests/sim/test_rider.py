@@ -9,7 +9,15 @@ import pytest
 
 from curveguard.params import GRAVITY_MPS2, Vehicle
 from curveguard.planning.model import roll_acceleration, vehicle_vector
-from curveguard.sim.rider import RiderMotion, RiderStyle, find_curves, grip_usage, ride_motion, steady_roll
+from curveguard.sim.rider import (
+    RiderMotion,
+    RiderStyle,
+    balanced_roll,
+    find_curves,
+    grip_usage,
+    ride_motion,
+    steady_roll,
+)
 from curveguard.sim.roads import Segment, random_road, road_from_segments
 
 
@@ -32,6 +40,28 @@ def test_steady_roll_zeroes_the_models_roll_acceleration() -> None:
         )
         assert p == pytest.approx(brentq(f, -1.4, 1.4, xtol=1e-14), abs=1e-10)
         assert abs(p) == pytest.approx(math.atan(abs(ui * wi) / GRAVITY_MPS2), abs=0.02)
+
+
+def test_balanced_roll_leans_in_before_a_step_in_yaw_rate() -> None:
+    # A small step of the yaw rate at t0 = 10 s, speed constant: linearised, the bounded roll is
+    # φ_ss·½e^(ω(t − t0)) before the step and φ_ss(1 − ½e^(−ω(t − t0))) after, ω² = g h/(ρ² + h² + r h).
+    veh = Vehicle()
+    t = np.linspace(0.0, 20.0, 4001)
+    u = np.full(t.size, 15.0)
+    w = np.where(t >= 10.0, 0.02, 0.0)
+    phi = balanced_roll(t, u, w, veh, dt_s=0.005)  # the step is resolved to within 2.5 ms
+    phi_ss = float(steady_roll(np.array([15.0]), np.array([0.02]), veh)[0])
+    h, r, rho = veh.cog_height, veh.tyre_radius, veh.roll_radius
+    omega = math.sqrt(GRAVITY_MPS2 * h / (rho**2 + h**2 + r * h))
+    for dt in (-0.6, -0.3, -0.1, 0.1, 0.3, 0.6):
+        want = 0.5 * math.exp(omega * dt) if dt < 0 else 1 - 0.5 * math.exp(-omega * dt)
+        assert np.interp(10.0 + dt, t, phi) == pytest.approx(want * phi_ss, rel=0.015)
+    # and it obeys the model's roll equation between the samples, by independent finite differences
+    rate, acc = np.gradient(phi, t), np.gradient(np.gradient(phi, t), t)
+    inner = (np.abs(t - 10.0) > 0.05) & (t > 0.1) & (t < 19.9)
+    x = [0.0, 0.0, phi[inner], u[inner], w[inner], rate[inner]]
+    model = np.asarray(roll_acceleration(x, vehicle_vector(veh))).ravel()
+    assert np.abs(acc[inner] - model).max() < 0.01 * omega**2 * phi_ss
 
 
 def test_curves_of_a_known_road() -> None:

@@ -36,6 +36,9 @@ from curveguard.road.route import RouteProfile
 
 UNKNOWN = "unknown"
 """The level of a frame where no plan could be made (no position yet, a GPS gap, a stop)."""
+HELD = "between plans"
+"""The status of a frame that falls between two plans (``plan_period_s``): the last plan's level
+holds, passed through the warning policy with the frame's own speed."""
 
 
 @dataclass(frozen=True)
@@ -66,6 +69,15 @@ class StreamOptions:
     negative jerk that merely eases off the throttle or corrects an acceleration estimate is not a
     warning."""
     brake_window_s: float = 3.0
+    plan_period_s: float = 0.2
+    """Time between two plans, s (0 … 1; 0 plans every frame). Frames in between keep the last
+    plan's level (status ``between plans``): at 10 Hz frames the default plans at 5 Hz, which
+    halves the planning time; a plan is 300 m of road, so 0.1 s more of age moves its start by
+    about 2 m at 20 m/s."""
+
+    def __post_init__(self) -> None:
+        if not 0.0 <= self.plan_period_s <= 1.0:
+            raise ValueError(f"plan_period_s must lie in 0 … 1 s, not {self.plan_period_s}")
 
 
 @dataclass(frozen=True, eq=False)
@@ -126,6 +138,8 @@ class RideStream:
         self._last_plan: PlanSolution | None = None
         self._last_plan_s = math.nan
         self._last_raw: Level | None = None
+        self._last_jerk = math.nan
+        self._planned_at = -math.inf
         self._cut_since: float | None = None
 
     def push_fix(self, time_s: float, lat: float, lon: float, speed_mps: float = math.nan) -> bool:
@@ -196,6 +210,7 @@ class RideStream:
             "vision_valid": vision_ok,
         }
         if not gps_ok or u < max(self.options.policy.min_speed_mps, 2.0):
+            self._last_raw, self._planned_at = None, -math.inf
             level = self.warning.update(time_s, Level.SAFE, 0.0)
             why = "no position" if not gps_ok else "too slow to plan"
             return FrameResult(
@@ -206,6 +221,12 @@ class RideStream:
                 status=why,
                 solve_ms=0.0,
             )
+        if self._last_raw is not None and time_s - self._planned_at < self.options.plan_period_s - 1e-3:
+            level = self.warning.update(time_s, self._last_raw, u)
+            return FrameResult(
+                **common, level=str(level), raw_level=str(self._last_raw),
+                jerk_now_mps3=self._last_jerk, status=HELD, solve_ms=0.0,
+            )  # fmt: skip
         alpha = float(np.clip(self.offset.rate / max(u, 1.0), -0.15, 0.15)) if vision_ok else 0.0
         state = RiderState(
             n=float(np.clip(n, 0.05, width - 0.05)),
@@ -231,6 +252,7 @@ class RideStream:
             )
         except StartStateError as exc:
             # not judged: never shown as safe
+            self._last_raw, self._planned_at = None, -math.inf
             return FrameResult(
                 **common,
                 level=UNKNOWN,
@@ -260,6 +282,7 @@ class RideStream:
             if self._cut_since is None:
                 self._cut_since = time_s
             if self._last_raw is None or time_s - self._cut_since > 1.0:
+                self._last_raw, self._planned_at = None, -math.inf
                 return FrameResult(
                     **common, level=UNKNOWN, raw_level=UNKNOWN, jerk_now_mps3=sol.jerk_now_mps3,
                     status=sol.status, solve_ms=ms, plan=None,
@@ -267,7 +290,9 @@ class RideStream:
             raw = self._last_raw
         else:
             self._cut_since = None
-        self._last_raw = raw
+        self._last_raw, self._planned_at = raw, time_s
+        if not cut_short:
+            self._last_jerk = sol.jerk_now_mps3
         level = self.warning.update(time_s, raw, u)
         return FrameResult(
             **common,

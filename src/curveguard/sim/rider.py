@@ -11,8 +11,13 @@ vehicle has: a g-g usage (a_x/a_x,max)² + (u·ω/a_y,max)² above 1 somewhere i
 (:func:`grip_usage`, the planner's own limit, DESIGN §3); every other approach is *safe*.
 
 Line: the lane centre plus a slow drift, moved towards the inside of each curve (cutting it).
-Lean: the steady-turn roll of the paper's model (DESIGN §3, ẇ_φ = 0 at w_φ = 0) for the speed and the
-yaw rate u·κ_path of the line actually ridden, solved by Newton's method.
+Lean: the roll that the paper's model (DESIGN §3) gives for the speed and the yaw rate u·κ_path of the
+line actually ridden (:func:`balanced_roll`): the roll equation is an inverted pendulum driven by the
+yaw rate, and of its solutions only one stays upright — it leans into a curve a few tenths of a
+second before the path turns (the rider's countersteer) and stands up before it straightens. A rider
+at the steady-turn roll (:func:`steady_roll`) at every instant would snap from full lean to upright
+at a hairpin's exit, which the model cannot do, and a planner started from such a state is asked for
+the impossible.
 """
 
 from __future__ import annotations
@@ -156,6 +161,59 @@ def steady_roll(speed_mps: FloatArray, yaw_rate_rps: FloatArray, vehicle: Vehicl
     return phi
 
 
+def balanced_roll(
+    time_s: FloatArray, speed_mps: FloatArray, yaw_rate_rps: FloatArray, vehicle: Vehicle, dt_s: float = 0.02
+) -> FloatArray:
+    """Roll φ (rad) at the times ``time_s`` that obeys the model's roll equation φ̈ = ẇ_φ(φ, u, w_ψ, φ̇)
+    (DESIGN §3) along the given speed u (m/s) and yaw rate w_ψ (rad/s), and stays bounded.
+
+    The roll equation is unstable (linearised, φ̈ = ω²(φ − φ_ss) with ω² = g h / (ρ_x² + h² + r h),
+    about (0.3 s)⁻² for the default vehicle), so a forward integration falls over; the bounded solution
+    is the two-point boundary-value problem with both ends at the steady-turn roll. Linearised, it is
+    φ_ss smoothed by the two-sided kernel (ω/2)·e^(−ω|t|): half the lean is already there when the
+    yaw rate steps up. Solved by central differences on a uniform grid of ``dt_s`` and Newton's method
+    on the tridiagonal Jacobian (derivatives of ẇ_φ by central differences).
+
+    >>> import numpy as np
+    >>> t = np.linspace(0.0, 10.0, 11)
+    >>> u, w = np.full(11, 15.0), np.full(11, 0.3)
+    >>> bool(np.allclose(balanced_roll(t, u, w, Vehicle()), steady_roll(u, w, Vehicle())))
+    True
+    """
+    from scipy.linalg import solve_banded
+
+    from curveguard.planning.model import roll_acceleration, vehicle_vector
+
+    t = np.asarray(time_s, dtype=np.float64)
+    if t.size < 3 or t[-1] - t[0] < 4 * dt_s:
+        return steady_roll(speed_mps, yaw_rate_rps, vehicle)
+    grid = np.linspace(t[0], t[-1], max(math.ceil((t[-1] - t[0]) / dt_s) + 1, 5))
+    h = float(grid[1] - grid[0])
+    u, w = np.interp(grid, t, speed_mps), np.interp(grid, t, yaw_rate_rps)
+    veh = vehicle_vector(vehicle)
+
+    def accel(phi: FloatArray, w_phi: FloatArray) -> FloatArray:
+        x = (None, None, phi, u[1:-1], w[1:-1], w_phi)
+        return np.asarray(roll_acceleration(x, veh), dtype=np.float64).ravel()
+
+    phi = steady_roll(u, w, vehicle)
+    eps = 1e-6
+    for _ in range(30):
+        inner, rate = phi[1:-1], (phi[2:] - phi[:-2]) / (2 * h)
+        resid = (phi[2:] - 2 * inner + phi[:-2]) / h**2 - accel(inner, rate)
+        d_phi = (accel(inner + eps, rate) - accel(inner - eps, rate)) / (2 * eps)
+        d_rate = (accel(inner, rate + eps) - accel(inner, rate - eps)) / (2 * eps)
+        bands = np.zeros((3, inner.size))
+        bands[0, 1:] = (1 / h**2 - d_rate / (2 * h))[:-1]  # ∂R_i/∂φ_(i+1)
+        bands[1] = -2 / h**2 - d_phi
+        bands[2, :-1] = (1 / h**2 + d_rate / (2 * h))[1:]  # ∂R_i/∂φ_(i−1)
+        step = solve_banded((1, 1), bands, -resid)
+        phi[1:-1] += step
+        if np.abs(step).max() < 1e-10:
+            break
+    return np.interp(t, grid, phi)
+
+
 def _speed_profile(
     road: RoadProfile, style: RiderStyle, curves: list[Curve], rng: np.random.Generator
 ) -> FloatArray:
@@ -221,8 +279,8 @@ def ride_motion(
     kappa_path = road.curvature / np.maximum(1 - n * road.curvature, 0.2) + np.gradient(dn, ds)
     kappa_path = gaussian_filter1d(kappa_path, 2.0)
     yaw_rate = u * kappa_path
-    roll = steady_roll(u, yaw_rate, vehicle)
     step = np.hypot((1 - n[:-1] * road.curvature[:-1]) * ds, np.diff(n))
     time = np.concatenate([[0.0], np.cumsum(step / (0.5 * (u[1:] + u[:-1])))])
+    roll = balanced_roll(time, u, yaw_rate, vehicle)
     accel = np.gradient(u, time)
     return RiderMotion(s.copy(), time, n, alpha, u, roll, yaw_rate, accel, tuple(curves))

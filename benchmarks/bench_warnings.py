@@ -14,6 +14,7 @@ offline from the logged plans with the default policy.
     python benchmarks/bench_warnings.py [--rides 4] [--seconds 90] [--sets procedural,ecrins]
         [--seed-offset 0] [--perception oracle|models] [--jobs 2] [--out warnings]
         [--accel-weight 0.1] [--horizon-m 300] [--no-slope] [--no-lane-limits]   (studies)
+        [--plan-period 0.2] [--gps-hz 1] [--steady-lean]
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ import math
 import tempfile
 import time
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -41,13 +42,18 @@ FLOORS = (0.5, 1.0, 1.5, 2.0, 2.5)
 
 @dataclass(frozen=True)
 class Variant:
-    """What a study changes in the live path: the g-g usage weight, the horizon, the slope, the
-    roll-dependent lane limits (the paper's studies, DESIGN §3)."""
+    """What a study changes: in the live path the g-g usage weight, the horizon, the slope, the
+    roll-dependent lane limits (the paper's studies, DESIGN §3) and the plan rate; in the simulated
+    ride the GPS rate and the rider's lean."""
 
     accel_weight: float = CostWeights().accel
     horizon_m: float = StreamOptions().horizon_m
     slope: bool = True
     lane_limits: bool = True
+    plan_period_s: float = StreamOptions().plan_period_s
+    gps_rate_hz: float = 1.0
+    lean: str = "balanced"
+    """The simulated rider's lean (``steady``: the kinematic rider of earlier versions)."""
 
 
 def oracle_results(
@@ -66,7 +72,8 @@ def oracle_results(
     route, _ = profile_along_trace(net, trace, dem=Dem.read(dem) if dem else None)
     stream = RideStream(
         route, net.to_xy, live_planner(slope=v.slope, roll_lane_limits=v.lane_limits),
-        weights=CostWeights(accel=v.accel_weight), options=StreamOptions(horizon_m=v.horizon_m),
+        weights=CostWeights(accel=v.accel_weight),
+        options=StreamOptions(horizon_m=v.horizon_m, plan_period_s=v.plan_period_s),
     )  # fmt: skip
     truth = pq.read_table(ride / "truth.parquet").to_pydict()
     t_all = np.asarray(truth["time"])
@@ -88,8 +95,8 @@ def model_results(
     """LNet and RNet on the rendered video, through the whole analysis (``analyze_ride``)."""
     from curveguard.pipeline.analyze import AnalyzeOptions, analyze_ride
 
-    if v != Variant():
-        raise SystemExit("the study options apply to --perception oracle only")
+    if replace(v, gps_rate_hz=1.0, lean="balanced") != Variant():
+        raise SystemExit("the planning study options apply to --perception oracle only")
     a = analyze_ride(ride, map_path, dem, options=AnalyzeOptions(overlay=False), progress=False)
     return [r for r in a.results if r.time_s <= seconds]
 
@@ -165,8 +172,9 @@ def one_ride(
     run = oracle_results if perception == "oracle" else model_results
     with tempfile.TemporaryDirectory() as tmp:
         opts = RideOptions(
-            seconds=seconds + TAIL_S, video=perception == "models", rider=RiderStyle(danger_share=0.4)
-        )
+            seconds=seconds + TAIL_S, video=perception == "models", gps_rate_hz=variant.gps_rate_hz,
+            rider=RiderStyle(danger_share=0.4, lean=variant.lean),
+        )  # fmt: skip
         if name == "ecrins":
             write_ride(tmp, opts, 100 + seed, map_path=roads, dem_path=dem, progress=False)
             results = run(Path(tmp), roads, dem, seconds, variant)
@@ -241,10 +249,18 @@ def main() -> None:
     )
     ap.add_argument("--no-slope", action="store_true", help="Plan as if the road were flat.")
     ap.add_argument("--no-lane-limits", action="store_true", help="Lane limits without the rider's lean.")
+    ap.add_argument(
+        "--plan-period", type=float, default=Variant().plan_period_s, help="Time between plans, s."
+    )
+    ap.add_argument("--gps-hz", type=float, default=Variant().gps_rate_hz, help="The rides' GPS fix rate.")
+    ap.add_argument("--steady-lean", action="store_true", help="The kinematic rider of earlier versions.")
     ap.add_argument("--out", default="warnings", help="Result name under benchmarks/results/.")
     args = ap.parse_args()
     options = StreamOptions()
-    variant = Variant(args.accel_weight, args.horizon_m, not args.no_slope, not args.no_lane_limits)
+    variant = Variant(
+        args.accel_weight, args.horizon_m, not args.no_slope, not args.no_lane_limits, args.plan_period,
+        args.gps_hz, "steady" if args.steady_lean else "balanced",
+    )  # fmt: skip
     result: dict[str, object] = {
         "machine": machine(), "rides_per_set": args.rides, "seconds": args.seconds,
         "seed_offset": args.seed_offset, "perception": args.perception, "variant": asdict(variant),

@@ -29,6 +29,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.ndimage import gaussian_filter1d, maximum_filter1d
 
+from curveguard.errors import InputError
 from curveguard.params import GRAVITY_MPS2, Vehicle
 from curveguard.road.profile import RoadProfile
 
@@ -61,6 +62,14 @@ class RiderStyle:
     """Share of the curves that slow a rider below the limit which are approached too fast (0 … 1)."""
     overspeed: tuple[float, float] = (1.1, 1.35)
     """Range of the intended entry speed of a too-fast approach, × the curve's allowed speed."""
+    lean: str = "balanced"
+    """``balanced``: the roll obeys the model's roll dynamics (:func:`balanced_roll`); ``steady``:
+    the steady-turn roll at every instant (the kinematic rider of earlier versions, for
+    comparison)."""
+
+    def __post_init__(self) -> None:
+        if self.lean not in ("balanced", "steady"):
+            raise InputError(f"RiderStyle.lean is 'balanced' or 'steady', not {self.lean!r}")
 
 
 @dataclass(frozen=True, eq=False)
@@ -281,6 +290,9 @@ def ride_motion(
     yaw_rate = u * kappa_path
     step = np.hypot((1 - n[:-1] * road.curvature[:-1]) * ds, np.diff(n))
     time = np.concatenate([[0.0], np.cumsum(step / (0.5 * (u[1:] + u[:-1])))])
-    roll = balanced_roll(time, u, yaw_rate, vehicle)
+    if style.lean == "balanced":
+        roll = balanced_roll(time, u, yaw_rate, vehicle)
+    else:
+        roll = steady_roll(u, yaw_rate, vehicle)
     accel = np.gradient(u, time)
     return RiderMotion(s.copy(), time, n, alpha, u, roll, yaw_rate, accel, tuple(curves))

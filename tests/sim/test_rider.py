@@ -111,3 +111,17 @@ def test_grip_usage_of_a_steady_turn_is_its_lateral_share() -> None:
     m = RiderMotion(s, s / 12, np.full(11, 1.75), np.zeros(11), np.full(11, 12.0), np.zeros(11),
                     np.full(11, 12.0 / 40.0), np.zeros(11), ())  # fmt: skip
     np.testing.assert_allclose(grip_usage(m, Vehicle(ay_max=7.0)), (3.6 / 7.0) ** 2)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 3])
+def test_rider_keeps_contact_point_and_head_inside_the_lane(seed: int) -> None:
+    # DESIGN §3's roll-dependent limits, max(0, −φ h_r) ≤ n ≤ b_r − max(0, φ h_r), as ridden: a rider
+    # who cuts the curves leans his head over the lane's edge unless he keeps his line in.
+    veh = Vehicle()
+    road = random_road(3000.0, seed=seed, width_m=2.6 + 0.2 * seed)
+    m = ride_motion(road, veh, RiderStyle(danger_share=0.4, cut_m=0.8), np.random.default_rng(seed))
+    b = np.interp(m.s_m, road.s_m, road.width_m)
+    head = m.roll_rad * veh.rider_height
+    beyond = np.maximum(np.maximum(0.0, -head) - m.n_m, m.n_m + np.maximum(0.0, head) - b)
+    assert beyond.max() < -0.1
+    assert np.abs(m.roll_rad).max() > 0.3  # the roads do lean the rider far

@@ -10,7 +10,9 @@ The ground truth calls an approach *dangerous* where the curve, as ridden, neede
 vehicle has: a g-g usage (a_x/a_x,max)² + (u·ω/a_y,max)² above 1 somewhere in it
 (:func:`grip_usage`, the planner's own limit, DESIGN §3); every other approach is *safe*.
 
-Line: the lane centre plus a slow drift, moved towards the inside of each curve (cutting it).
+Line: the lane centre plus a slow drift, moved towards the inside of each curve (cutting it), and
+kept so that neither the tyre's contact point nor the rider's head (h_r·sin φ beside it) leaves the
+lane — the roll-dependent lane limits of the planner (DESIGN §3).
 Lean: the roll that the paper's model (DESIGN §3) gives for the speed and the yaw rate u·κ_path of the
 line actually ridden (:func:`balanced_roll`): the roll equation is an inverted pendulum driven by the
 yaw rate, and of its solutions only one stays upright — it leans into a curve a few tenths of a
@@ -27,7 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.ndimage import gaussian_filter1d, maximum_filter1d
+from scipy.ndimage import gaussian_filter1d, maximum_filter1d, minimum_filter1d
 
 from curveguard.errors import InputError
 from curveguard.params import GRAVITY_MPS2, Vehicle
@@ -38,6 +40,8 @@ FloatArray = NDArray[np.float64]
 CURVE_KAPPA = 1 / 400.0
 """A stretch with |κ| above this (radius below 400 m) for at least ``MIN_CURVE_M`` is a curve."""
 MIN_CURVE_M = 15.0
+LANE_MARGIN_M = 0.15
+"""How far inside the lane's roll-dependent limits the rider keeps his line, m."""
 
 
 @dataclass(frozen=True)
@@ -257,6 +261,28 @@ def _speed_profile(
     return np.maximum(u, 3.0)
 
 
+def _ride_line(
+    road: RoadProfile, n: FloatArray, u: FloatArray, vehicle: Vehicle, style: RiderStyle
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """Heading, yaw rate, time and roll of the line ``n`` ridden at speeds ``u``."""
+    s = road.s_m
+    ds = float(s[1] - s[0])
+    dn = np.gradient(n, ds)
+    alpha = np.arctan(dn / np.maximum(1 - n * road.curvature, 0.2))
+    # Path curvature of the ridden line: road curvature (relative to the offset line) plus the line's
+    # own bending, κ_p ≈ κ/(1 − nκ) + n''.
+    kappa_path = road.curvature / np.maximum(1 - n * road.curvature, 0.2) + np.gradient(dn, ds)
+    kappa_path = gaussian_filter1d(kappa_path, 2.0)
+    yaw_rate = u * kappa_path
+    step = np.hypot((1 - n[:-1] * road.curvature[:-1]) * ds, np.diff(n))
+    time = np.concatenate([[0.0], np.cumsum(step / (0.5 * (u[1:] + u[:-1])))])
+    if style.lean == "balanced":
+        roll = balanced_roll(time, u, yaw_rate, vehicle)
+    else:
+        roll = steady_roll(u, yaw_rate, vehicle)
+    return alpha, yaw_rate, time, roll
+
+
 def ride_motion(
     road: RoadProfile, vehicle: Vehicle, style: RiderStyle, rng: np.random.Generator
 ) -> RiderMotion:
@@ -281,18 +307,19 @@ def ride_motion(
     n = b / 2 + style.drift_m * drift / 1.7 + style.cut_m * gaussian_filter1d(bump, 10.0)
     n = np.clip(n, 0.45, b - 0.45)
     ds = float(s[1] - s[0])
-    dn = np.gradient(n, ds)
-    alpha = np.arctan(dn / np.maximum(1 - n * road.curvature, 0.2))
-    # Path curvature of the ridden line: road curvature (relative to the offset line) plus the line's
-    # own bending, κ_p ≈ κ/(1 − nκ) + n''.
-    kappa_path = road.curvature / np.maximum(1 - n * road.curvature, 0.2) + np.gradient(dn, ds)
-    kappa_path = gaussian_filter1d(kappa_path, 2.0)
-    yaw_rate = u * kappa_path
-    step = np.hypot((1 - n[:-1] * road.curvature[:-1]) * ds, np.diff(n))
-    time = np.concatenate([[0.0], np.cumsum(step / (0.5 * (u[1:] + u[:-1])))])
-    if style.lean == "balanced":
-        roll = balanced_roll(time, u, yaw_rate, vehicle)
-    else:
-        roll = steady_roll(u, yaw_rate, vehicle)
+    alpha, yaw_rate, time, roll = _ride_line(road, n, u, vehicle, style)
+    # A rider keeps his head inside the lane too: where the lean carries it over an edge
+    # (DESIGN §3's roll-dependent limits), the line moves in, by a margin, and is ridden again.
+    for _ in range(2):
+        head = roll * vehicle.rider_height
+        lo = np.maximum(0.0, -head) + LANE_MARGIN_M
+        hi = b - np.maximum(0.0, head) - LANE_MARGIN_M
+        window = max(round(10.0 / ds), 1)
+        lo, hi = maximum_filter1d(lo, 2 * window + 1), minimum_filter1d(hi, 2 * window + 1)
+        lo, hi = np.minimum(lo, b / 2), np.maximum(hi, b / 2)
+        if bool(((n >= lo) & (n <= hi)).all()):
+            break
+        n = gaussian_filter1d(np.clip(n, lo, hi), window / 2)
+        alpha, yaw_rate, time, roll = _ride_line(road, n, u, vehicle, style)
     accel = np.gradient(u, time)
     return RiderMotion(s.copy(), time, n, alpha, u, roll, yaw_rate, accel, tuple(curves))

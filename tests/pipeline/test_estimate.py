@@ -56,3 +56,23 @@ def test_low_pass_settles_and_measures_the_rate() -> None:
         lp(0.5 * k * 0.05, k * 0.05)
     assert lp.rate == pytest.approx(0.5, abs=0.02)
     assert lp.value == pytest.approx(0.5 * 199 * 0.05 - 0.5 * 0.2, abs=0.02)  # lags by rate·τ
+
+
+def test_singer_transition_matches_its_closed_form() -> None:
+    # Singer (1970): a decays as e^(−t/τ); u gains τ(1 − e^(−t/τ))·a; Var of a: q·τ/2·(1 − e^(−2t/τ)).
+    from curveguard.pipeline.estimate import transition
+
+    dt, tau, q = 0.7, 1.5, 0.4
+    F, Q = transition(dt, q, tau)
+    e = math.exp(-dt / tau)
+    assert F[2, 2] == pytest.approx(e)
+    assert F[1, 2] == pytest.approx(tau * (1 - e))
+    assert F[0, 2] == pytest.approx(tau**2 * (e - 1 + dt / tau))
+    assert Q[2, 2] == pytest.approx(q * tau / 2 * (1 - e * e))
+    assert np.allclose(Q, Q.T) and np.all(np.linalg.eigvalsh(Q) > -1e-12)
+    # A braking that ends is forgotten between fixes: after 1 s the predicted a is e^(−1/τ) of it.
+    f = AlongTrackFilter(EstimatorOptions(accel_tau_s=1.0))
+    f.update(0.0, 0.0, 10.0)
+    assert f.x is not None
+    f.x[2] = -2.0
+    assert f.state(1.0)[2] == pytest.approx(-2.0 * math.exp(-1.0))

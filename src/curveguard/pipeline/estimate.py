@@ -4,11 +4,12 @@ attitude from the camera (DESIGN §2).
 Position: each fix is projected onto the route near the predicted arc length: within a window, the
 point that best explains both the fix (its distance, at the GPS error) and the prediction (its arc
 length, at the prediction's error), so that a route passing close to itself — the legs of a stack of
-hairpins — is not confused; a constant-acceleration Kalman filter on
-(s, u, a) — white jerk as process noise — fuses the projected arc lengths (gated against the
-prediction, their error widened where the route bends within the GPS error's reach) and, where the
-receiver gives it, its speed (Bar-Shalom et al., *Estimation with Applications to Tracking and
-Navigation*, 2001, §6.3). Between fixes it predicts, so every video frame gets s, u and a.
+hairpins — is not confused. A Kalman filter on (s, u, a), its acceleration Singer's (decaying
+towards zero with a correlation time, driven by white jerk), fuses the projected arc lengths (gated
+against the prediction, their error widened where the route bends within the GPS error's reach)
+and, where the receiver gives it, its speed (Bar-Shalom et al., *Estimation with Applications to
+Tracking and Navigation*, 2001, §6.3; Singer 1970, see :func:`transition`). Between fixes it
+predicts, so every video frame gets s, u and a.
 Attitude: LNet's offset and RNet's roll through first-order low-pass filters; roll rate and the
 drift of the lateral position (the local heading) from their filtered differences.
 """
@@ -32,8 +33,14 @@ class EstimatorOptions:
     """Error of one fix along the road after projection, m."""
     speed_sigma_mps: float = 0.5
     """Error of the receiver's speed over ground, m/s."""
-    jerk_psd: float = 0.3
-    """Spectral density of the white jerk driving the filter, (m/s³)²/Hz."""
+    jerk_psd: float = 10.0
+    """Spectral density of the white jerk driving the filter, (m/s³)²/Hz. With ``accel_tau_s``
+    chosen by ``benchmarks/bench_estimate.py`` (least speed error at the frames on simulated rides
+    at 1 Hz; the earlier 0.3 with constant acceleration left a third more)."""
+    accel_tau_s: float = 1.5
+    """Correlation time of the acceleration, s (> 0; ∞: constant acceleration between fixes).
+    Finite, the filter is Singer's: the acceleration decays towards zero between fixes, so that a
+    prediction a second ahead does not carry a braking that has ended."""
     bend_inflation: float = 3.0
     """Where the route bends within reach of the GPS error, a fix says less about the arc length
     (near the centre of a hairpin, every point of the bend is about as near): the arc length's
@@ -54,7 +61,14 @@ class EstimatorOptions:
     offset_tau_s: float = 0.3
 
     def __post_init__(self) -> None:
-        for name in ("gps_sigma_m", "speed_sigma_mps", "jerk_psd", "max_fix_age_s", "gate_sigmas"):
+        for name in (
+            "gps_sigma_m",
+            "speed_sigma_mps",
+            "jerk_psd",
+            "max_fix_age_s",
+            "gate_sigmas",
+            "accel_tau_s",
+        ):
             if not getattr(self, name) > 0:
                 raise InputError(f"EstimatorOptions.{name} must be positive")
         if not (isinstance(self.min_fixes, int) and self.min_fixes >= 1):
@@ -106,6 +120,38 @@ class RouteProjector:
         return float(s_at[k]), float(d[k])
 
 
+def transition(dt_s: float, jerk_psd: float, accel_tau_s: float = math.inf) -> tuple[FloatArray, FloatArray]:
+    """State transition F and process noise Q over ``dt_s`` of the (s, u, a) model ṡ = u, u̇ = a,
+    ȧ = −a/τ + w with white w of spectral density ``jerk_psd``. For τ = ∞ the closed form of the
+    white-jerk model (Bar-Shalom et al. 2001, §6.3.3); otherwise Singer's model (Singer, IEEE Trans.
+    AES-6, 1970), discretised exactly by Van Loan's matrix exponential (IEEE Trans. AC-23, 1978).
+
+    >>> F, Q = transition(1.0, 0.3, 1e9)
+    >>> G, R = transition(1.0, 0.3)
+    >>> bool(np.allclose(F, G, atol=1e-6) and np.allclose(Q, R, atol=1e-6))
+    True
+    """
+    dt = dt_s
+    if math.isinf(accel_tau_s):
+        F = np.array([[1, dt, dt * dt / 2], [0, 1, dt], [0, 0, 1]])
+        Q = jerk_psd * np.array(
+            [
+                [dt**5 / 20, dt**4 / 8, dt**3 / 6],
+                [dt**4 / 8, dt**3 / 3, dt**2 / 2],
+                [dt**3 / 6, dt**2 / 2, dt],
+            ]
+        )
+        return F, Q
+    from scipy.linalg import expm
+
+    A = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, -1.0 / accel_tau_s]])
+    M = np.zeros((6, 6))
+    M[:3, :3], M[3:, 3:], M[2, 5] = -A, A.T, jerk_psd
+    E = expm(M * dt)
+    F = E[3:, 3:].T
+    return F, F @ E[:3, 3:]
+
+
 class AlongTrackFilter:
     """Kalman filter of (s, u, a) along the route, fed by fixes, queried at any later time."""
 
@@ -119,15 +165,7 @@ class AlongTrackFilter:
 
     def _predicted(self, dt: float) -> tuple[FloatArray, FloatArray]:
         assert self.x is not None
-        F = np.array([[1, dt, dt * dt / 2], [0, 1, dt], [0, 0, 1]])
-        q = self.opts.jerk_psd
-        Q = q * np.array(
-            [
-                [dt**5 / 20, dt**4 / 8, dt**3 / 6],
-                [dt**4 / 8, dt**3 / 3, dt**2 / 2],
-                [dt**3 / 6, dt**2 / 2, dt],
-            ]
-        )
+        F, Q = transition(dt, self.opts.jerk_psd, self.opts.accel_tau_s)
         return F @ self.x, F @ self.P @ F.T + Q
 
     def predict_s(self, t: float) -> tuple[float, float] | None:
@@ -177,8 +215,8 @@ class AlongTrackFilter:
         if self.x is None:
             return math.nan, math.nan, math.nan, False
         x, P = self._predicted(max(t - self.t, 0.0))
-        # 1 Hz fixes of 4 m give a speed error of about 2–3 m/s between fixes (steady state at
-        # jerk_psd 0.3); a speed less certain than 4 m/s (1σ) is not planned on.
+        # a speed less certain than 4 m/s (1σ) is not planned on (with a receiver's speed the
+        # filter's own error between 1 Hz fixes stays near 1–2 m/s)
         valid = (
             (t - self.last_fix_t) <= self.opts.max_fix_age_s
             and P[1, 1] < 16.0

@@ -1,0 +1,138 @@
+"""Along-track estimation against the simulator's truth: the speed and acceleration that the live
+path would start its plans from, per filter setting, on the rides of ``bench_warnings.py`` (the same
+seeds; GPS and truth only, no video and no planning, so it is quick).
+
+At every 10 Hz frame the filter's state (prediction from the last fix, DESIGN §2) is turned into the
+bike's speed with the true lateral offset (u = ṡ·(1 − nκ)) and compared with the true speed and
+acceleration. Reported per setting: RMS and 95th percentile of the speed error, RMS of the
+acceleration error, and the RMS speed error in tight bends (|κ| > 1/50 m⁻¹), where a start speed
+that is too low makes the plan's steady-turn yaw rate g·tan φ/u too high.
+
+    python benchmarks/bench_estimate.py [--rides 6] [--seconds 120] [--gps-hz 1] [--seed-offset 0]
+        [--settings 0.3:inf,10:1.5,10:1.5:0.3]   (jerk PSD (m/s³)²/Hz : acceleration τ s [: speed σ m/s])
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import tempfile
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from _common import machine, write_result
+from curveguard.pipeline.estimate import EstimatorOptions
+from curveguard.pipeline.stream import RideStream, StreamOptions, live_planner
+
+TAIL_S = 15.0
+
+
+def ride_errors(
+    name: str, seed: int, seconds: float, gps_hz: float, settings: list[tuple[float, ...]], planner: object
+) -> dict[tuple[float, ...], dict[str, np.ndarray]]:
+    import pyarrow.parquet as pq
+
+    from curveguard.matching.along import profile_along_trace
+    from curveguard.pipeline.demo import bundled_road
+    from curveguard.road.elevation import Dem
+    from curveguard.road.maps import load_map
+    from curveguard.sim.ride import RideOptions, write_ride
+    from curveguard.sim.rider import RiderStyle
+    from curveguard.sources.gps import clean, read_gps
+
+    roads, dem = bundled_road()
+    with tempfile.TemporaryDirectory() as tmp:
+        opts = RideOptions(
+            seconds=seconds + TAIL_S, video=False, gps_rate_hz=gps_hz, rider=RiderStyle(danger_share=0.4)
+        )
+        if name == "ecrins":
+            write_ride(tmp, opts, 100 + seed, map_path=roads, dem_path=dem, progress=False)
+            map_path, dem_path = roads, dem
+        else:
+            write_ride(tmp, opts, 200 + seed, progress=False)
+            map_path, dem_path = Path(tmp) / "map.osm", None
+        net = load_map(map_path)
+        trace, _ = clean(read_gps(Path(tmp) / "ride.gpx"))
+        route, _ = profile_along_trace(net, trace, dem=Dem.read(dem_path) if dem_path else None)
+        truth = pq.read_table(Path(tmp) / "truth.parquet").to_pydict()
+    t_all = np.asarray(truth["time"])
+    frames = np.arange(0, t_all.size, 3)  # 30 fps truth → 10 Hz
+    frames = frames[t_all[frames] <= seconds]
+    prof = route.profile
+    out = {}
+    for setting in settings:
+        jerk_psd, tau = setting[:2]
+        speed_sigma = setting[2] if len(setting) > 2 else EstimatorOptions().speed_sigma_mps
+        est = EstimatorOptions(jerk_psd=jerk_psd, accel_tau_s=tau, speed_sigma_mps=speed_sigma)
+        stream = RideStream(route, net.to_xy, planner, options=replace(StreamOptions(), estimator=est))  # type: ignore[arg-type]
+        rows: dict[str, list[float]] = {"du": [], "da": [], "kappa": []}
+        k = 0
+        for i in frames:
+            t = float(t_all[i])
+            while k < trace.time_s.size and trace.time_s[k] <= t:
+                stream.push_fix(trace.time_s[k], trace.lat[k], trace.lon[k], trace.speed_mps[k])
+                k += 1
+            s, s_rate, s_accel, ok = stream.track.state(t)
+            if not ok:
+                continue
+            kappa = float(np.interp(s, prof.s_m, prof.curvature))
+            ground = max(1.0 - float(truth["n"][i]) * kappa, 0.2)
+            rows["du"].append(s_rate * ground - float(truth["speed"][i]))
+            rows["da"].append(s_accel * ground - float(truth["accel"][i]))
+            rows["kappa"].append(kappa)
+        out[setting] = {key: np.asarray(v) for key, v in rows.items()}
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--rides", type=int, default=6)
+    ap.add_argument("--seconds", type=float, default=120.0)
+    ap.add_argument("--sets", default="procedural,ecrins")
+    ap.add_argument("--gps-hz", type=float, default=1.0)
+    ap.add_argument("--seed-offset", type=int, default=0, help="Another set of rides (a check set: e.g. 50).")
+    ap.add_argument("--settings", default="0.3:inf,1:inf,3:inf,0.3:1.5,1:1.5,1:0.7")
+    ap.add_argument("--out", default="estimate")
+    args = ap.parse_args()
+    settings = [tuple(float(v) for v in x.split(":")) for x in args.settings.split(",")]
+    planner = live_planner()  # built once; the filter alone is measured, nothing is planned
+    result: dict[str, object] = {
+        "machine": machine(), "gps_hz": args.gps_hz, "rides": args.rides, "seconds": args.seconds,
+        "seed_offset": args.seed_offset, "sets": {},
+    }  # fmt: skip
+    for name in args.sets.split(","):
+        per: dict[tuple[float, ...], list[dict[str, np.ndarray]]] = {s: [] for s in settings}
+        for seed in range(args.seed_offset, args.seed_offset + args.rides):
+            for key, rows in ride_errors(name, seed, args.seconds, args.gps_hz, settings, planner).items():
+                per[key].append(rows)
+        table = []
+        print(f"== {name}, GPS {args.gps_hz:g} Hz, {args.rides} rides × {args.seconds:g} s")
+        print("jerk PSD  accel τ  speed σ   RMS du   P95 |du|  RMS da   RMS du in bends")
+        for setting, rides in per.items():
+            q, tau = setting[:2]
+            sigma = setting[2] if len(setting) > 2 else EstimatorOptions().speed_sigma_mps
+            du = np.concatenate([r["du"] for r in rides])
+            da = np.concatenate([r["da"] for r in rides])
+            bend = np.abs(np.concatenate([r["kappa"] for r in rides])) > 1 / 50
+            row = {
+                "jerk_psd": q, "accel_tau_s": tau, "speed_sigma_mps": sigma, "frames": int(du.size),
+                "rms_speed_mps": float(np.sqrt(np.mean(du**2))),
+                "p95_speed_mps": float(np.percentile(np.abs(du), 95)),
+                "rms_accel_mps2": float(np.sqrt(np.mean(da**2))),
+                "rms_speed_bends_mps": float(np.sqrt(np.mean(du[bend] ** 2))) if bend.any() else math.nan,
+                "bend_frames": int(bend.sum()),
+            }  # fmt: skip
+            table.append(row)
+            print(
+                f"{q:8g}  {tau:7g}  {sigma:7g}   {row['rms_speed_mps']:.3f}    {row['p95_speed_mps']:.3f}     "
+                f"{row['rms_accel_mps2']:.3f}    {row['rms_speed_bends_mps']:.3f} ({row['bend_frames']} frames)",
+                flush=True,
+            )
+        result["sets"][name] = table  # type: ignore[index]
+    print("wrote", write_result(args.out, result))
+
+
+if __name__ == "__main__":
+    main()

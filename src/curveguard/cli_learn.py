@@ -142,6 +142,10 @@ def analyze_cmd(
         Path | None, typer.Option("--out", help="Output folder (default: RIDE_DIR/analysis).")
     ] = None,
     horizon_m: Annotated[float, typer.Option(help="Planning look-ahead, m.")] = 300.0,
+    plan_hz: Annotated[
+        float,
+        typer.Option(help="Plans per second (1 … 10); frames between plans keep the last plan's level."),
+    ] = 5.0,
     no_overlay: Annotated[bool, typer.Option("--no-overlay", help="Skip overlay.mp4.")] = False,
     refractory_s: Annotated[
         float, typer.Option(help="Show a danger within this long of the last as caution (0: off).")
@@ -156,9 +160,15 @@ def analyze_cmd(
     from curveguard.planning.warning import WarningPolicy
 
     out_dir = out_dir or ride_dir / "analysis"
-    opts = AnalyzeOptions(
-        stream=replace(StreamOptions(), horizon_m=horizon_m, policy=WarningPolicy(refractory_s=refractory_s))
+    if not 1.0 <= plan_hz <= 10.0:
+        raise InputError(f"--plan-hz must lie in 1 … 10, not {plan_hz:g}")
+    stream = replace(
+        StreamOptions(),
+        horizon_m=horizon_m,
+        plan_period_s=1.0 / plan_hz,
+        policy=WarningPolicy(refractory_s=refractory_s),
     )
+    opts = AnalyzeOptions(stream=stream)
     overlay = None if no_overlay else out_dir / "overlay.mp4"
     analysis = analyze_ride(ride_dir, map_path, dem, options=opts, overlay_path=overlay)
     paths = write_outputs(analysis, out_dir)

@@ -31,6 +31,7 @@ def test_analyze_writes_the_timeline_and_report(ride: Path) -> None:
         assert column in table
     assert len(table["time"]) == 80
     assert set(table["level"]) <= {"safe", "caution", "danger", "unknown"}
+    assert "between plans" in set(table["status"])  # planned at 5 Hz, frames at 10 Hz
     truth = pq.read_table(ride / "truth.parquet").to_pydict()
     # The shipped RNet reads the rendered frames (its accuracy is measured by `curveguard eval`; one
     # short ride, whose road may have no edge line, says little about LNet's).
@@ -56,3 +57,12 @@ def test_analyze_refuses_an_empty_video_in_one_line(ride: Path, tmp_path: Path) 
     lines = res.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("curveguard: error:") and "video" in lines[0]
     assert not (bad / "analysis").exists()
+
+
+def test_analyze_refuses_a_plan_rate_out_of_range_in_one_line(ride: Path, tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    res = run_cli("analyze", str(ride), "--map", str(ride / "map.osm"), "--out", str(out), "--plan-hz", "20")
+    assert res.returncode == 2
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1 and "--plan-hz" in lines[0]
+    assert not out.exists()

@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from curveguard.errors import StartStateError
+from curveguard.errors import InputError, StartStateError
 from curveguard.params import GRAVITY_MPS2, CostWeights, Vehicle
 from curveguard.pipeline.estimate import AlongTrackFilter, EstimatorOptions, LowPass, RouteProjector
 from curveguard.planning import Planner, PlannerOptions, PlanProblem, PlanSolution, RiderState
@@ -77,7 +77,7 @@ class StreamOptions:
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.plan_period_s <= 1.0:
-            raise ValueError(f"plan_period_s must lie in 0 … 1 s, not {self.plan_period_s}")
+            raise InputError(f"the time between plans must lie in 0 … 1 s, not {self.plan_period_s:g} s")
 
 
 @dataclass(frozen=True, eq=False)

@@ -310,7 +310,7 @@ def ride_motion(
     alpha, yaw_rate, time, roll = _ride_line(road, n, u, vehicle, style)
     # A rider keeps his head inside the lane too: where the lean carries it over an edge
     # (DESIGN §3's roll-dependent limits), the line moves in, by a margin, and is ridden again.
-    for _ in range(2):
+    for _ in range(3):
         head = roll * vehicle.rider_height
         lo = np.maximum(0.0, -head) + LANE_MARGIN_M
         hi = b - np.maximum(0.0, head) - LANE_MARGIN_M
@@ -319,7 +319,7 @@ def ride_motion(
         lo, hi = np.minimum(lo, b / 2), np.maximum(hi, b / 2)
         if bool(((n >= lo) & (n <= hi)).all()):
             break
-        n = gaussian_filter1d(np.clip(n, lo, hi), window / 2)
+        n = gaussian_filter1d(np.clip(n, lo, hi), window)
         alpha, yaw_rate, time, roll = _ride_line(road, n, u, vehicle, style)
     accel = np.gradient(u, time)
     return RiderMotion(s.copy(), time, n, alpha, u, roll, yaw_rate, accel, tuple(curves))

@@ -29,7 +29,8 @@ from pathlib import Path
 
 import numpy as np
 
-from _common import machine, write_result
+from _common import RESULTS, machine, write_result
+from curveguard._io import atomic_path
 from curveguard.params import CostWeights
 from curveguard.pipeline.quality import false_onsets, read_curves, warning_quality
 from curveguard.pipeline.stream import HELD, UNKNOWN, FrameResult, RideStream, StreamOptions, live_planner
@@ -38,6 +39,9 @@ from curveguard.planning.warning import Level, WarningState
 
 TAIL_S = 15.0
 FLOORS = (0.5, 1.0, 1.5, 2.0, 2.5)
+REFRACTORY_S = (5.0, 10.0, 20.0)
+"""Alarm-fatigue rule of the policy re-levelled at the default floor: a danger within this long of
+the last one's clearing is shown as caution."""
 
 
 @dataclass(frozen=True)
@@ -125,13 +129,17 @@ def features(results: list[FrameResult], window_s: float) -> dict[str, np.ndarra
     return {k: np.asarray(v) for k, v in cols.items()}
 
 
-def relevel(rec: dict[str, np.ndarray], floor: float, options: StreamOptions) -> np.ndarray:
-    """Shown levels for another brake floor (m/s²), from the logged plans, with the default jerk
-    thresholds and policy; frames not judged stay unknown."""
+def relevel(
+    rec: dict[str, np.ndarray], floor: float, options: StreamOptions, refractory_s: float | None = None
+) -> np.ndarray:
+    """Shown levels for another brake floor (m/s²) and, if given, another refractory time (s), from
+    the logged plans, with the default jerk thresholds and policy otherwise; frames not judged stay
+    unknown."""
     from curveguard.params import WarningThresholds
 
     thr = WarningThresholds()
-    state = WarningState(options.policy)
+    policy = options.policy if refractory_s is None else replace(options.policy, refractory_s=refractory_s)
+    state = WarningState(policy)
     shown, last = [], Level.SAFE
     for t, u, raw0, j, forced, cut, held, a in zip(
         rec["time"], rec["speed"], rec["raw"], rec["jerk"], rec["forced"], rec["cut"], rec["held"],
@@ -291,7 +299,23 @@ def main() -> None:
                     {"brake_floor": floor, **score(recs, curves, [relevel(r, floor, options) for r in recs])}
                 )
                 print(f"{name:10s} floor {floor:.1f} m/s²: {rows[-1]}", flush=True)
+            for refractory in REFRACTORY_S:
+                levels = [relevel(r, options.brake_floor_mps2, options, refractory) for r in recs]
+                rows.append({"brake_floor": options.brake_floor_mps2, "refractory_s": refractory,
+                             **score(recs, curves, levels)})  # fmt: skip
+                print(f"{name:10s} refractory {refractory:.0f} s: {rows[-1]}", flush=True)
             print(f"{name:10s} re-levelled at the default floor, {agree:.1%} of frames agree with the shown")
+            # every frame's features and every ride's curves, for policy studies without replanning
+            with atomic_path(RESULTS / f"{args.out}_{name}_frames.npz") as tmp:
+                np.savez_compressed(
+                    tmp,
+                    **{f"ride{i}_{k}": v for i, r in enumerate(recs) for k, v in r.items()},
+                    **{
+                        f"ride{i}_curve_{k}": np.asarray(v)
+                        for i, c in enumerate(curves)
+                        for k, v in c.items()
+                    },
+                )
             causes = false_causes(recs, curves, [r["level"] for r in recs], options.policy.confirm_s)
             print(f"{name:10s} false dangers by cause: {causes}")
         result["sets"][name] = {  # type: ignore[index]

@@ -189,8 +189,10 @@ def analyze_ride(
     batch: list[tuple[float, np.ndarray]] = []
     last_kept = -math.inf
 
+    change_pending = False
+
     def flush() -> None:
-        nonlocal last_kept
+        nonlocal last_kept, change_pending
         if not batch:
             return
         t_p = time.perf_counter()
@@ -204,10 +206,11 @@ def analyze_ride(
             res = stream.push_observation(t, float(off), float(roll))
             timings["planning"] += time.perf_counter() - t_s
             idx = len(results)
-            changed = bool(results) and results[-1].level != res.level
-            if res.plan is not None and (changed or t - last_kept >= options.keep_plans_every_s):
+            # a level that changes on a frame between plans keeps the next plan (the report's figure)
+            change_pending |= bool(results) and results[-1].level != res.level
+            if res.plan is not None and (change_pending or t - last_kept >= options.keep_plans_every_s):
                 plans[idx] = res.plan
-                last_kept = t
+                last_kept, change_pending = t, False
             results.append(replace(res, plan=None))
             if overlay is not None:
                 t_o = time.perf_counter()

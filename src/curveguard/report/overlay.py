@@ -15,6 +15,7 @@ from PIL import Image, ImageDraw
 
 from curveguard._io import atomic_path
 from curveguard.params import Camera
+from curveguard.pipeline.stream import HELD
 from curveguard.sim.camera import lean_pose, project
 from curveguard.sim.roads import centreline_xy
 
@@ -72,6 +73,7 @@ class OverlayWriter:
             camera, width_px=width_px, height_px=height_px, height_m=camera_height_m
         )
         self.scale = max(width_px / 640.0, 0.5)
+        self._last_plan: Any = None
 
     def draw(self, frame: NDArray[np.uint8], res: Any) -> NDArray[np.uint8]:
         img = Image.fromarray(frame)
@@ -79,8 +81,12 @@ class OverlayWriter:
         w, h = img.size
         k = self.scale
         colour = LEVEL_RGB.get(res.level, (130, 130, 130))
-        if res.plan is not None:
-            u, v = plan_pixels(res.plan, res.roll_rad, self.cam)
+        # a frame between two plans shows the last plan (a tenth of a second old)
+        held = res.plan is None and res.status == HELD
+        plan = res.plan if res.plan is not None else (self._last_plan if held else None)
+        self._last_plan = plan
+        if plan is not None:
+            u, v = plan_pixels(plan, res.roll_rad, self.cam)
             if u.size > 1:
                 d.line(list(zip(u.tolist(), v.tolist(), strict=True)), fill=colour, width=max(int(3 * k), 1))
         # roll: a horizon bar through the centre, turned by the estimated roll

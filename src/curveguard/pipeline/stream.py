@@ -210,7 +210,7 @@ class RideStream:
             "vision_valid": vision_ok,
         }
         if not gps_ok or u < max(self.options.policy.min_speed_mps, 2.0):
-            self._last_raw, self._planned_at = None, -math.inf
+            self._last_raw = None
             level = self.warning.update(time_s, Level.SAFE, 0.0)
             why = "no position" if not gps_ok else "too slow to plan"
             return FrameResult(
@@ -252,7 +252,7 @@ class RideStream:
             )
         except StartStateError as exc:
             # not judged: never shown as safe
-            self._last_raw, self._planned_at = None, -math.inf
+            self._last_raw = None
             return FrameResult(
                 **common,
                 level=UNKNOWN,
@@ -282,7 +282,7 @@ class RideStream:
             if self._cut_since is None:
                 self._cut_since = time_s
             if self._last_raw is None or time_s - self._cut_since > 1.0:
-                self._last_raw, self._planned_at = None, -math.inf
+                self._last_raw = None
                 return FrameResult(
                     **common, level=UNKNOWN, raw_level=UNKNOWN, jerk_now_mps3=sol.jerk_now_mps3,
                     status=sol.status, solve_ms=ms, plan=None,

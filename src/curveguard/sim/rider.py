@@ -11,7 +11,7 @@ vehicle has: a g-g usage (a_x/a_x,max)² + (u·ω/a_y,max)² above 1 somewhere i
 (:func:`grip_usage`, the planner's own limit, DESIGN §3); every other approach is *safe*.
 
 Line: the lane centre plus a slow drift, moved towards the inside of each curve (cutting it), and
-kept so that neither the tyre's contact point nor the rider's head (h_r·sin φ beside it) leaves the
+kept so that neither the tyre's contact point nor the rider's head (h_r·φ beside it) leaves the
 lane — the roll-dependent lane limits of the planner (DESIGN §3).
 Lean: the roll that the paper's model (DESIGN §3) gives for the speed and the yaw rate u·κ_path of the
 line actually ridden (:func:`balanced_roll`): the roll equation is an inverted pendulum driven by the

@@ -1,0 +1,130 @@
+"""Read one simulated ride of the warning benchmark frame by frame: the live path's estimate beside
+the truth, the plan's level, jerk and broken limits, and the route's curvature beside the simulated
+road's; at the last frame the plan is made again from the true speed and acceleration, so that an
+estimation error can be told from what the plan itself wants. For reading single cases by hand (the
+figures it prints are one ride's, not a benchmark's).
+
+    python benchmarks/inspect_ride.py --set ecrins --seed 0 --seconds 100 --at 62.4 [--before 2]
+        [--jerk-psd 0.3 --accel-tau inf]      (the earlier filter)
+    python benchmarks/inspect_ride.py --set procedural --seed 52 --seconds 120 --at 103.2 --before 2
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from bench_warnings import TAIL_S
+from curveguard.params import GRAVITY_MPS2
+from curveguard.pipeline.estimate import EstimatorOptions
+from curveguard.pipeline.stream import RideStream, StreamOptions, live_planner
+from curveguard.planning import PlanProblem, RiderState
+
+
+def main() -> None:
+    import pyarrow.parquet as pq
+
+    from curveguard.matching.along import profile_along_trace
+    from curveguard.pipeline.demo import bundled_road
+    from curveguard.pipeline.quality import read_curves
+    from curveguard.road.elevation import Dem
+    from curveguard.road.maps import load_map
+    from curveguard.sim.ride import RideOptions, write_ride
+    from curveguard.sim.rider import RiderStyle
+    from curveguard.sources.gps import clean, read_gps
+
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--set", choices=("procedural", "ecrins"), default="ecrins")
+    ap.add_argument("--seed", type=int, default=0, help="The benchmark's ride number (seed offset + k).")
+    ap.add_argument(
+        "--seconds", type=float, default=120.0, help="The ride's analysed length, as benchmarked."
+    )
+    ap.add_argument("--at", type=float, required=True, help="The frame to stop at, s.")
+    ap.add_argument("--before", type=float, default=2.0, help="Frames printed before it, s.")
+    ap.add_argument(
+        "--jerk-psd", type=float, default=EstimatorOptions().jerk_psd, help="The filter's jerk PSD."
+    )
+    ap.add_argument(
+        "--accel-tau", type=float, default=EstimatorOptions().accel_tau_s,
+        help="The filter's acceleration correlation time, s (inf: the earlier constant acceleration).",
+    )  # fmt: skip
+    args = ap.parse_args()
+    roads, dem = bundled_road()
+    opts = RideOptions(seconds=args.seconds + TAIL_S, video=False, rider=RiderStyle(danger_share=0.4))
+    with tempfile.TemporaryDirectory() as tmp:
+        if args.set == "ecrins":
+            write_ride(tmp, opts, 100 + args.seed, map_path=roads, dem_path=dem, progress=False)
+            map_path, dem_path = roads, dem
+        else:
+            write_ride(tmp, opts, 200 + args.seed, progress=False)
+            map_path, dem_path = Path(tmp) / "map.osm", None
+        net = load_map(map_path)
+        trace, _ = clean(read_gps(Path(tmp) / "ride.gpx"))
+        route, _ = profile_along_trace(net, trace, dem=Dem.read(dem_path) if dem_path else None)
+        truth = pq.read_table(Path(tmp) / "truth.parquet").to_pydict()
+        curves = read_curves(tmp)
+    for c in range(len(curves["entry_time"])):
+        if args.at - 15.0 <= curves["entry_time"][c] <= args.at + 5.0:
+            print(
+                f"curve entered at {curves['entry_time'][c]:.1f} s: peak g-g usage as ridden "
+                f"{curves['peak_grip'][c]:.2f}, {'dangerous' if curves['dangerous'][c] else 'safe'}"
+            )
+    planner = live_planner()
+    est = EstimatorOptions(jerk_psd=args.jerk_psd, accel_tau_s=args.accel_tau)
+    stream = RideStream(route, net.to_xy, planner, options=StreamOptions(estimator=est))
+    t_all = np.asarray(truth["time"])
+    k, i, res = 0, 0, None
+    print(
+        "time  status        speed est/true  accel est/true  raw     j*(0)  lowest planned a (3 s)  curvature route/true  limits broken"
+    )
+    for i in np.arange(0, t_all.size, 3):  # 30 fps truth → 10 Hz
+        t = float(t_all[i])
+        if t > args.at + 1e-6:
+            break
+        while k < trace.time_s.size and trace.time_s[k] <= t:
+            stream.push_fix(trace.time_s[k], trace.lat[k], trace.lon[k], trace.speed_mps[k])
+            k += 1
+        res = stream.push_observation(t, float(truth["offset_m"][i]), float(truth["roll"][i]))
+        j = int(i)
+        if t >= args.at - args.before:
+            broken, low = {}, math.nan
+            if res.plan is not None:
+                broken = {n: round(v, 2) for n, v in res.plan.violations.items() if v > 1e-3}
+                ahead = res.plan.s_m <= max(res.speed_mps, 1.0) * stream.options.brake_window_s
+                low = float(res.plan.state("accel")[ahead].min())
+            print(
+                f"{t:5.1f} {res.status[:13]:13s} {res.speed_mps:5.2f}/{truth['speed'][j]:5.2f}    "
+                f"{res.accel_mps2:5.2f}/{truth['accel'][j]:5.2f}     {res.raw_level:7s} "
+                f"{res.jerk_now_mps3:6.2f}  {low:6.2f}                  "
+                f"{res.curvature:.4f}/{truth['curvature'][j]:.4f}       {broken}"
+            )
+    if res is None or not math.isfinite(res.s_m):
+        raise SystemExit("no estimate at that time")
+    j = int(i) - 3 if t_all[int(i)] > args.at + 1e-6 else int(i)
+    prof = stream.route.profile
+    grade = float(np.interp(res.s_m, prof.s_m, prof.grade))
+    u, a = float(truth["speed"][j]), float(truth["accel"][j])
+    state = RiderState(
+        n=res.n_m, heading=float(truth["heading"][j]), roll=res.roll_rad, speed=u,
+        yaw_rate=GRAVITY_MPS2 * math.tan(res.roll_rad) / u, roll_rate=float(stream.roll.rate),
+        accel=a + GRAVITY_MPS2 * grade,
+    )  # fmt: skip
+    road = prof.ahead(res.s_m, stream.options.horizon_m, stream.options.ds_m, pad=True)
+    road = road.with_(speed_limit_mps=np.maximum(road.speed_limit_mps, u + 1 + 3 * max(a, 0.0)))
+    sol = planner.solve(PlanProblem(road, state, stream.vehicle, stream.weights))
+    broken = {n: round(v, 2) for n, v in sol.violations.items() if v > 1e-3}
+    print(
+        f"replanned at {t_all[j]:.1f} s from the true speed {u:.2f} m/s and acceleration {a:.2f} m/s²: "
+        f"{sol.status}, j*(0) = {sol.jerk_now_mps3:.2f} m/s³, lowest planned acceleration "
+        f"{sol.state('accel').min():.2f} m/s², limits broken {broken}"
+    )
+    peak = float(np.abs(road.curvature).max())
+    print(f"largest |curvature| of the route in the plan's {stream.options.horizon_m:.0f} m: {peak:.4f} 1/m")
+
+
+if __name__ == "__main__":
+    main()

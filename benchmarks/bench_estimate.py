@@ -23,10 +23,9 @@ from pathlib import Path
 import numpy as np
 
 from _common import machine, write_result
+from bench_warnings import matched_route, ride_options, write_benchmark_ride
 from curveguard.pipeline.estimate import EstimatorOptions
 from curveguard.pipeline.stream import RideStream, StreamOptions, live_planner
-
-TAIL_S = 15.0
 
 
 def ride_errors(
@@ -34,28 +33,9 @@ def ride_errors(
 ) -> dict[tuple[float, ...], dict[str, np.ndarray]]:
     import pyarrow.parquet as pq
 
-    from curveguard.matching.along import profile_along_trace
-    from curveguard.pipeline.demo import bundled_road
-    from curveguard.road.elevation import Dem
-    from curveguard.road.maps import load_map
-    from curveguard.sim.ride import RideOptions, write_ride
-    from curveguard.sim.rider import RiderStyle
-    from curveguard.sources.gps import clean, read_gps
-
-    roads, dem = bundled_road()
     with tempfile.TemporaryDirectory() as tmp:
-        opts = RideOptions(
-            seconds=seconds + TAIL_S, video=False, gps_rate_hz=gps_hz, rider=RiderStyle(danger_share=0.4)
-        )
-        if name == "ecrins":
-            write_ride(tmp, opts, 100 + seed, map_path=roads, dem_path=dem, progress=False)
-            map_path, dem_path = roads, dem
-        else:
-            write_ride(tmp, opts, 200 + seed, progress=False)
-            map_path, dem_path = Path(tmp) / "map.osm", None
-        net = load_map(map_path)
-        trace, _ = clean(read_gps(Path(tmp) / "ride.gpx"))
-        route, _ = profile_along_trace(net, trace, dem=Dem.read(dem_path) if dem_path else None)
+        map_path, dem_path = write_benchmark_ride(tmp, name, seed, ride_options(seconds, gps_hz))
+        net, trace, route = matched_route(Path(tmp), map_path, dem_path)
         truth = pq.read_table(Path(tmp) / "truth.parquet").to_pydict()
     t_all = np.asarray(truth["time"])
     frames = np.arange(0, t_all.size, 3)  # 30 fps truth → 10 Hz

@@ -26,6 +26,7 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -60,12 +61,37 @@ class Variant:
     """The simulated rider's lean (``steady``: the kinematic rider of earlier versions)."""
 
 
-def oracle_results(
-    ride: Path, map_path: Path, dem: Path | None, seconds: float, v: Variant
-) -> list[FrameResult]:
-    """The live path over the first ``seconds`` of a simulated ride, perception being the truth."""
-    import pyarrow.parquet as pq
+def ride_options(seconds: float, gps_hz: float = 1.0, lean: str = "balanced", video: bool = False) -> Any:
+    """The benchmark rides' simulation: ``seconds`` analysed plus ``TAIL_S``, 40 % of the curves
+    that slow the rider approached too fast."""
+    from curveguard.sim.ride import RideOptions
+    from curveguard.sim.rider import RiderStyle
 
+    return RideOptions(
+        seconds=seconds + TAIL_S,
+        video=video,
+        gps_rate_hz=gps_hz,
+        rider=RiderStyle(danger_share=0.4, lean=lean),
+    )
+
+
+def write_benchmark_ride(out: str | Path, name: str, seed: int, opts: Any) -> tuple[Path, Path | None]:
+    """Ride ``seed`` of set ``name`` written to ``out``: Écrins rides on the bundled layer and DEM
+    (simulator seed 100 + seed), procedural ones on their own road (200 + seed). Returns the map and
+    DEM to analyse it with."""
+    from curveguard.pipeline.demo import bundled_road
+    from curveguard.sim.ride import write_ride
+
+    if name == "ecrins":
+        roads, dem = bundled_road()
+        write_ride(out, opts, 100 + seed, map_path=roads, dem_path=dem, progress=False)
+        return roads, dem
+    write_ride(out, opts, 200 + seed, progress=False)
+    return Path(out) / "map.osm", None
+
+
+def matched_route(ride: Path, map_path: Path, dem: Path | None) -> tuple[Any, Any, Any]:
+    """The map, the cleaned GPS trace and the profiled matched route of a ride folder."""
     from curveguard.matching.along import profile_along_trace
     from curveguard.road.elevation import Dem
     from curveguard.road.maps import load_map
@@ -74,6 +100,16 @@ def oracle_results(
     net = load_map(map_path)
     trace, _ = clean(read_gps(ride / "ride.gpx"))
     route, _ = profile_along_trace(net, trace, dem=Dem.read(dem) if dem else None)
+    return net, trace, route
+
+
+def oracle_results(
+    ride: Path, map_path: Path, dem: Path | None, seconds: float, v: Variant
+) -> list[FrameResult]:
+    """The live path over the first ``seconds`` of a simulated ride, perception being the truth."""
+    import pyarrow.parquet as pq
+
+    net, trace, route = matched_route(ride, map_path, dem)
     stream = RideStream(
         route, net.to_xy, live_planner(slope=v.slope, roll_lane_limits=v.lane_limits),
         weights=CostWeights(accel=v.accel_weight),
@@ -171,24 +207,12 @@ def relevel(
 def one_ride(
     job: tuple[str, int, float, str, Variant],
 ) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
-    from curveguard.pipeline.demo import bundled_road
-    from curveguard.sim.ride import RideOptions, write_ride
-    from curveguard.sim.rider import RiderStyle
-
     name, seed, seconds, perception, variant = job
-    roads, dem = bundled_road()
     run = oracle_results if perception == "oracle" else model_results
     with tempfile.TemporaryDirectory() as tmp:
-        opts = RideOptions(
-            seconds=seconds + TAIL_S, video=perception == "models", gps_rate_hz=variant.gps_rate_hz,
-            rider=RiderStyle(danger_share=0.4, lean=variant.lean),
-        )  # fmt: skip
-        if name == "ecrins":
-            write_ride(tmp, opts, 100 + seed, map_path=roads, dem_path=dem, progress=False)
-            results = run(Path(tmp), roads, dem, seconds, variant)
-        else:
-            write_ride(tmp, opts, 200 + seed, progress=False)
-            results = run(Path(tmp), Path(tmp) / "map.osm", None, seconds, variant)
+        opts = ride_options(seconds, variant.gps_rate_hz, variant.lean, video=perception == "models")
+        map_path, dem = write_benchmark_ride(tmp, name, seed, opts)
+        results = run(Path(tmp), map_path, dem, seconds, variant)
         return features(results, StreamOptions().brake_window_s), read_curves(tmp)
 
 

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from bench_warnings import TAIL_S
+from bench_warnings import matched_route, ride_options, write_benchmark_ride
 from curveguard.params import GRAVITY_MPS2
 from curveguard.pipeline.estimate import EstimatorOptions
 from curveguard.pipeline.stream import RideStream, StreamOptions, live_planner
@@ -28,14 +28,7 @@ from curveguard.planning import PlanProblem, RiderState
 def main() -> None:
     import pyarrow.parquet as pq
 
-    from curveguard.matching.along import profile_along_trace
-    from curveguard.pipeline.demo import bundled_road
     from curveguard.pipeline.quality import read_curves
-    from curveguard.road.elevation import Dem
-    from curveguard.road.maps import load_map
-    from curveguard.sim.ride import RideOptions, write_ride
-    from curveguard.sim.rider import RiderStyle
-    from curveguard.sources.gps import clean, read_gps
 
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--set", choices=("procedural", "ecrins"), default="ecrins")
@@ -53,18 +46,9 @@ def main() -> None:
         help="The filter's acceleration correlation time, s (inf: the earlier constant acceleration).",
     )  # fmt: skip
     args = ap.parse_args()
-    roads, dem = bundled_road()
-    opts = RideOptions(seconds=args.seconds + TAIL_S, video=False, rider=RiderStyle(danger_share=0.4))
     with tempfile.TemporaryDirectory() as tmp:
-        if args.set == "ecrins":
-            write_ride(tmp, opts, 100 + args.seed, map_path=roads, dem_path=dem, progress=False)
-            map_path, dem_path = roads, dem
-        else:
-            write_ride(tmp, opts, 200 + args.seed, progress=False)
-            map_path, dem_path = Path(tmp) / "map.osm", None
-        net = load_map(map_path)
-        trace, _ = clean(read_gps(Path(tmp) / "ride.gpx"))
-        route, _ = profile_along_trace(net, trace, dem=Dem.read(dem_path) if dem_path else None)
+        map_path, dem_path = write_benchmark_ride(tmp, args.set, args.seed, ride_options(args.seconds))
+        net, trace, route = matched_route(Path(tmp), map_path, dem_path)
         truth = pq.read_table(Path(tmp) / "truth.parquet").to_pydict()
         curves = read_curves(tmp)
     for c in range(len(curves["entry_time"])):

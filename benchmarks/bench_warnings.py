@@ -13,7 +13,7 @@ offline from the logged plans with the default policy.
 
     python benchmarks/bench_warnings.py [--rides 4] [--seconds 90] [--sets procedural,ecrins]
         [--seed-offset 0] [--perception oracle|models] [--jobs 2] [--out warnings]
-        [--accel-weight 0.1] [--horizon-m 300] [--no-slope] [--no-lane-limits]   (studies)
+        [--accel-weight 0.1] [--time-weight 1] [--jerk-yaw-weight 1] [--horizon-m 300] [--no-slope] [--no-lane-limits]   (studies)
         [--plan-period 0.2] [--gps-hz 1] [--steady-lean]
 """
 
@@ -47,11 +47,13 @@ the last one's clearing is shown as caution."""
 
 @dataclass(frozen=True)
 class Variant:
-    """What a study changes: in the live path the g-g usage weight, the horizon, the slope, the
+    """What a study changes: in the live path the cost weights, the horizon, the slope, the
     roll-dependent lane limits (the paper's studies, DESIGN §3) and the plan rate; in the simulated
     ride the GPS rate and the rider's lean."""
 
     accel_weight: float = CostWeights().accel
+    time_weight: float = CostWeights().time
+    jerk_yaw_weight: float = CostWeights().jerk_yaw
     horizon_m: float = StreamOptions().horizon_m
     slope: bool = True
     lane_limits: bool = True
@@ -112,7 +114,7 @@ def oracle_results(
     net, trace, route = matched_route(ride, map_path, dem)
     stream = RideStream(
         route, net.to_xy, live_planner(slope=v.slope, roll_lane_limits=v.lane_limits),
-        weights=CostWeights(accel=v.accel_weight),
+        weights=CostWeights(time=v.time_weight, accel=v.accel_weight, jerk_yaw=v.jerk_yaw_weight),
         options=StreamOptions(horizon_m=v.horizon_m, plan_period_s=v.plan_period_s),
     )  # fmt: skip
     truth = pq.read_table(ride / "truth.parquet").to_pydict()
@@ -141,17 +143,47 @@ def model_results(
     return [r for r in a.results if r.time_s <= seconds]
 
 
+def kinematics(plan: Any, speed_mps: float, accel_mps2: float) -> dict[str, float]:
+    """What the road ahead of a plan asks of the rider, without the optimisation: the grip speed
+    v(s) = √(a_y,max/|κ(s)|) of each station; the deceleration needed now to meet it,
+    max (u0² − v²)/(2s); the time, at the present speed, to the first station the rider would reach
+    too fast if he kept his present acceleration (u² = u0² + 2·a0·s, inf if none), and his speed
+    there over v; the plan's lowest acceleration and highest g-g usage over the whole horizon."""
+    road, veh = plan.problem.road, plan.problem.vehicle
+    s = road.s_m - road.s_m[0]
+    v_grip = np.sqrt(veh.ay_max / np.maximum(np.abs(road.curvature), 1e-6))
+    far = s > 5.0
+    need = float(np.max((speed_mps**2 - v_grip[far] ** 2) / (2 * s[far]), initial=0.0))
+    a0 = accel_mps2 if math.isfinite(accel_mps2) else 0.0
+    u_keep = np.sqrt(np.maximum(speed_mps**2 + 2 * a0 * s, 0.0))
+    over = u_keep > v_grip
+    t_over = float(s[over][0] / max(speed_mps, 1.0)) if over.any() else math.inf
+    ratio = float(np.max(u_keep / v_grip))
+    u, w, a = plan.state("speed"), plan.state("yaw_rate"), plan.state("accel")
+    usage = (a / veh.ax_max) ** 2 + (u * w / veh.ay_max) ** 2
+    return {
+        "need_decel": need, "t_over": t_over, "keep_ratio": ratio,
+        "plan_min_accel": float(a.min()), "plan_max_usage": float(usage.max()),
+    }  # fmt: skip
+
+
+KINEMATICS = ("need_decel", "t_over", "keep_ratio", "plan_min_accel", "plan_max_usage")
+
+
 def features(results: list[FrameResult], window_s: float) -> dict[str, np.ndarray]:
     """Per frame: time, speed, shown level, raw level, j_x*(0), whether the plan's level was forced
-    to danger (failed or violated), and the plan's lowest acceleration within the brake window."""
+    to danger (failed or violated), the plan's lowest acceleration within the brake window, and the
+    road's demands of :func:`kinematics` (NaN without a plan)."""
     tol = PlannerOptions().violation_tol
     names = ("time", "speed", "accel", "level", "raw", "jerk", "forced", "cut", "held", "min_accel")
-    cols: dict[str, list] = {k: [] for k in names}
+    cols: dict[str, list] = {k: [] for k in (*names, *KINEMATICS)}
     for r in results:
         min_accel, forced, cut = math.nan, False, False
+        kin = dict.fromkeys(KINEMATICS, math.nan)
         if r.plan is not None:
             ahead = r.plan.s_m <= max(r.speed_mps, 1.0) * window_s
             min_accel = float(r.plan.state("accel")[ahead].min())
+            kin = kinematics(r.plan, r.speed_mps, r.accel_mps2)
             cut = not r.plan.solved and "Maximum" in r.plan.status
             violated = any(r.plan.violations.get(k, 0.0) > tol for k in ("lane_left", "lane_right", "gg"))
             forced = (not r.plan.solved and not cut) or violated
@@ -159,27 +191,35 @@ def features(results: list[FrameResult], window_s: float) -> dict[str, np.ndarra
             ("time", r.time_s), ("speed", r.speed_mps), ("accel", r.accel_mps2), ("level", r.level),
             ("raw", r.raw_level),
             ("jerk", r.jerk_now_mps3), ("forced", forced), ("cut", cut), ("held", r.status == HELD),
-            ("min_accel", min_accel),
+            ("min_accel", min_accel), *kin.items(),
         ):  # fmt: skip
             cols[key].append(value)
     return {k: np.asarray(v) for k, v in cols.items()}
 
 
 def relevel(
-    rec: dict[str, np.ndarray], floor: float, options: StreamOptions, refractory_s: float | None = None
+    rec: dict[str, np.ndarray],
+    floor: float,
+    options: StreamOptions,
+    refractory_s: float | None = None,
+    gate: np.ndarray | None = None,
+    thresholds: Any = None,
 ) -> np.ndarray:
     """Shown levels for another brake floor (m/s²) and, if given, another refractory time (s), from
     the logged plans, with the default jerk thresholds and policy otherwise; frames not judged stay
-    unknown."""
+    unknown. Where ``gate`` (per frame) is false, a plan's danger by the jerk rule counts as caution
+    (plans forced to danger stay danger). ``thresholds`` (``WarningThresholds``) replaces the default
+    jerk thresholds."""
     from curveguard.params import WarningThresholds
 
-    thr = WarningThresholds()
+    thr = WarningThresholds() if thresholds is None else thresholds
     policy = options.policy if refractory_s is None else replace(options.policy, refractory_s=refractory_s)
     state = WarningState(policy)
     shown, last = [], Level.SAFE
-    for t, u, raw0, j, forced, cut, held, a in zip(
+    gates = np.ones(rec["time"].size, bool) if gate is None else gate
+    for t, u, raw0, j, forced, cut, held, a, ok in zip(
         rec["time"], rec["speed"], rec["raw"], rec["jerk"], rec["forced"], rec["cut"], rec["held"],
-        rec["min_accel"],
+        rec["min_accel"], gates,
         strict=True,
     ):  # fmt: skip
         if raw0 == UNKNOWN:
@@ -193,7 +233,7 @@ def relevel(
             raw = Level.SAFE
         else:
             raw = (
-                Level.DANGER
+                (Level.DANGER if ok else Level.CAUTION)
                 if j <= thr.danger_mps3
                 else Level.CAUTION
                 if j < thr.caution_mps3
@@ -259,11 +299,16 @@ def score(recs: list, curves: list, levels: list[np.ndarray]) -> dict[str, float
     leads = [x for q in qs for x in q.lead_times_s if x >= 3.0]
     false = sum(q.false_dangers for q in qs)
     km = sum(q.safe_km for q in qs)
+    safe, safe_warned = sum(q.safe_approaches for q in qs), sum(q.safe_warned for q in qs)
+    frames = [r["time"].size for r in recs]
     return {
         "dangerous": dangerous, "unscored": sum(q.unscored for q in qs), "warned_3s": warned,
         "warned_any": sum(q.warned_any for q in qs), "warned_share": warned / dangerous if dangerous else None,
         "median_lead_s": float(np.median(leads)) if leads else None, "false_dangers": false, "safe_km": km,
         "false_per_100km": 100 * false / km if km else None,
+        "safe_approaches": safe, "safe_warned_3s": safe_warned,
+        "safe_warned_share": safe_warned / safe if safe else None,
+        "danger_share": float(np.average([q.danger_share for q in qs], weights=frames)) if sum(frames) else None,
     }  # fmt: skip
 
 
@@ -276,6 +321,10 @@ def main() -> None:
     ap.add_argument("--perception", choices=("oracle", "models"), default="oracle")
     ap.add_argument("--jobs", type=int, default=2, help="Rides simulated and analysed at once.")
     ap.add_argument("--accel-weight", type=float, default=Variant().accel_weight, help="The plans' q_a.")
+    ap.add_argument("--time-weight", type=float, default=Variant().time_weight, help="The plans' q_t.")
+    ap.add_argument(
+        "--jerk-yaw-weight", type=float, default=Variant().jerk_yaw_weight, help="The plans' r_ψ."
+    )
     ap.add_argument(
         "--horizon-m", type=float, default=Variant().horizon_m, help="Look-ahead of each plan, m."
     )
@@ -290,8 +339,8 @@ def main() -> None:
     args = ap.parse_args()
     options = StreamOptions()
     variant = Variant(
-        args.accel_weight, args.horizon_m, not args.no_slope, not args.no_lane_limits, args.plan_period,
-        args.gps_hz, "steady" if args.steady_lean else "balanced",
+        args.accel_weight, args.time_weight, args.jerk_yaw_weight, args.horizon_m, not args.no_slope,
+        not args.no_lane_limits, args.plan_period, args.gps_hz, "steady" if args.steady_lean else "balanced",
     )  # fmt: skip
     result: dict[str, object] = {
         "machine": machine(), "rides_per_set": args.rides, "seconds": args.seconds,

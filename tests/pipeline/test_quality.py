@@ -29,6 +29,20 @@ def test_scores_leads_false_onsets_and_safe_distance() -> None:
     # safe distance: 100 s at 20 m/s less the windows [15, 35] and [42.5, 60] (37.5 s)
     np.testing.assert_allclose(q.safe_km, (100.0 - 37.5) * 20.0 / 1000.0, atol=0.01)
     np.testing.assert_allclose(q.false_per_100km, 100.0 / q.safe_km)
+    # the safe curve at 70 s has the danger of 56–59 s (for the curve at 57.5 s) in its window
+    assert (q.safe_approaches, q.safe_warned) == (1, 1)
+    np.testing.assert_allclose(q.danger_share, 10.0 / 100.0, atol=0.002)
+
+
+def test_safe_approaches_are_scored_like_dangerous_ones() -> None:
+    t = np.arange(0.0, 120.0, 0.1)
+    level = np.full(t.size, "safe", dtype=object)
+    level[(t >= 20.0) & (t < 22.0)] = "danger"  # 8–10 s before the safe curve at 30 s: warned
+    level[(t >= 88.0) & (t < 89.0)] = "danger"  # 1–2 s before the one at 90 s: too late to count
+    curves = _curves([30.0, 60.0, 90.0], [33.0, 63.0, 93.0], [False, False, False])
+    q = warning_quality(t, level.astype(str), np.full(t.size, 20.0), curves)
+    assert (q.dangerous, q.safe_approaches, q.safe_warned) == (0, 3, 1)
+    np.testing.assert_allclose(q.safe_warned_share, 1 / 3)
 
 
 def test_approaches_at_the_edges_of_the_frames_are_not_scored() -> None:

@@ -8,6 +8,12 @@ entered in the first seconds of a recording could not have been warned in time b
 danger onset that is neither in a dangerous approach's window nor inside a dangerous curve (entry to
 exit) is a *false* danger; false dangers are counted per 100 km ridden outside those windows and
 curves.
+
+The same window is scored for every *safe* approach (a curve the rider took within grip): the share
+of safe approaches with danger shown in it is the warning's false-positive rate per approach. Where
+curves follow each other closely (a stack of hairpins), the windows of safe and dangerous approaches
+overlap, and a warned share of dangerous approaches no higher than that of safe ones says the
+warnings do not tell the two apart.
 """
 
 from __future__ import annotations
@@ -32,6 +38,16 @@ class WarningQuality:
     safe_km: float
     unscored: int = 0
     """Dangerous approaches at the very start or beyond the end of the frames, not scored."""
+    safe_approaches: int = 0
+    """Safe approaches scored (as dangerous ones are)."""
+    safe_warned: int = 0
+    """Safe approaches with danger shown at least ``lead_s`` before entry (as ``warned``)."""
+    danger_share: float = 0.0
+    """Share of the frames shown as danger."""
+
+    @property
+    def safe_warned_share(self) -> float:
+        return self.safe_warned / self.safe_approaches if self.safe_approaches else float("nan")
 
     @property
     def warned_share(self) -> float:
@@ -88,7 +104,11 @@ def warning_quality(
     entries, exits = _dangerous(curves)
     t_first = float(time_s[0]) if time_s.size else 0.0
     t_last = float(time_s[-1]) if time_s.size else 0.0
-    scored = (entries >= t_first + lead_s + settle_s) & (entries <= t_last)
+
+    def scorable(t_entry: NDArray[np.float64]) -> NDArray[np.bool_]:
+        return (t_entry >= t_first + lead_s + settle_s) & (t_entry <= t_last)
+
+    scored = scorable(entries)
     warned, warned_any, leads = 0, 0, []
     for entry in entries[scored]:
         inside = (time_s >= entry - window_s) & (time_s <= entry) & danger
@@ -98,6 +118,13 @@ def warning_quality(
             if entry - first >= lead_s:
                 warned += 1
             leads.append(entry - first)
+    safe_entries = np.zeros(0)
+    if curves["curve"].size:
+        safe_entries = curves["entry_time"][~curves["dangerous"].astype(bool)]
+    safe_entries = safe_entries[scorable(safe_entries)]
+    safe_warned = sum(
+        bool(((time_s >= e - window_s) & (time_s <= e - lead_s) & danger).any()) for e in safe_entries
+    )
     false = int(false_onsets(time_s, level, curves, window_s).size)
     dt = np.diff(time_s, append=time_s[-1] if time_s.size else 0.0)
     in_window = np.zeros(time_s.size, bool)
@@ -105,5 +132,7 @@ def warning_quality(
         in_window |= (time_s >= entry - window_s) & (time_s <= leave)
     safe_km = float(np.nansum(speed_mps * dt * ~in_window)) / 1000.0
     return WarningQuality(
-        int(scored.sum()), warned, warned_any, tuple(leads), false, safe_km, int((~scored).sum())
-    )
+        int(scored.sum()), warned, warned_any, tuple(leads), false, safe_km, int((~scored).sum()),
+        safe_approaches=int(safe_entries.size), safe_warned=safe_warned,
+        danger_share=float(danger.mean()) if danger.size else 0.0,
+    )  # fmt: skip

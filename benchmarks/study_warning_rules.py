@@ -1,0 +1,111 @@
+"""Warning rules side by side, on the frames logged by ``bench_warnings.py`` (no replanning).
+
+Every rule re-levels the same logged plans (``<name>_<set>_frames.npz``) through the default warning
+policy and is scored against the same curve truth, so the rows differ by the rule alone:
+
+- ``jerk only``: the paper's rule, j_x*(0) ≤ −0.5 m/s³ is danger (any braking counts);
+- ``default``: the jerk rule and the plan braking harder than the brake floor within the brake
+  window (``StreamOptions.brake_floor_mps2``, ``brake_window_s``), the live path's rule;
+- ``act within T s``: the default, and keeping his present acceleration would take the rider beyond
+  a curve's grip speed √(a_y,max/|κ|) within T seconds (the ``t_over`` feature); else caution;
+- ``needs ≥ X m/s²``: the default, and meeting every grip speed ahead needs a deceleration of at
+  least X now;
+- ``refractory 5 s`` and combinations.
+
+    python benchmarks/study_warning_rules.py [--names warnings,warnings_check] [--sets procedural,ecrins]
+        [--out warning_rules]
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Callable
+
+import numpy as np
+
+from _common import RESULTS, machine, write_result
+from bench_warnings import relevel, score
+from curveguard.pipeline.stream import StreamOptions
+
+Rule = Callable[[dict[str, np.ndarray]], tuple[float, float | None, np.ndarray | None]]
+"""A rule: per ride's frames, its brake floor (m/s²), refractory time (s, None: the policy's) and
+danger gate (None: none)."""
+
+
+def load(name: str, set_name: str) -> tuple[list[dict[str, np.ndarray]], list[dict[str, np.ndarray]]]:
+    """The rides' frames and curves saved by ``bench_warnings.py --out name``."""
+    path = RESULTS / f"{name}_{set_name}_frames.npz"
+    if not path.exists():
+        raise SystemExit(f"{path} not found: run bench_warnings.py --out {name} first")
+    data = np.load(path)
+    recs: dict[int, dict[str, np.ndarray]] = {}
+    curves: dict[int, dict[str, np.ndarray]] = {}
+    for key in data.files:
+        ride, rest = key.split("_", 1)
+        i = int(ride.removeprefix("ride"))
+        if rest.startswith("curve_"):
+            curves.setdefault(i, {})[rest.removeprefix("curve_")] = data[key]
+        else:
+            recs.setdefault(i, {})[rest] = data[key]
+    if "t_over" not in recs[0]:
+        raise SystemExit(f"{path} predates the kinematic features: rerun bench_warnings.py")
+    return [recs[i] for i in sorted(recs)], [curves.get(i, {"curve": np.zeros(0)}) for i in sorted(recs)]
+
+
+def rules(options: StreamOptions) -> dict[str, Rule]:
+    floor = options.brake_floor_mps2
+    out: dict[str, Rule] = {
+        "jerk only": lambda r: (0.0, None, None),
+        "default": lambda r: (floor, None, None),
+        "refractory 5 s": lambda r: (floor, 5.0, None),
+    }
+    for t_act in (3.0, 4.0, 5.0, 6.0, 8.0):
+        out[f"act within {t_act:.0f} s"] = lambda r, t=t_act: (floor, None, r["t_over"] <= t)
+    for t_act in (4.0, 5.0, 6.0, 8.0):
+        out[f"jerk only, act within {t_act:.0f} s"] = lambda r, t=t_act: (0.0, None, r["t_over"] <= t)
+    for need in (0.5, 1.0, 1.5):
+        out[f"needs ≥ {need:.1f} m/s²"] = lambda r, x=need: (floor, None, r["need_decel"] >= x)
+    for t_act in (5.0, 6.0):
+        out[f"act within {t_act:.0f} s, needs ≥ 0.5"] = lambda r, t=t_act: (
+            floor, None, (r["t_over"] <= t) & (r["need_decel"] >= 0.5)
+        )  # fmt: skip
+        out[f"act within {t_act:.0f} s, refractory 5 s"] = lambda r, t=t_act: (floor, 5.0, r["t_over"] <= t)
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--names", default="warnings,warnings_check", help="bench_warnings result names.")
+    ap.add_argument("--sets", default="procedural,ecrins")
+    ap.add_argument("--out", default="warning_rules")
+    args = ap.parse_args()
+    options = StreamOptions()
+    result: dict[str, object] = {"machine": machine(), "names": args.names, "rows": []}
+    header = (
+        f"{'set':26s} {'rule':34s} {'warned':>9s} {'lead s':>7s} {'false':>6s} {'/100 km':>8s} "
+        f"{'safe warned':>12s} {'danger':>7s}"
+    )
+    print(header)
+    for name in args.names.split(","):
+        for set_name in args.sets.split(","):
+            recs, curves = load(name, set_name)
+            for label, rule in rules(options).items():
+                levels = []
+                for r in recs:
+                    floor, refractory, gate = rule(r)
+                    levels.append(relevel(r, floor, options, refractory, gate))
+                row = score(recs, curves, levels)
+                result["rows"].append({"name": name, "set": set_name, "rule": label, **row})  # type: ignore[attr-defined]
+                lead = row["median_lead_s"]
+                print(
+                    f"{name + ' ' + set_name:26s} {label:34s} {row['warned_3s']:>4d} of {row['dangerous']:<2d} "
+                    f"{lead if lead is None else round(lead, 1)!s:>7s} {row['false_dangers']:>6d} "
+                    f"{row['false_per_100km']:>8.0f} {row['safe_warned_3s']:>5d} of {row['safe_approaches']:<3d} "
+                    f"{row['danger_share']:>7.0%}",
+                    flush=True,
+                )
+    print("wrote", write_result(args.out, result))
+
+
+if __name__ == "__main__":
+    main()

@@ -14,7 +14,7 @@ offline from the logged plans with the default policy.
     python benchmarks/bench_warnings.py [--rides 4] [--seconds 90] [--sets procedural,ecrins]
         [--seed-offset 0] [--perception oracle|models] [--jobs 2] [--out warnings]
         [--accel-weight 0.1] [--time-weight 1] [--jerk-yaw-weight 1] [--horizon-m 300] [--no-slope] [--no-lane-limits]   (studies)
-        [--plan-period 0.2] [--gps-hz 1] [--steady-lean]
+        [--plan-period 0.2] [--gps-hz 1] [--steady-lean] [--true-fixes]
 """
 
 from __future__ import annotations
@@ -61,6 +61,9 @@ class Variant:
     gps_rate_hz: float = 1.0
     lean: str = "balanced"
     """The simulated rider's lean (``steady``: the kinematic rider of earlier versions)."""
+    true_fixes: bool = False
+    """Feed the live path the ride's true position and speed at every truth sample (30 Hz) instead
+    of its GPS: what a perfect along-track sensor would give (oracle perception only)."""
 
 
 def ride_options(seconds: float, gps_hz: float = 1.0, lean: str = "balanced", video: bool = False) -> Any:
@@ -124,7 +127,10 @@ def oracle_results(
         t = float(t_all[i])
         if t > seconds:
             break
-        while k < trace.time_s.size and trace.time_s[k] <= t:
+        if v.true_fixes:
+            for j in range(max(i - 2, 0), i + 1):
+                stream.push_fix(float(t_all[j]), truth["lat"][j], truth["lon"][j], truth["speed"][j])
+        while not v.true_fixes and k < trace.time_s.size and trace.time_s[k] <= t:
             stream.push_fix(trace.time_s[k], trace.lat[k], trace.lon[k], trace.speed_mps[k])
             k += 1
         out.append(stream.push_observation(t, float(truth["offset_m"][i]), float(truth["roll"][i])))
@@ -335,12 +341,16 @@ def main() -> None:
     )
     ap.add_argument("--gps-hz", type=float, default=Variant().gps_rate_hz, help="The rides' GPS fix rate.")
     ap.add_argument("--steady-lean", action="store_true", help="The kinematic rider of earlier versions.")
+    ap.add_argument(
+        "--true-fixes", action="store_true", help="The ride's true position and speed at 30 Hz for its GPS."
+    )
     ap.add_argument("--out", default="warnings", help="Result name under benchmarks/results/.")
     args = ap.parse_args()
     options = StreamOptions()
     variant = Variant(
         args.accel_weight, args.time_weight, args.jerk_yaw_weight, args.horizon_m, not args.no_slope,
         not args.no_lane_limits, args.plan_period, args.gps_hz, "steady" if args.steady_lean else "balanced",
+        args.true_fixes,
     )  # fmt: skip
     result: dict[str, object] = {
         "machine": machine(), "rides_per_set": args.rides, "seconds": args.seconds,

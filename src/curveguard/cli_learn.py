@@ -150,6 +150,13 @@ def analyze_cmd(
     refractory_s: Annotated[
         float, typer.Option(help="Show a danger within this long of the last as caution (0: off).")
     ] = 0.0,
+    act_within_s: Annotated[
+        float,
+        typer.Option(
+            help="Show a plan's danger only once keeping the present acceleration would take a curve "
+            "too fast within this many seconds (0: always)."
+        ),
+    ] = 5.0,
 ) -> None:
     """Analyse a recorded ride: timeline.parquet/.csv, warnings.csv, report.html, overlay.mp4."""
     from dataclasses import replace
@@ -162,11 +169,14 @@ def analyze_cmd(
     out_dir = out_dir or ride_dir / "analysis"
     if not 1.0 <= plan_hz <= 10.0:
         raise InputError(f"--plan-hz must lie in 1 … 10, not {plan_hz:g}")
+    if not act_within_s >= 0:
+        raise InputError(f"--act-within-s must be >= 0 s (0: always), not {act_within_s:g}")
     stream = replace(
         StreamOptions(),
         horizon_m=horizon_m,
         plan_period_s=1.0 / plan_hz,
         policy=WarningPolicy(refractory_s=refractory_s),
+        act_within_s=math.inf if act_within_s == 0 else act_within_s,
     )
     opts = AnalyzeOptions(stream=stream)
     overlay = None if no_overlay else out_dir / "overlay.mp4"

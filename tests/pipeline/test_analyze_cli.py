@@ -59,10 +59,13 @@ def test_analyze_refuses_an_empty_video_in_one_line(ride: Path, tmp_path: Path) 
     assert not (bad / "analysis").exists()
 
 
-def test_analyze_refuses_a_plan_rate_out_of_range_in_one_line(ride: Path, tmp_path: Path) -> None:
+@pytest.mark.parametrize("option", [("--plan-hz", "20"), ("--act-within-s", "-1")])
+def test_analyze_refuses_an_option_out_of_range_in_one_line(
+    ride: Path, tmp_path: Path, option: tuple[str, str]
+) -> None:
     out = tmp_path / "out"
-    res = run_cli("analyze", str(ride), "--map", str(ride / "map.osm"), "--out", str(out), "--plan-hz", "20")
+    res = run_cli("analyze", str(ride), "--map", str(ride / "map.osm"), "--out", str(out), *option)
     assert res.returncode == 2
     lines = res.stderr.strip().splitlines()
-    assert len(lines) == 1 and "--plan-hz" in lines[0]
+    assert len(lines) == 1 and option[0] in lines[0]
     assert not out.exists()

@@ -4,6 +4,8 @@ true offset and roll (an oracle), so the test isolates estimation, planning and 
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -135,3 +137,23 @@ def test_frames_between_plans_keep_the_last_plans_level(road: SimRoad, period_s:
         assert results[i].plan is None and results[i - 1].plan is not None
         assert results[i].raw_level == results[i - 1].raw_level
         assert results[i].jerk_now_mps3 == results[i - 1].jerk_now_mps3
+
+
+def test_danger_waits_until_the_rider_must_act(road: SimRoad) -> None:
+    """Danger by the jerk rule is shown once keeping his speed would carry the too-fast rider over
+    the curve's grip speed within ``act_within_s``; without the gate the plans ask for it earlier."""
+    style = RiderStyle(danger_share=1.0, overspeed=(1.3, 1.3))
+    times = np.arange(0.0, 24.0, 0.2)
+    motion, gated = _frames(road, style, times)
+    _, ungated = _frames(road, style, times, StreamOptions(act_within_s=math.inf))
+    # where the ridden speed first exceeds the grip speed √(a_y,max/|κ|) of the simulated road
+    kappa = np.abs(np.interp(motion.s_m, road.profile.s_m, road.profile.curvature))
+    over = motion.speed_mps > np.sqrt(Vehicle().ay_max / np.maximum(kappa, 1e-9))
+    t_over = float(motion.time_s[np.nonzero(over)[0][0]])
+
+    def first_danger(results: list[FrameResult]) -> float:
+        return min(r.time_s for r in results if r.raw_level == "danger")
+
+    act = StreamOptions().act_within_s
+    assert first_danger(gated) >= t_over - act - 0.5  # 0.5 s for the speed estimate
+    assert first_danger(ungated) < first_danger(gated) - 1.0

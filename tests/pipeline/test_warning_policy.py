@@ -1,11 +1,15 @@
-"""The shown warning level: rises at once, clears after a hold, refractory against alarm fatigue."""
+"""The shown warning level: rises at once, clears after a hold, refractory against alarm fatigue; the
+time the rider has before his present acceleration takes a curve too fast."""
 
 from __future__ import annotations
 
+import math
+
+import numpy as np
 import pytest
 
 from curveguard.errors import InputError
-from curveguard.planning.warning import Level, WarningPolicy, WarningState
+from curveguard.planning.warning import Level, WarningPolicy, WarningState, time_to_overspeed_s
 
 D, C, S = Level.DANGER, Level.CAUTION, Level.SAFE
 
@@ -43,3 +47,30 @@ def test_a_single_frame_does_not_raise_an_alarm() -> None:
     # Frames 0.1 s apart: asked for from t = 0.1, shown once held 0.25 s, at t = 0.4.
     assert run(policy, [S, D, D, D, D]) == ["safe"] * 4 + ["danger"]
     assert run(policy, [S, D, C, C, C]) == ["safe"] * 4 + ["caution"]
+
+
+def test_time_to_overspeed_on_an_arc_of_known_radius() -> None:
+    """A 100 m straight, then an arc of radius 40 m: grip speed √(7·40) = 16.73 m/s."""
+    s = np.arange(0.0, 300.0, 1.0)
+    kappa = np.where(s >= 100.0, 1 / 40.0, 0.0)
+    grip = math.sqrt(7.0 * 40.0)
+    # steady below the grip speed: never; steady above: the arc's start at the present speed
+    assert time_to_overspeed_s(s, kappa, grip - 0.1, 0.0, 7.0) == math.inf
+    assert time_to_overspeed_s(s, kappa, 20.0, 0.0, 7.0) == pytest.approx(100.0 / 20.0)
+    # accelerating from below: u² = u0² + 2·a·s passes the grip speed at s* = (v² − u0²)/(2a) > 100 m
+    u0, a = 5.0, 1.0
+    s_star = (grip**2 - u0**2) / (2 * a)
+    assert time_to_overspeed_s(s, kappa, u0, a, 7.0) == pytest.approx(math.ceil(s_star) / u0)
+    # already in the arc too fast: now
+    assert time_to_overspeed_s(s[100:], kappa[100:], 18.0, 0.0, 7.0) == 0.0
+
+
+def test_stream_options_refuse_a_bad_time_to_act_or_floor() -> None:
+    from curveguard.pipeline.stream import StreamOptions
+
+    for bad in (0.0, -1.0, math.nan):
+        with pytest.raises(InputError, match="time to act"):
+            StreamOptions(act_within_s=bad)
+    with pytest.raises(InputError, match="brake floor"):
+        StreamOptions(brake_floor_mps2=-0.5)
+    assert StreamOptions(act_within_s=math.inf).act_within_s == math.inf

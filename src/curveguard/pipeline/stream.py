@@ -31,7 +31,8 @@ from curveguard.errors import InputError, StartStateError
 from curveguard.params import GRAVITY_MPS2, CostWeights, Vehicle
 from curveguard.pipeline.estimate import AlongTrackFilter, EstimatorOptions, LowPass, RouteProjector
 from curveguard.planning import Planner, PlannerOptions, PlanProblem, PlanSolution, RiderState
-from curveguard.planning.warning import Level, WarningPolicy, WarningState, classify
+from curveguard.planning.warning import Level, WarningPolicy, WarningState, classify, time_to_overspeed_s
+from curveguard.road.profile import RoadProfile
 from curveguard.road.route import RouteProfile
 
 UNKNOWN = "unknown"
@@ -64,11 +65,17 @@ class StreamOptions:
     """Seconds of the rider's current (positive) acceleration added to a raised limit, s: without
     it, a rider accelerating past the map's limit meets a raised limit at once, and the plan's
     sharp cut of the throttle reads as a warning."""
-    brake_floor_mps2: float = 0.5
-    """A plan warns only if it decelerates harder than this (m/s²) within ``brake_window_s``: a
-    negative jerk that merely eases off the throttle or corrects an acceleration estimate is not a
-    warning."""
+    brake_floor_mps2: float = 0.0
+    """A plan warns only if it decelerates harder than this (m/s², >= 0) within ``brake_window_s``:
+    a negative jerk that merely eases off the throttle or corrects an acceleration estimate is not a
+    warning. With ``act_within_s`` a floor above 0 costs warned approaches and removes few false
+    dangers (``benchmarks/study_warning_rules.py``)."""
     brake_window_s: float = 3.0
+    act_within_s: float = 5.0
+    """A plan's danger by the jerk rule is shown only once the rider has this long (s, > 0; inf:
+    always) before keeping his present acceleration would carry him faster than a curve's grip
+    speed (:func:`~curveguard.planning.warning.time_to_overspeed_s`); until then it is caution.
+    Plans that break a limit or find no optimum are danger regardless."""
     plan_period_s: float = 0.2
     """Time between two plans, s (0 … 1; 0 plans every frame). Frames in between keep the last
     plan's level (status ``between plans``): at 10 Hz frames the default plans at 5 Hz, which
@@ -78,6 +85,10 @@ class StreamOptions:
     def __post_init__(self) -> None:
         if not 0.0 <= self.plan_period_s <= 1.0:
             raise InputError(f"the time between plans must lie in 0 … 1 s, not {self.plan_period_s:g} s")
+        if not self.brake_floor_mps2 >= 0:
+            raise InputError(f"the brake floor must be >= 0 m/s², not {self.brake_floor_mps2:g}")
+        if not self.act_within_s > 0:  # also refuses NaN
+            raise InputError(f"the time to act must be > 0 s (inf: always warn), not {self.act_within_s:g} s")
 
 
 @dataclass(frozen=True, eq=False)
@@ -275,6 +286,8 @@ class RideStream:
         )
         if sol.solved and raw != Level.SAFE and not self._brakes(sol, u):
             raw = Level.SAFE
+        if sol.solved and not violated and raw == Level.DANGER and not self._must_act(road, u, a_meas):
+            raw = Level.CAUTION
         cut_short = not sol.solved and "Maximum" in sol.status
         if cut_short:
             # Out of time or iterations: the last level holds for up to a second, then the frame is
@@ -313,6 +326,13 @@ class RideStream:
         """Whether the plan decelerates by more than the floor within the window ahead."""
         ahead = sol.s_m <= max(speed_mps, 1.0) * self.options.brake_window_s
         return bool(sol.state("accel")[ahead].min() < -self.options.brake_floor_mps2)
+
+    def _must_act(self, road: RoadProfile, speed_mps: float, accel_mps2: float) -> bool:
+        """Whether keeping the present acceleration meets a curve too fast within ``act_within_s``."""
+        if not math.isfinite(self.options.act_within_s):
+            return True
+        t_over = time_to_overspeed_s(road.s_m, road.curvature, speed_mps, accel_mps2, self.vehicle.ay_max)
+        return t_over <= self.options.act_within_s
 
     def push_frame(self, time_s: float, frame: NDArray[np.uint8], perception: object) -> FrameResult:
         """One video frame: LNet and RNet (a :class:`~curveguard.perception.infer.Perception`) run

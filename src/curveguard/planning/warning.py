@@ -5,6 +5,13 @@ Levels: safe if j_x*(0) ≥ caution threshold (−0.1 m/s³), danger if j_x*(0) 
 (−0.5 m/s³), caution between. A solve that did not reach an optimum, or an optimum that only exists
 by breaking a limit (start over the speed limit, outside the lane, beyond the tyres' grip), is danger:
 a failed or violated plan is never reported as safe.
+
+The jerk rule alone cannot tell a rider who will brake late but within grip from one who will not
+brake: a plan that prefers to start braking early asks for a negative jerk long before either has
+to act. :func:`time_to_overspeed_s` measures how long the rider has: the time, at his present speed,
+until keeping his present acceleration would carry him faster than a curve's grip speed
+√(a_y,max/|κ|). The live path (``StreamOptions.act_within_s``) shows the jerk rule's danger only once
+that time is short, and caution before.
 """
 
 from __future__ import annotations
@@ -36,6 +43,33 @@ def level_codes(
     j = np.asarray(jerk_now_mps3, dtype=np.float64)
     codes = np.where(j >= thresholds.caution_mps3, 0, np.where(j > thresholds.danger_mps3, 1, 2))
     return np.where(np.isnan(j), 2, codes).astype(np.int8)
+
+
+def time_to_overspeed_s(
+    s_m: ArrayLike, curvature: ArrayLike, speed_mps: float, accel_mps2: float, ay_max_mps2: float
+) -> float:
+    """Seconds, at the present speed, until the rider would be faster than the grip speed
+    v(s) = √(a_y,max/|κ(s)|) if he kept his present acceleration: u(s)² = u0² + 2·a0·s (s from the
+    rider, m; the speed never below 0). The first station where u(s) > v(s) is at distance s*, and
+    the time is s*/u0; inf if there is none ahead. A NaN acceleration counts as 0.
+
+    A rider at 20 m/s, 100 m before an arc of radius 40 m (v = √(7·40) ≈ 16.7 m/s): 5 s at a
+    steady speed, none if he brakes at 1.5 m/s² (√(400 − 300) = 10 m/s there):
+
+    >>> s = np.arange(0.0, 200.0, 2.0)
+    >>> kappa = np.where(s >= 100.0, 1 / 40.0, 0.0)
+    >>> time_to_overspeed_s(s, kappa, 20.0, 0.0, 7.0), time_to_overspeed_s(s, kappa, 20.0, -1.5, 7.0)
+    (5.0, inf)
+    """
+    s = np.asarray(s_m, dtype=np.float64)
+    kappa = np.abs(np.asarray(curvature, dtype=np.float64))
+    a0 = accel_mps2 if np.isfinite(accel_mps2) else 0.0
+    grip = np.sqrt(ay_max_mps2 / np.maximum(kappa, 1e-9))
+    keep = np.sqrt(np.maximum(speed_mps**2 + 2.0 * a0 * (s - s[0]), 0.0))
+    over = np.nonzero(keep > grip)[0]
+    if not over.size or speed_mps <= 0:
+        return float("inf")
+    return float((s[over[0]] - s[0]) / speed_mps)
 
 
 def classify(

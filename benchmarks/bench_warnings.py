@@ -14,7 +14,7 @@ offline from the logged plans with the default policy.
     python benchmarks/bench_warnings.py [--rides 4] [--seconds 90] [--sets procedural,ecrins]
         [--seed-offset 0] [--perception oracle|models] [--jobs 2] [--out warnings]
         [--accel-weight 0.1] [--time-weight 1] [--jerk-yaw-weight 1] [--horizon-m 300] [--no-slope] [--no-lane-limits]   (studies)
-        [--plan-period 0.2] [--gps-hz 1] [--steady-lean] [--true-fixes]
+        [--plan-period 0.2] [--gps-hz 1] [--steady-lean] [--true-fixes] [--true-state]
 """
 
 from __future__ import annotations
@@ -63,7 +63,10 @@ class Variant:
     """The simulated rider's lean (``steady``: the kinematic rider of earlier versions)."""
     true_fixes: bool = False
     """Feed the live path the ride's true position and speed at every truth sample (30 Hz) instead
-    of its GPS: what a perfect along-track sensor would give (oracle perception only)."""
+    of its GPS: a perfect receiver, still through the along-track filter (oracle perception only)."""
+    true_state: bool = False
+    """Start every plan from the ride's true speed and acceleration (the filter's arc length kept):
+    a perfect along-track state, as an accelerometer would come close to (oracle perception only)."""
 
 
 def ride_options(seconds: float, gps_hz: float = 1.0, lean: str = "balanced", video: bool = False) -> Any:
@@ -122,6 +125,8 @@ def oracle_results(
     )  # fmt: skip
     truth = pq.read_table(ride / "truth.parquet").to_pydict()
     t_all = np.asarray(truth["time"])
+    if v.true_state:
+        stream.track = _TrueAlongTrack(stream, t_all, truth)  # type: ignore[assignment]
     out, k = [], 0
     for i in np.arange(0, t_all.size, 3):  # 30 fps truth → 10 Hz
         t = float(t_all[i])
@@ -135,6 +140,34 @@ def oracle_results(
             k += 1
         out.append(stream.push_observation(t, float(truth["offset_m"][i]), float(truth["roll"][i])))
     return out
+
+
+class _TrueAlongTrack:
+    """The stream's along-track filter with the ride's true speed and acceleration put in for its
+    own (the benchmark's oracle; its arc length and validity stay the filter's). The filter runs on
+    the reference line, ṡ = u/(1 − nκ): the truth is turned into that line's rates with the
+    stream's own lateral estimate."""
+
+    def __init__(self, stream: RideStream, time_s: np.ndarray, truth: dict[str, list]) -> None:
+        self._track, self._stream = stream.track, stream
+        self._t, self._u, self._a = time_s, np.asarray(truth["speed"]), np.asarray(truth["accel"])
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._track, name)
+
+    def state(self, t: float) -> tuple[float, float, float, bool]:
+        s, _, _, ok = self._track.state(t)
+        if not ok:
+            return s, math.nan, math.nan, ok
+        st = self._stream
+        prof = st.route.profile
+        width = st.options.lane_width_m or float(np.interp(s, prof.s_m, prof.width_m))
+        offset = st.offset.value if math.isfinite(st.offset.value) else 0.0
+        roll = st.roll.value if math.isfinite(st.roll.value) else 0.0
+        n = width / 2 + offset - st.vehicle.camera_height * math.sin(roll)
+        ground = st._ground_factor(n, float(np.interp(s, prof.s_m, prof.curvature)))
+        u, a = float(np.interp(t, self._t, self._u)), float(np.interp(t, self._t, self._a))
+        return s, u / ground, a / ground, ok
 
 
 def model_results(
@@ -342,6 +375,9 @@ def main() -> None:
     ap.add_argument("--gps-hz", type=float, default=Variant().gps_rate_hz, help="The rides' GPS fix rate.")
     ap.add_argument("--steady-lean", action="store_true", help="The kinematic rider of earlier versions.")
     ap.add_argument(
+        "--true-state", action="store_true", help="Plans start from the ride's true speed and acceleration."
+    )
+    ap.add_argument(
         "--true-fixes", action="store_true", help="The ride's true position and speed at 30 Hz for its GPS."
     )
     ap.add_argument("--out", default="warnings", help="Result name under benchmarks/results/.")
@@ -350,7 +386,7 @@ def main() -> None:
     variant = Variant(
         args.accel_weight, args.time_weight, args.jerk_yaw_weight, args.horizon_m, not args.no_slope,
         not args.no_lane_limits, args.plan_period, args.gps_hz, "steady" if args.steady_lean else "balanced",
-        args.true_fixes,
+        args.true_fixes, args.true_state,
     )  # fmt: skip
     result: dict[str, object] = {
         "machine": machine(), "rides_per_set": args.rides, "seconds": args.seconds,

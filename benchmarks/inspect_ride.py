@@ -5,7 +5,7 @@ estimation error can be told from what the plan itself wants. For reading single
 figures it prints are one ride's, not a benchmark's).
 
     python benchmarks/inspect_ride.py --set ecrins --seed 0 --seconds 100 --at 62.4 [--before 2]
-        [--jerk-psd 0.3 --accel-tau inf]      (the earlier filter)
+        [--jerk-psd 0.3 --accel-tau inf]      (the earlier filter)  [--profile 10]  (plan beside ride)
     python benchmarks/inspect_ride.py --set procedural --seed 52 --seconds 120 --at 103.2 --before 2
 """
 
@@ -44,6 +44,10 @@ def main() -> None:
     ap.add_argument(
         "--accel-tau", type=float, default=EstimatorOptions().accel_tau_s,
         help="The filter's acceleration correlation time, s (inf: the earlier constant acceleration).",
+    )  # fmt: skip
+    ap.add_argument(
+        "--profile", type=float, default=0.0,
+        help="Print the replanned plan beside the rider's ride every this many metres (0: not).",
     )  # fmt: skip
     args = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
@@ -108,6 +112,31 @@ def main() -> None:
     )
     peak = float(np.abs(road.curvature).max())
     print(f"largest |curvature| of the route in the plan's {stream.options.horizon_m:.0f} m: {peak:.4f} 1/m")
+    if args.profile:
+        # the replanned plan beside what the rider then did, station by station (the truth's arc
+        # length s, taken from the frame on: the route's stations and the simulated road's agree
+        # to the along-track error)
+        s_true = np.asarray(truth["s"]) - float(truth["s"][j])
+        ahead = s_true >= 0
+        print(
+            "  Δs m  κ route/true     plan u  rider u   plan a  rider a   plan n  rider n   plan φ° rider φ°"
+        )
+        for ds in np.arange(0.0, min(float(sol.s_m[-1]), float(s_true[ahead][-1])), args.profile):
+            row = {
+                k: float(np.interp(ds, s_true[ahead], np.asarray(truth[k])[ahead]))
+                for k in ("speed", "accel", "n", "roll", "curvature")
+            }
+            kappa = float(np.interp(ds, road.s_m - road.s_m[0], road.curvature))
+            plan = {
+                k: float(np.interp(ds, sol.s_m - sol.s_m[0], sol.state(k)))
+                for k in ("speed", "accel", "n", "roll")
+            }
+            print(
+                f"{ds:6.0f} {kappa:7.4f}/{row['curvature']:7.4f}  {plan['speed']:7.2f} {row['speed']:7.2f}  "
+                f"{plan['accel'] - GRAVITY_MPS2 * float(np.interp(ds, road.s_m - road.s_m[0], road.grade)):7.2f} "
+                f"{row['accel']:7.2f}  {plan['n']:7.2f} {row['n']:7.2f}  {math.degrees(plan['roll']):7.1f} "
+                f"{math.degrees(row['roll']):7.1f}"
+            )
 
 
 if __name__ == "__main__":

@@ -3,14 +3,21 @@
 Every rule re-levels the same logged plans (``<name>_<set>_frames.npz``) through the default warning
 policy and is scored against the same curve truth, so the rows differ by the rule alone:
 
-- ``jerk only``: the paper's rule, j_x*(0) ≤ −0.5 m/s³ is danger (any braking counts);
-- ``default``: the jerk rule and the plan braking harder than the brake floor within the brake
-  window (``StreamOptions.brake_floor_mps2``, ``brake_window_s``), the live path's rule;
-- ``act within T s``: the default, and keeping his present acceleration would take the rider beyond
-  a curve's grip speed √(a_y,max/|κ|) within T seconds (the ``t_over`` feature); else caution;
-- ``needs ≥ X m/s²``: the default, and meeting every grip speed ahead needs a deceleration of at
-  least X now;
-- ``refractory 5 s`` and combinations.
+- ``jerk only``: the paper's rule, j_x*(0) ≤ −0.5 m/s³ is danger (where the plan brakes at all
+  within the brake window);
+- ``brake floor 0.5 m/s²``: the jerk rule where the plan brakes harder than that within the window
+  (the live path's rule before ``act_within_s``);
+- ``act within T s``: the jerk rule where keeping his present acceleration would take the rider
+  beyond a curve's grip speed √(a_y,max/|κ|) within T seconds (the ``t_over`` feature,
+  :func:`curveguard.planning.warning.time_to_overspeed_s`); else caution. T = 5 s is the default;
+- ``needs ≥ X m/s² now``: the jerk rule where meeting every grip speed ahead needs a deceleration of
+  at least X now;
+- a refractory time of 5 s and combinations.
+
+Plans that break a limit or find no optimum are danger under every rule. Besides the dangerous
+approaches warned ≥ 3 s ahead, the median lead and the false dangers, each row gives the safe
+approaches with danger in the same window (a false positive per approach) and the share of frames
+in danger.
 
     python benchmarks/study_warning_rules.py [--names warnings,warnings_check] [--sets procedural,ecrins]
         [--out warning_rules]
@@ -53,23 +60,21 @@ def load(name: str, set_name: str) -> tuple[list[dict[str, np.ndarray]], list[di
 
 
 def rules(options: StreamOptions) -> dict[str, Rule]:
-    floor = options.brake_floor_mps2
+    """The rules compared; the live path's default is marked."""
+    act = options.act_within_s
     out: dict[str, Rule] = {
-        "jerk only": lambda r: (0.0, None, None),
-        "default": lambda r: (floor, None, None),
-        "refractory 5 s": lambda r: (floor, 5.0, None),
+        "jerk only (the paper's)": lambda r: (0.0, None, None),
+        "brake floor 0.5 m/s² (the previous default)": lambda r: (0.5, None, None),
+        "brake floor 0.5, refractory 5 s": lambda r: (0.5, 5.0, None),
     }
     for t_act in (3.0, 4.0, 5.0, 6.0, 8.0):
-        out[f"act within {t_act:.0f} s"] = lambda r, t=t_act: (floor, None, r["t_over"] <= t)
-    for t_act in (4.0, 5.0, 6.0, 8.0):
-        out[f"jerk only, act within {t_act:.0f} s"] = lambda r, t=t_act: (0.0, None, r["t_over"] <= t)
-    for need in (0.5, 1.0, 1.5):
-        out[f"needs ≥ {need:.1f} m/s²"] = lambda r, x=need: (floor, None, r["need_decel"] >= x)
+        mark = " (default)" if t_act == act and options.brake_floor_mps2 == 0.0 else ""
+        out[f"act within {t_act:.0f} s{mark}"] = lambda r, t=t_act: (0.0, None, r["t_over"] <= t)
     for t_act in (5.0, 6.0):
-        out[f"act within {t_act:.0f} s, needs ≥ 0.5"] = lambda r, t=t_act: (
-            floor, None, (r["t_over"] <= t) & (r["need_decel"] >= 0.5)
-        )  # fmt: skip
-        out[f"act within {t_act:.0f} s, refractory 5 s"] = lambda r, t=t_act: (floor, 5.0, r["t_over"] <= t)
+        out[f"act within {t_act:.0f} s, brake floor 0.5"] = lambda r, t=t_act: (0.5, None, r["t_over"] <= t)
+        out[f"act within {t_act:.0f} s, refractory 5 s"] = lambda r, t=t_act: (0.0, 5.0, r["t_over"] <= t)
+    for need in (0.5, 1.0, 1.5):
+        out[f"needs ≥ {need:.1f} m/s² now"] = lambda r, x=need: (0.0, None, r["need_decel"] >= x)
     return out
 
 
@@ -82,7 +87,7 @@ def main() -> None:
     options = StreamOptions()
     result: dict[str, object] = {"machine": machine(), "names": args.names, "rows": []}
     header = (
-        f"{'set':26s} {'rule':34s} {'warned':>9s} {'lead s':>7s} {'false':>6s} {'/100 km':>8s} "
+        f"{'set':26s} {'rule':44s} {'warned':>9s} {'lead s':>7s} {'false':>6s} {'/100 km':>8s} "
         f"{'safe warned':>12s} {'danger':>7s}"
     )
     print(header)
@@ -98,7 +103,7 @@ def main() -> None:
                 result["rows"].append({"name": name, "set": set_name, "rule": label, **row})  # type: ignore[attr-defined]
                 lead = row["median_lead_s"]
                 print(
-                    f"{name + ' ' + set_name:26s} {label:34s} {row['warned_3s']:>4d} of {row['dangerous']:<2d} "
+                    f"{name + ' ' + set_name:26s} {label:44s} {row['warned_3s']:>4d} of {row['dangerous']:<2d} "
                     f"{lead if lead is None else round(lead, 1)!s:>7s} {row['false_dangers']:>6d} "
                     f"{row['false_per_100km']:>8.0f} {row['safe_warned_3s']:>5d} of {row['safe_approaches']:<3d} "
                     f"{row['danger_share']:>7.0%}",

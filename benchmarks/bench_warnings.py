@@ -211,10 +211,23 @@ KINEMATICS = ("need_decel", "t_over", "keep_ratio", "plan_min_accel", "plan_max_
 
 def features(results: list[FrameResult], window_s: float) -> dict[str, np.ndarray]:
     """Per frame: time, speed, shown level, raw level, j_x*(0), whether the plan's level was forced
-    to danger (failed or violated), the plan's lowest acceleration within the brake window, and the
-    road's demands of :func:`kinematics` (NaN without a plan)."""
+    to danger (failed or violated), the plan's lowest acceleration within the brake window, the
+    route's curvature at the estimated position, and the road's demands of :func:`kinematics` (NaN
+    without a plan)."""
     tol = PlannerOptions().violation_tol
-    names = ("time", "speed", "accel", "level", "raw", "jerk", "forced", "cut", "held", "min_accel")
+    names = (
+        "time",
+        "speed",
+        "accel",
+        "level",
+        "raw",
+        "jerk",
+        "forced",
+        "cut",
+        "held",
+        "min_accel",
+        "curvature",
+    )
     cols: dict[str, list] = {k: [] for k in (*names, *KINEMATICS)}
     for r in results:
         min_accel, forced, cut = math.nan, False, False
@@ -230,7 +243,7 @@ def features(results: list[FrameResult], window_s: float) -> dict[str, np.ndarra
             ("time", r.time_s), ("speed", r.speed_mps), ("accel", r.accel_mps2), ("level", r.level),
             ("raw", r.raw_level),
             ("jerk", r.jerk_now_mps3), ("forced", forced), ("cut", cut), ("held", r.status == HELD),
-            ("min_accel", min_accel), *kin.items(),
+            ("min_accel", min_accel), ("curvature", r.curvature), *kin.items(),
         ):  # fmt: skip
             cols[key].append(value)
     return {k: np.asarray(v) for k, v in cols.items()}

@@ -358,6 +358,7 @@ def score(recs: list, curves: list, levels: list[np.ndarray]) -> dict[str, float
         "warned_any": sum(q.warned_any for q in qs), "warned_share": warned / dangerous if dangerous else None,
         "median_lead_s": float(np.median(leads)) if leads else None, "false_dangers": false, "safe_km": km,
         "false_per_100km": 100 * false / km if km else None,
+        "late_dangerous": sum(q.late for q in qs), "late_warned_3s": sum(q.late_warned for q in qs),
         "safe_approaches": safe, "safe_warned_3s": safe_warned,
         "safe_warned_share": safe_warned / safe if safe else None,
         "danger_share": float(np.average([q.danger_share for q in qs], weights=frames)) if sum(frames) else None,

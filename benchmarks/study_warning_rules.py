@@ -59,6 +59,43 @@ def load(name: str, set_name: str) -> tuple[list[dict[str, np.ndarray]], list[di
     return [recs[i] for i in sorted(recs)], [curves.get(i, {"curve": np.zeros(0)}) for i in sorted(recs)]
 
 
+def close_behind(
+    curves: list[dict[str, np.ndarray]], recs: list[dict[str, np.ndarray]], lead_s: float = 3.0
+) -> tuple[int, int]:
+    """Of the scored dangerous approaches (as ``warning_quality`` scores them), how many are entered
+    less than ``lead_s`` after the previous curve's exit: their warning ``lead_s`` ahead must come
+    while the rider is still in that curve, and it cannot be told from one for that curve."""
+    close = total = 0
+    for c, r in zip(curves, recs, strict=True):
+        if not c["curve"].size:
+            continue
+        t0, t1 = float(r["time"][0]), float(r["time"][-1])
+        for j in np.nonzero(c["dangerous"].astype(bool))[0]:
+            entry = float(c["entry_time"][j])
+            if not t0 + 5.0 <= entry <= t1:
+                continue
+            total += 1
+            close += bool(j > 0 and entry - float(c["exit_time"][j - 1]) < lead_s)
+    return close, total
+
+
+def curvature_ratios(
+    curves: list[dict[str, np.ndarray]], recs: list[dict[str, np.ndarray]]
+) -> tuple[np.ndarray, np.ndarray]:
+    """Per curve ridden within the frames: the largest |curvature| of the matched route at the
+    frames inside it over the simulated road's peak (1/radius), and the curve's length, m."""
+    ratio, length = [], []
+    for c, r in zip(curves, recs, strict=True):
+        if "curvature" not in r or not c["curve"].size:
+            continue
+        for j in range(c["curve"].size):
+            inside = (r["time"] >= c["entry_time"][j]) & (r["time"] <= c["exit_time"][j])
+            if inside.sum() >= 3 and np.isfinite(r["curvature"][inside]).all():
+                ratio.append(float(np.abs(r["curvature"][inside]).max() * c["radius_m"][j]))
+                length.append(float(c["end_s"][j] - c["start_s"][j]))
+    return np.asarray(ratio), np.asarray(length)
+
+
 def rules(options: StreamOptions) -> dict[str, Rule]:
     """The rules compared; the live path's default is marked."""
     act = options.act_within_s
@@ -94,6 +131,19 @@ def main() -> None:
     for name in args.names.split(","):
         for set_name in args.sets.split(","):
             recs, curves = load(name, set_name)
+            ratio, length = curvature_ratios(curves, recs)
+            for label, sel in (("all", length >= 0), ("< 60 m", length < 60), ("≥ 60 m", length >= 60)):
+                if sel.any():
+                    q1, med, q3 = np.percentile(ratio[sel], [25, 50, 75])
+                    print(
+                        f"{name} {set_name}: route's peak curvature over the road's, curves {label} "
+                        f"({sel.sum()}): median {med:.2f} (quartiles {q1:.2f}–{q3:.2f})"
+                    )
+            close, total = close_behind(curves, recs)
+            print(
+                f"{name} {set_name}: {close} of {total} dangerous approaches entered < 3 s after the previous curve's exit"
+            )
+            result["rows"].append({"name": name, "set": set_name, "close_behind": close, "dangerous": total})  # type: ignore[attr-defined]
             for label, rule in rules(options).items():
                 levels = []
                 for r in recs:

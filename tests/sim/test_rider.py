@@ -10,11 +10,13 @@ import pytest
 from curveguard.params import GRAVITY_MPS2, Vehicle
 from curveguard.planning.model import roll_acceleration, vehicle_vector
 from curveguard.sim.rider import (
+    Curve,
     RiderMotion,
     RiderStyle,
     balanced_roll,
     find_curves,
     grip_usage,
+    no_return_s,
     ride_motion,
     steady_roll,
 )
@@ -111,6 +113,25 @@ def test_grip_usage_of_a_steady_turn_is_its_lateral_share() -> None:
     m = RiderMotion(s, s / 12, np.full(11, 1.75), np.zeros(11), np.full(11, 12.0), np.zeros(11),
                     np.full(11, 12.0 / 40.0), np.zeros(11), ())  # fmt: skip
     np.testing.assert_allclose(grip_usage(m, Vehicle(ay_max=7.0)), (3.6 / 7.0) ** 2)
+
+
+def test_point_of_no_return_of_a_steady_approach() -> None:
+    """At a steady 20 m/s towards an arc of radius 40 m (grip speed √(7·40) m/s, no ramp) braking at
+    b still makes it from d = (20² − 7·40)/(2b) before the arc: 30 m (1.5 s) at 2 m/s², 15 m (0.75 s)
+    at 4 m/s²; at 15 m/s, below the grip speed, there is no such point."""
+    road = road_from_segments(
+        [Segment(300.0), Segment(100.0, 1 / 40.0), Segment(100.0)], ds_m=0.5, ramp_m=0.0
+    )
+    curve = Curve(300.0, 400.0, 1 / 40.0, math.sqrt(280.0), True)
+    s = road.s_m
+    for speed, brake, expected in ((20.0, 2.0, 1.5), (20.0, 4.0, 0.75), (15.0, 2.0, math.nan)):
+        z = np.zeros(s.size)
+        m = RiderMotion(s, s / speed, z + 1.75, z, z + speed, z, z, z, (curve,))
+        got = no_return_s(m, road, curve, brake, 7.0)
+        if math.isnan(expected):
+            assert math.isnan(got)
+        else:
+            assert got == pytest.approx(expected, abs=0.51 / speed)  # one station
 
 
 @pytest.mark.parametrize("seed", [0, 1, 3])

@@ -44,6 +44,14 @@ class WarningQuality:
     """Safe approaches with danger shown at least ``lead_s`` before entry (as ``warned``)."""
     danger_share: float = 0.0
     """Share of the frames shown as danger."""
+    late: int = 0
+    """Scored dangerous approaches whose comfortable point of no return (``comfort_return_s`` of
+    the simulator's curves, where given) lies ``lead_s`` or more before the entry: braking at the
+    rider's comfortable rate could no longer mend them ``lead_s`` ahead, so a warning was needed by
+    then. Elsewhere such braking could still have mended the approach at that time, and a warning
+    then forecasts what the rider will do."""
+    late_warned: int = 0
+    """Of those, warned at least ``lead_s`` before entry."""
 
     @property
     def safe_warned_share(self) -> float:
@@ -109,15 +117,22 @@ def warning_quality(
         return (t_entry >= t_first + lead_s + settle_s) & (t_entry <= t_last)
 
     scored = scorable(entries)
-    warned, warned_any, leads = 0, 0, []
-    for entry in entries[scored]:
+    no_return = np.full(entries.size, np.nan)
+    if "comfort_return_s" in curves and entries.size:
+        no_return = curves["comfort_return_s"][curves["dangerous"].astype(bool)]
+    warned, warned_any, leads, late, late_warned = 0, 0, [], 0, 0
+    for entry, back in zip(entries[scored], no_return[scored], strict=True):
         inside = (time_s >= entry - window_s) & (time_s <= entry) & danger
+        in_time = False
         if inside.any():
             warned_any += 1
             first = float(time_s[inside][0])
-            if entry - first >= lead_s:
-                warned += 1
+            in_time = entry - first >= lead_s
+            warned += in_time
             leads.append(entry - first)
+        if back >= lead_s:
+            late += 1
+            late_warned += in_time
     safe_entries = np.zeros(0)
     if curves["curve"].size:
         safe_entries = curves["entry_time"][~curves["dangerous"].astype(bool)]
@@ -134,5 +149,5 @@ def warning_quality(
     return WarningQuality(
         int(scored.sum()), warned, warned_any, tuple(leads), false, safe_km, int((~scored).sum()),
         safe_approaches=int(safe_entries.size), safe_warned=safe_warned,
-        danger_share=float(danger.mean()) if danger.size else 0.0,
+        danger_share=float(danger.mean()) if danger.size else 0.0, late=late, late_warned=late_warned,
     )  # fmt: skip

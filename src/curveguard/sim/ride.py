@@ -6,7 +6,9 @@ road as an OSM map; for a real road, the user's map is the map), and the ground 
 ``truth.parquet`` (per frame: time, s, n, lane offset of the camera, roll, speed, …, lat, lon) and
 ``curves.parquet`` (per curve: entry time and speed, the speed the curve allows at the vehicle's
 lateral limit, the peak g-g usage as ridden, and whether the approach was dangerous: a usage above 1,
-more grip than the vehicle has, somewhere in the curve).
+more grip than the vehicle has, somewhere in the curve; and how long before the entry braking at
+a_x,max, and at the rider's comfortable rate, could no longer have kept the ride within grip,
+``no_return_s`` and ``comfort_return_s``, NaN where it always could (``sim.rider.no_return_s``).
 
 GPS error is a first-order Gauss–Markov process per axis (σ, correlation time τ; the usual model of
 the slowly wandering error of consumer receivers) plus white noise, with dropouts.
@@ -29,7 +31,7 @@ from curveguard.road.network import local_projection
 from curveguard.road.profile import RoadProfile
 from curveguard.sim.camera import lean_pose
 from curveguard.sim.render import render
-from curveguard.sim.rider import RiderMotion, RiderStyle, grip_usage, ride_motion
+from curveguard.sim.rider import RiderMotion, RiderStyle, grip_usage, no_return_s, ride_motion
 from curveguard.sim.roads import random_road
 from curveguard.sim.scene import RoadScene, World, make_world, random_style
 
@@ -293,6 +295,8 @@ def truth_tables(
             "dangerous",
             "intended_too_fast",
             "peak_roll_deg",
+            "no_return_s",
+            "comfort_return_s",
         )
     }
     usage = grip_usage(motion, opts.vehicle)
@@ -316,6 +320,9 @@ def truth_tables(
         rows["dangerous"].append(peak > 1.0)
         rows["intended_too_fast"].append(c.too_fast)
         rows["peak_roll_deg"].append(float(np.degrees(np.abs(motion.roll_rad[inside]).max())))
+        ay = opts.vehicle.ay_max
+        rows["no_return_s"].append(no_return_s(motion, prof, c, opts.vehicle.ax_max, ay))
+        rows["comfort_return_s"].append(no_return_s(motion, prof, c, opts.rider.brake_mps2, ay))
     return frames, {k: np.asarray(v) for k, v in rows.items()}
 
 

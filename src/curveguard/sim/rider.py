@@ -148,6 +148,37 @@ def grip_usage(motion: RiderMotion, vehicle: Vehicle) -> FloatArray:
     return (motion.accel_mps2 / vehicle.ax_max) ** 2 + (lateral / vehicle.ay_max) ** 2
 
 
+def no_return_s(
+    motion: RiderMotion,
+    road: RoadProfile,
+    curve: Curve,
+    brake_mps2: float,
+    ay_max_mps2: float,
+    window_s: float = 15.0,
+) -> float:
+    """How long before the curve's entry the ride passed its point of no return for braking at
+    ``brake_mps2``: the first moment t (from ``window_s`` before the entry to the exit) from which
+    braking at that rate could no longer keep the speed at or below the grip speed
+    v(s) = √(a_y,max/|κ(s)|) everywhere ahead in the curve, √(u(t)² − 2·b·(s − s(t))) > v(s) for
+    some station s. Returns entry − t, s (negative: only inside the curve); NaN where there is no
+    such moment (braking at that rate at any time up to the exit would have kept within grip: the
+    danger, if any, lay in how the curve was ridden, not in the speed it was approached at). A
+    warning a lead time ahead of the entry can only have been needed where this is at least that
+    lead (sooner, braking at that rate could still mend the approach).
+    """
+    s, t, u = motion.s_m, motion.time_s, motion.speed_mps
+    entry = float(np.interp(curve.start_m, s, t))
+    in_curve = (road.s_m >= curve.start_m) & (road.s_m <= curve.end_m)
+    ss = road.s_m[in_curve]
+    grip = np.sqrt(ay_max_mps2 / np.maximum(np.abs(road.curvature[in_curve]), 1e-9))
+    for i in np.nonzero((t >= entry - window_s) & (s <= curve.end_m))[0]:
+        ahead = ss >= s[i]
+        reach = np.sqrt(np.maximum(u[i] ** 2 - 2.0 * brake_mps2 * (ss[ahead] - s[i]), 0.0))
+        if (reach > grip[ahead]).any():
+            return float(entry - t[i])
+    return math.nan
+
+
 def steady_roll(speed_mps: FloatArray, yaw_rate_rps: FloatArray, vehicle: Vehicle) -> FloatArray:
     """Roll φ (rad) at which the model's roll acceleration vanishes with w_φ = 0 (a steady turn)."""
     u, w = np.asarray(speed_mps, dtype=np.float64), np.asarray(yaw_rate_rps, dtype=np.float64)

@@ -127,7 +127,7 @@ def warning_quality(
         if inside.any():
             warned_any += 1
             first = float(time_s[inside][0])
-            in_time = entry - first >= lead_s
+            in_time = bool(entry - first >= lead_s)
             warned += in_time
             leads.append(entry - first)
         if back >= lead_s:

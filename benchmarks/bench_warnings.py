@@ -13,7 +13,8 @@ offline from the logged plans with the default policy.
 
     python benchmarks/bench_warnings.py [--rides 4] [--seconds 90] [--sets procedural,ecrins]
         [--seed-offset 0] [--perception oracle|models] [--jobs 2] [--out warnings]
-        [--accel-weight 0.1] [--time-weight 1] [--jerk-yaw-weight 1] [--horizon-m 300] [--no-slope] [--no-lane-limits]   (studies)
+        [--accel-weight 0.1] [--time-weight 1] [--jerk-yaw-weight 1] [--horizon-m 300]
+        [--no-slope] [--no-lane-limits]   (studies)
         [--plan-period 0.2] [--gps-hz 1] [--steady-lean] [--true-fixes] [--true-state]
 """
 
@@ -36,7 +37,7 @@ from curveguard.params import CostWeights
 from curveguard.pipeline.quality import false_onsets, read_curves, warning_quality
 from curveguard.pipeline.stream import HELD, UNKNOWN, FrameResult, RideStream, StreamOptions, live_planner
 from curveguard.planning import PlannerOptions
-from curveguard.planning.warning import Level, WarningState
+from curveguard.planning.warning import Level, WarningState, time_to_overspeed_s
 
 TAIL_S = 15.0
 FLOORS = (0.5, 1.0, 1.5, 2.0, 2.5)
@@ -195,8 +196,7 @@ def kinematics(plan: Any, speed_mps: float, accel_mps2: float) -> dict[str, floa
     need = float(np.max((speed_mps**2 - v_grip[far] ** 2) / (2 * s[far]), initial=0.0))
     a0 = accel_mps2 if math.isfinite(accel_mps2) else 0.0
     u_keep = np.sqrt(np.maximum(speed_mps**2 + 2 * a0 * s, 0.0))
-    over = u_keep > v_grip
-    t_over = float(s[over][0] / max(speed_mps, 1.0)) if over.any() else math.inf
+    t_over = time_to_overspeed_s(road.s_m, road.curvature, speed_mps, accel_mps2, veh.ay_max)
     ratio = float(np.max(u_keep / v_grip))
     u, w, a = plan.state("speed"), plan.state("yaw_rate"), plan.state("accel")
     usage = (a / veh.ax_max) ** 2 + (u * w / veh.ay_max) ** 2

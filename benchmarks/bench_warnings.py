@@ -260,15 +260,16 @@ def relevel(
     """Shown levels for another brake floor (m/s²) and, if given, another refractory time (s), from
     the logged plans, with the default jerk thresholds and policy otherwise; frames not judged stay
     unknown. Where ``gate`` (per frame) is false, a plan's danger by the jerk rule counts as caution
-    (plans forced to danger stay danger). ``thresholds`` (``WarningThresholds``) replaces the default
-    jerk thresholds."""
+    (plans forced to danger stay danger); without one, the live path's time to act
+    (``options.act_within_s`` against the logged ``t_over``). ``thresholds`` (``WarningThresholds``)
+    replaces the default jerk thresholds."""
     from curveguard.params import WarningThresholds
 
     thr = WarningThresholds() if thresholds is None else thresholds
     policy = options.policy if refractory_s is None else replace(options.policy, refractory_s=refractory_s)
     state = WarningState(policy)
     shown, last = [], Level.SAFE
-    gates = np.ones(rec["time"].size, bool) if gate is None else gate
+    gates = rec["t_over"] <= options.act_within_s if gate is None else gate
     for t, u, raw0, j, forced, cut, held, a, ok in zip(
         rec["time"], rec["speed"], rec["raw"], rec["jerk"], rec["forced"], rec["cut"], rec["held"],
         rec["min_accel"], gates,

@@ -99,19 +99,26 @@ def curvature_ratios(
 def rules(options: StreamOptions) -> dict[str, Rule]:
     """The rules compared; the live path's default is marked."""
     act = options.act_within_s
+
+    def always(r: dict[str, np.ndarray]) -> np.ndarray:
+        return np.ones(r["time"].size, bool)
+
     out: dict[str, Rule] = {
-        "jerk only (the paper's)": lambda r: (0.0, None, None),
-        "brake floor 0.5 m/s² (the previous default)": lambda r: (0.5, None, None),
-        "brake floor 0.5, refractory 5 s": lambda r: (0.5, 5.0, None),
+        "jerk only (the paper's)": lambda r: (0.0, None, always(r)),
+        "brake floor 0.5 m/s² (the previous default)": lambda r: (0.5, None, always(r)),
+        "brake floor 0.5, refractory 5 s": lambda r: (0.5, 5.0, always(r)),
     }
     for t_act in (3.0, 4.0, 5.0, 6.0, 8.0):
         mark = " (default)" if t_act == act and options.brake_floor_mps2 == 0.0 else ""
         out[f"act within {t_act:.0f} s{mark}"] = lambda r, t=t_act: (0.0, None, r["t_over"] <= t)
     for t_act in (5.0, 6.0):
         out[f"act within {t_act:.0f} s, brake floor 0.5"] = lambda r, t=t_act: (0.5, None, r["t_over"] <= t)
-        out[f"act within {t_act:.0f} s, refractory 5 s"] = lambda r, t=t_act: (0.0, 5.0, r["t_over"] <= t)
     for need in (0.5, 1.0, 1.5):
         out[f"needs ≥ {need:.1f} m/s² now"] = lambda r, x=need: (0.0, None, r["need_decel"] >= x)
+    for refractory in (5.0, 10.0):
+        out[f"act within {act:.0f} s, refractory {refractory:.0f} s"] = lambda r, x=refractory: (
+            options.brake_floor_mps2, x, None
+        )  # fmt: skip
     return out
 
 
@@ -139,6 +146,11 @@ def main() -> None:
                         f"{name} {set_name}: route's peak curvature over the road's, curves {label} "
                         f"({sel.sum()}): median {med:.2f} (quartiles {q1:.2f}–{q3:.2f})"
                     )
+            shown = np.concatenate([r["level"] for r in recs])
+            again = np.concatenate([relevel(r, options.brake_floor_mps2, options) for r in recs])
+            print(
+                f"{name} {set_name}: the default rule re-levelled agrees with the shown on {np.mean(shown == again):.1%} of frames"
+            )
             close, total = close_behind(curves, recs)
             print(
                 f"{name} {set_name}: {close} of {total} dangerous approaches entered < 3 s after the previous curve's exit"

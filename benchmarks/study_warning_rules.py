@@ -17,7 +17,9 @@ policy and is scored against the same curve truth, so the rows differ by the rul
 Plans that break a limit or find no optimum are danger under every rule. Besides the dangerous
 approaches warned ≥ 3 s ahead, the median lead and the false dangers, each row gives the safe
 approaches with danger in the same window (a false positive per approach) and the share of frames
-in danger.
+in danger. Per set it also prints how often the default rule re-levelled agrees with the levels
+shown live, how many dangerous approaches are entered less than 3 s after the previous curve's exit,
+and the matched route's peak curvature in each curve against the simulated road's.
 
     python benchmarks/study_warning_rules.py [--names warnings,warnings_check] [--sets procedural,ecrins]
         [--out warning_rules]
@@ -36,7 +38,7 @@ from curveguard.pipeline.stream import StreamOptions
 
 Rule = Callable[[dict[str, np.ndarray]], tuple[float, float | None, np.ndarray | None]]
 """A rule: per ride's frames, its brake floor (m/s²), refractory time (s, None: the policy's) and
-danger gate (None: none)."""
+danger gate (None: the live path's time to act)."""
 
 
 def load(name: str, set_name: str) -> tuple[list[dict[str, np.ndarray]], list[dict[str, np.ndarray]]]:
@@ -129,7 +131,8 @@ def main() -> None:
     ap.add_argument("--out", default="warning_rules")
     args = ap.parse_args()
     options = StreamOptions()
-    result: dict[str, object] = {"machine": machine(), "names": args.names, "rows": []}
+    sets: list[dict[str, object]] = []
+    rows: list[dict[str, object]] = []
     header = (
         f"{'set':26s} {'rule':44s} {'warned':>9s} {'lead s':>7s} {'false':>6s} {'/100 km':>8s} "
         f"{'safe warned':>12s} {'danger':>7s}"
@@ -155,14 +158,21 @@ def main() -> None:
             print(
                 f"{name} {set_name}: {close} of {total} dangerous approaches entered < 3 s after the previous curve's exit"
             )
-            result["rows"].append({"name": name, "set": set_name, "close_behind": close, "dangerous": total})  # type: ignore[attr-defined]
+            sets.append({
+                "name": name, "set": set_name, "relevel_agreement": float(np.mean(shown == again)),
+                "close_behind": close, "dangerous": total,
+                "curvature_ratio_short": np.percentile(ratio[length < 60], [25, 50, 75]).tolist()
+                if (length < 60).any() else None,
+                "curvature_ratio_long": np.percentile(ratio[length >= 60], [25, 50, 75]).tolist()
+                if (length >= 60).any() else None,
+            })  # fmt: skip
             for label, rule in rules(options).items():
                 levels = []
                 for r in recs:
                     floor, refractory, gate = rule(r)
                     levels.append(relevel(r, floor, options, refractory, gate))
                 row = score(recs, curves, levels)
-                result["rows"].append({"name": name, "set": set_name, "rule": label, **row})  # type: ignore[attr-defined]
+                rows.append({"name": name, "set": set_name, "rule": label, **row})
                 lead = row["median_lead_s"]
                 print(
                     f"{name + ' ' + set_name:26s} {label:44s} {row['warned_3s']:>4d} of {row['dangerous']:<2d} "
@@ -171,7 +181,10 @@ def main() -> None:
                     f"{row['danger_share']:>7.0%}",
                     flush=True,
                 )
-    print("wrote", write_result(args.out, result))
+    print(
+        "wrote",
+        write_result(args.out, {"machine": machine(), "names": args.names, "sets": sets, "rows": rows}),
+    )
 
 
 if __name__ == "__main__":

@@ -156,7 +156,7 @@ def analyze_cmd(
             help="Show a plan's danger only once keeping the present acceleration would take a curve "
             "too fast within this many seconds (0: always)."
         ),
-    ] = 5.0,
+    ] = 6.0,
 ) -> None:
     """Analyse a recorded ride: timeline.parquet/.csv, warnings.csv, report.html, overlay.mp4."""
     from dataclasses import replace

@@ -71,13 +71,14 @@ class StreamOptions:
     warning. With ``act_within_s`` a floor above 0 costs warned approaches and removes few false
     dangers (``benchmarks/study_warning_rules.py``)."""
     brake_window_s: float = 3.0
-    act_within_s: float = 5.0
+    act_within_s: float = 6.0
     """A plan's danger by the jerk rule is shown only once the rider has at most this long (s, > 0;
     inf: always) before keeping his present acceleration would carry him faster than a curve's grip
     speed (:func:`~curveguard.planning.warning.time_to_overspeed_s`); until then it is caution.
-    Plans that break a limit or find no optimum are danger regardless. 5 s was chosen by
-    ``benchmarks/study_warning_rules.py`` (BENCHMARKS.md): on country roads it removes most false
-    dangers of a rider who brakes late but within grip and keeps the dangerous approaches warned."""
+    Plans that break a limit or find no optimum are danger regardless. 6 s was chosen by
+    ``benchmarks/study_warning_rules.py`` (BENCHMARKS.md): on country roads it halves the false
+    dangers of a rider who brakes late but within grip and warns as many dangerous approaches as
+    the rule without it."""
     plan_period_s: float = 0.2
     """Time between two plans, s (0 … 1; 0 plans every frame). Frames in between keep the last
     plan's level (status ``between plans``): at 10 Hz frames the default plans at 5 Hz, which

@@ -15,7 +15,7 @@ offline from the logged plans with the default policy.
         [--seed-offset 0] [--perception oracle|models] [--jobs 2] [--out warnings]
         [--accel-weight 0.1] [--time-weight 1] [--jerk-yaw-weight 1] [--horizon-m 300]
         [--no-slope] [--no-lane-limits]   (studies)
-        [--plan-period 0.2] [--gps-hz 1] [--steady-lean] [--true-fixes] [--true-state]
+        [--plan-period 0.2] [--gps-hz 1] [--steady-lean] [--true-fixes] [--true-state] [--act-within-s 6]
 """
 
 from __future__ import annotations
@@ -65,6 +65,8 @@ class Variant:
     true_fixes: bool = False
     """Feed the live path the ride's true position and speed at every truth sample (30 Hz) instead
     of its GPS: a perfect receiver, still through the along-track filter (oracle perception only)."""
+    act_within_s: float = StreamOptions().act_within_s
+    """The live path's time to act, s (inf: the jerk rule alone)."""
     true_state: bool = False
     """Start every plan from the ride's true speed and acceleration (the filter's arc length kept):
     a perfect along-track state, as an accelerometer would come close to (oracle perception only)."""
@@ -122,7 +124,7 @@ def oracle_results(
     stream = RideStream(
         route, net.to_xy, live_planner(slope=v.slope, roll_lane_limits=v.lane_limits),
         weights=CostWeights(time=v.time_weight, accel=v.accel_weight, jerk_yaw=v.jerk_yaw_weight),
-        options=StreamOptions(horizon_m=v.horizon_m, plan_period_s=v.plan_period_s),
+        options=StreamOptions(horizon_m=v.horizon_m, plan_period_s=v.plan_period_s, act_within_s=v.act_within_s),
     )  # fmt: skip
     truth = pq.read_table(ride / "truth.parquet").to_pydict()
     t_all = np.asarray(truth["time"])
@@ -390,6 +392,9 @@ def main() -> None:
     ap.add_argument("--gps-hz", type=float, default=Variant().gps_rate_hz, help="The rides' GPS fix rate.")
     ap.add_argument("--steady-lean", action="store_true", help="The kinematic rider of earlier versions.")
     ap.add_argument(
+        "--act-within-s", type=float, default=Variant().act_within_s, help="The time to act, s (inf: off)."
+    )
+    ap.add_argument(
         "--true-state", action="store_true", help="Plans start from the ride's true speed and acceleration."
     )
     ap.add_argument(
@@ -397,12 +402,12 @@ def main() -> None:
     )
     ap.add_argument("--out", default="warnings", help="Result name under benchmarks/results/.")
     args = ap.parse_args()
-    options = StreamOptions()
     variant = Variant(
         args.accel_weight, args.time_weight, args.jerk_yaw_weight, args.horizon_m, not args.no_slope,
         not args.no_lane_limits, args.plan_period, args.gps_hz, "steady" if args.steady_lean else "balanced",
-        args.true_fixes, args.true_state,
+        args.true_fixes, args.act_within_s, args.true_state,
     )  # fmt: skip
+    options = StreamOptions(act_within_s=variant.act_within_s)
     result: dict[str, object] = {
         "machine": machine(), "rides_per_set": args.rides, "seconds": args.seconds,
         "seed_offset": args.seed_offset, "perception": args.perception, "variant": asdict(variant),

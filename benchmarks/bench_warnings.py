@@ -186,29 +186,20 @@ def model_results(
 
 
 def kinematics(plan: Any, speed_mps: float, accel_mps2: float) -> dict[str, float]:
-    """What the road ahead of a plan asks of the rider, without the optimisation: the grip speed
-    v(s) = √(a_y,max/|κ(s)|) of each station; the deceleration needed now to meet it,
-    max (u0² − v²)/(2s); the time, at the present speed, to the first station the rider would reach
-    too fast if he kept his present acceleration (u² = u0² + 2·a0·s, inf if none), and his speed
-    there over v; the plan's lowest acceleration and highest g-g usage over the whole horizon."""
+    """What the road ahead of a plan asks of the rider, without the optimisation, from the grip speed
+    v(s) = √(a_y,max/|κ(s)|) of each station: the deceleration needed now to meet it,
+    max (u0² − v²)/(2s), and the time until keeping the present acceleration would exceed it
+    (:func:`~curveguard.planning.warning.time_to_overspeed_s`, the live path's time to act)."""
     road, veh = plan.problem.road, plan.problem.vehicle
     s = road.s_m - road.s_m[0]
     v_grip = np.sqrt(veh.ay_max / np.maximum(np.abs(road.curvature), 1e-6))
     far = s > 5.0
     need = float(np.max((speed_mps**2 - v_grip[far] ** 2) / (2 * s[far]), initial=0.0))
-    a0 = accel_mps2 if math.isfinite(accel_mps2) else 0.0
-    u_keep = np.sqrt(np.maximum(speed_mps**2 + 2 * a0 * s, 0.0))
     t_over = time_to_overspeed_s(road.s_m, road.curvature, speed_mps, accel_mps2, veh.ay_max)
-    ratio = float(np.max(u_keep / v_grip))
-    u, w, a = plan.state("speed"), plan.state("yaw_rate"), plan.state("accel")
-    usage = (a / veh.ax_max) ** 2 + (u * w / veh.ay_max) ** 2
-    return {
-        "need_decel": need, "t_over": t_over, "keep_ratio": ratio,
-        "plan_min_accel": float(a.min()), "plan_max_usage": float(usage.max()),
-    }  # fmt: skip
+    return {"need_decel": need, "t_over": t_over}
 
 
-KINEMATICS = ("need_decel", "t_over", "keep_ratio", "plan_min_accel", "plan_max_usage")
+KINEMATICS = ("need_decel", "t_over")
 
 
 def features(results: list[FrameResult], window_s: float) -> dict[str, np.ndarray]:

@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from _common import machine, write_result
-from bench_warnings import matched_route, ride_options, write_benchmark_ride
+from bench_warnings import Variant, matched_route, ride_options, write_benchmark_ride
 from curveguard.pipeline.estimate import EstimatorOptions
 from curveguard.pipeline.stream import RideStream, StreamOptions, live_planner
 
@@ -34,7 +34,9 @@ def ride_errors(
     import pyarrow.parquet as pq
 
     with tempfile.TemporaryDirectory() as tmp:
-        map_path, dem_path = write_benchmark_ride(tmp, name, seed, ride_options(seconds, gps_hz))
+        map_path, dem_path = write_benchmark_ride(
+            tmp, name, seed, ride_options(seconds, Variant(gps_rate_hz=gps_hz))
+        )
         net, trace, route = matched_route(Path(tmp), map_path, dem_path)
         truth = pq.read_table(Path(tmp) / "truth.parquet").to_pydict()
     t_all = np.asarray(truth["time"])

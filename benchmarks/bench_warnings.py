@@ -16,6 +16,7 @@ offline from the logged plans with the default policy.
         [--accel-weight 0.1] [--time-weight 1] [--jerk-yaw-weight 1] [--horizon-m 300]
         [--no-slope] [--no-lane-limits]   (studies)
         [--plan-period 0.2] [--gps-hz 1] [--steady-lean] [--true-fixes] [--true-state] [--act-within-s 6]
+        [--late-brake-share 0.5] [--accel-change-s 0.3]   (the simulated rider)
 """
 
 from __future__ import annotations
@@ -38,6 +39,7 @@ from curveguard.pipeline.quality import false_onsets, read_curves, warning_quali
 from curveguard.pipeline.stream import HELD, UNKNOWN, FrameResult, RideStream, StreamOptions, live_planner
 from curveguard.planning import PlannerOptions
 from curveguard.planning.warning import Level, WarningState, time_to_overspeed_s
+from curveguard.sim.rider import RiderStyle
 
 TAIL_S = 15.0
 FLOORS = (0.5, 1.0, 1.5, 2.0, 2.5)
@@ -62,6 +64,11 @@ class Variant:
     gps_rate_hz: float = 1.0
     lean: str = "balanced"
     """The simulated rider's lean (``steady``: the kinematic rider of earlier versions)."""
+    late_brake_share: float = RiderStyle().late_brake_share
+    """Share of the rider's too-fast approaches braked late (0: all slowed comfortably to the
+    intended entry speed, the rider of earlier versions)."""
+    accel_change_s: float = RiderStyle().accel_change_s
+    """How gradually the rider changes his acceleration, s (0: at once, as in earlier versions)."""
     true_fixes: bool = False
     """Feed the live path the ride's true position and speed at every truth sample (30 Hz) instead
     of its GPS: a perfect receiver, still through the along-track filter (oracle perception only)."""
@@ -72,18 +79,16 @@ class Variant:
     a perfect along-track state, as an accelerometer would come close to (oracle perception only)."""
 
 
-def ride_options(seconds: float, gps_hz: float = 1.0, lean: str = "balanced", video: bool = False) -> Any:
+def ride_options(seconds: float, v: Variant | None = None, video: bool = False) -> Any:
     """The benchmark rides' simulation: ``seconds`` analysed plus ``TAIL_S``, 40 % of the curves
-    that slow the rider approached too fast."""
+    that slow the rider approached too fast; the GPS rate and the rider as the variant ``v`` says."""
     from curveguard.sim.ride import RideOptions
-    from curveguard.sim.rider import RiderStyle
 
-    return RideOptions(
-        seconds=seconds + TAIL_S,
-        video=video,
-        gps_rate_hz=gps_hz,
-        rider=RiderStyle(danger_share=0.4, lean=lean),
+    v = v or Variant()
+    rider = RiderStyle(
+        danger_share=0.4, lean=v.lean, late_brake_share=v.late_brake_share, accel_change_s=v.accel_change_s
     )
+    return RideOptions(seconds=seconds + TAIL_S, video=video, gps_rate_hz=v.gps_rate_hz, rider=rider)
 
 
 def write_benchmark_ride(out: str | Path, name: str, seed: int, opts: Any) -> tuple[Path, Path | None]:
@@ -179,7 +184,8 @@ def model_results(
     """LNet and RNet on the rendered video, through the whole analysis (``analyze_ride``)."""
     from curveguard.pipeline.analyze import AnalyzeOptions, analyze_ride
 
-    if replace(v, gps_rate_hz=1.0, lean="balanced") != Variant():
+    rider = ("gps_rate_hz", "lean", "late_brake_share", "accel_change_s")
+    if replace(v, **{k: getattr(Variant(), k) for k in rider}) != Variant():
         raise SystemExit("the planning study options apply to --perception oracle only")
     a = analyze_ride(ride, map_path, dem, options=AnalyzeOptions(overlay=False), progress=False)
     return [r for r in a.results if r.time_s <= seconds]
@@ -296,7 +302,7 @@ def one_ride(
     name, seed, seconds, perception, variant = job
     run = oracle_results if perception == "oracle" else model_results
     with tempfile.TemporaryDirectory() as tmp:
-        opts = ride_options(seconds, variant.gps_rate_hz, variant.lean, video=perception == "models")
+        opts = ride_options(seconds, variant, video=perception == "models")
         map_path, dem = write_benchmark_ride(tmp, name, seed, opts)
         results = run(Path(tmp), map_path, dem, seconds, variant)
         return features(results, StreamOptions().brake_window_s), read_curves(tmp)
@@ -352,7 +358,7 @@ def score(recs: list, curves: list, levels: list[np.ndarray]) -> dict[str, float
         "warned_any": sum(q.warned_any for q in qs), "warned_share": warned / dangerous if dangerous else None,
         "median_lead_s": float(np.median(leads)) if leads else None, "false_dangers": false, "safe_km": km,
         "false_per_100km": 100 * false / km if km else None,
-        "late_dangerous": sum(q.late for q in qs), "late_warned_3s": sum(q.late_warned for q in qs),
+        "too_fast": sum(q.too_fast for q in qs), "too_fast_warned_3s": sum(q.too_fast_warned for q in qs),
         "safe_approaches": safe, "safe_warned_3s": safe_warned,
         "safe_warned_share": safe_warned / safe if safe else None,
         "danger_share": float(np.average([q.danger_share for q in qs], weights=frames)) if sum(frames) else None,
@@ -383,6 +389,14 @@ def main() -> None:
     ap.add_argument("--gps-hz", type=float, default=Variant().gps_rate_hz, help="The rides' GPS fix rate.")
     ap.add_argument("--steady-lean", action="store_true", help="The kinematic rider of earlier versions.")
     ap.add_argument(
+        "--late-brake-share", type=float, default=Variant().late_brake_share,
+        help="Share of the too-fast approaches braked late (0: the rider of earlier versions).",
+    )  # fmt: skip
+    ap.add_argument(
+        "--accel-change-s", type=float, default=Variant().accel_change_s,
+        help="How gradually the rider changes his acceleration, s (0: at once).",
+    )  # fmt: skip
+    ap.add_argument(
         "--act-within-s", type=float, default=Variant().act_within_s, help="The time to act, s (inf: off)."
     )
     ap.add_argument(
@@ -396,7 +410,7 @@ def main() -> None:
     variant = Variant(
         args.accel_weight, args.time_weight, args.jerk_yaw_weight, args.horizon_m, not args.no_slope,
         not args.no_lane_limits, args.plan_period, args.gps_hz, "steady" if args.steady_lean else "balanced",
-        args.true_fixes, args.act_within_s, args.true_state,
+        args.late_brake_share, args.accel_change_s, args.true_fixes, args.act_within_s, args.true_state,
     )  # fmt: skip
     options = StreamOptions(act_within_s=variant.act_within_s)
     result: dict[str, object] = {

@@ -54,12 +54,13 @@ def test_approaches_at_the_edges_of_the_frames_are_not_scored() -> None:
     assert (q.dangerous, q.warned, q.unscored) == (1, 0, 2)
 
 
-def test_approaches_past_their_comfortable_point_of_no_return_in_time_are_counted() -> None:
+def test_approaches_too_fast_by_their_entry_are_counted_apart() -> None:
     t = np.arange(0.0, 100.0, 0.1)
     level = np.full(t.size, "safe", dtype=object)
     level[(t >= 24.0) & (t < 26.0)] = "danger"  # 6 s before the curve at 30 s
     curves = _curves([30.0, 60.0, 80.0], [33.0, 63.0, 83.0], [True, True, True])
-    # mendable by comfortable braking until 5 s, 1 s and always before their entries
-    curves["comfort_return_s"] = np.array([5.0, 1.0, np.nan])
+    # mendable by comfortable braking until 5 s and 1 s before their entries, and until 0.5 s
+    # inside the third: the first two were too fast by their entry, the third not
+    curves["comfort_return_s"] = np.array([5.0, 1.0, -0.5])
     q = warning_quality(t, level.astype(str), np.full(t.size, 20.0), curves)
-    assert (q.dangerous, q.warned, q.late, q.late_warned) == (3, 1, 1, 1)
+    assert (q.dangerous, q.warned, q.too_fast, q.too_fast_warned) == (3, 1, 2, 1)

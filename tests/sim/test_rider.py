@@ -107,6 +107,57 @@ def test_too_fast_approaches_enter_above_the_allowed_speed() -> None:
     assert grip_usage(safe, Vehicle())[inside].max() < 0.5
 
 
+def test_a_late_braker_keeps_his_speed_and_passes_his_point_of_no_return_before_the_curve() -> None:
+    # R = 40 m after a 600 m straight at 25 m/s, entered at 1.1 × √(7·40) m/s: braking late (at
+    # 6 m/s²) he is still at the straight's speed 3 s before the entry, and braking comfortably from
+    # the entry on no longer keeps within grip; slowing comfortably to the same entry speed he could.
+    road = road_from_segments(
+        [Segment(600.0), Segment(120.0, 1 / 40.0), Segment(400.0)], speed_limit_mps=25.0, ramp_m=40.0
+    )
+    for share in (0.0, 1.0):
+        style = RiderStyle(danger_share=1.0, overspeed=(1.1, 1.1), late_brake_share=share)
+        m = ride_motion(road, Vehicle(), style, np.random.default_rng(0))
+        (curve,) = m.curves
+        entry_t = float(np.interp(curve.start_m, m.s_m, m.time_s))
+        before = m.time_s < entry_t
+        speed_3s = float(np.interp(entry_t - 3.0, m.time_s, m.speed_mps))
+        back = no_return_s(m, road, curve, 2.0, 7.0)
+        inside = (m.s_m >= curve.start_m) & (m.s_m <= curve.end_m)
+        assert grip_usage(m, Vehicle())[inside].max() > 1.0
+        if share:
+            assert speed_3s == pytest.approx(25.0, abs=0.05)
+            assert -m.accel_mps2[before].min() > 5.0
+            assert back > 1.0
+        else:
+            assert speed_3s < 24.5
+            assert -m.accel_mps2[before].min() <= 2.0 + 1e-3
+            assert back < 0.0
+
+
+def test_the_riders_acceleration_changes_gradually() -> None:
+    # A switch from +1.5 to −2 m/s² smoothed by a Gaussian of σ = 0.3 s peaks near 3.5/(0.3·√(2π))
+    # = 4.7 m/s³; at once (σ = 0) the jerk is only bounded by the grid. The bounds of the
+    # acceleration hold either way.
+    road = random_road(3000.0, seed=11)
+    jerk = {}
+    for sigma in (0.0, 0.3):
+        style = RiderStyle(danger_share=0.0, accel_change_s=sigma)
+        m = ride_motion(road, Vehicle(), style, np.random.default_rng(3))
+        jerk[sigma] = float(np.abs(np.gradient(m.accel_mps2, m.time_s)).max())
+        assert m.accel_mps2.max() <= style.accel_mps2 * 1.02
+        assert m.accel_mps2.min() >= -style.brake_mps2 * 1.02
+    assert jerk[0.3] < 3.5 / (0.3 * math.sqrt(2 * math.pi)) * 1.1
+    assert jerk[0.0] > 5 * jerk[0.3]
+
+
+@pytest.mark.parametrize("field,value", [("late_brake_share", 1.5), ("accel_change_s", -0.1)])
+def test_rider_style_rejects_values_out_of_range(field: str, value: float) -> None:
+    from curveguard.errors import InputError
+
+    with pytest.raises(InputError, match=field):
+        RiderStyle(**{field: value})
+
+
 def test_grip_usage_of_a_steady_turn_is_its_lateral_share() -> None:
     # R = 40 m at 12 m/s: a_y = 3.6 m/s², no braking: usage (3.6 / 7)²
     s = np.linspace(0.0, 100.0, 11)

@@ -44,13 +44,15 @@ class WarningQuality:
     """Safe approaches with danger shown at least ``lead_s`` before entry (as ``warned``)."""
     danger_share: float = 0.0
     """Share of the frames shown as danger."""
-    late: int = 0
-    """Scored dangerous approaches whose comfortable point of no return (``comfort_return_s`` of
-    the simulator's curves, where given) lies ``lead_s`` or more before the entry: braking at the
-    rider's comfortable rate could no longer mend them ``lead_s`` ahead, so a warning was needed by
-    then. Elsewhere such braking could still have mended the approach at that time, and a warning
-    then forecasts what the rider will do."""
-    late_warned: int = 0
+    too_fast: int = 0
+    """Scored dangerous approaches that were too fast by their entry: their comfortable point of no
+    return (``comfort_return_s`` of the simulator's curves, where given) lies before the entry, so
+    braking at the rider's comfortable rate from the entry on could no longer keep within grip. A
+    warning ``lead_s`` ahead of such an entry leaves the rider ``lead_s`` − ``comfort_return_s`` to
+    react and still brake comfortably. The other dangerous approaches were mendable at the entry:
+    their danger came from how the curve was ridden (speed held into it, then hard braking), and
+    a warning ahead of them forecasts the rider's conduct rather than reading it from his state."""
+    too_fast_warned: int = 0
     """Of those, warned at least ``lead_s`` before entry."""
 
     @property
@@ -120,7 +122,7 @@ def warning_quality(
     no_return = np.full(entries.size, np.nan)
     if "comfort_return_s" in curves and entries.size:
         no_return = curves["comfort_return_s"][curves["dangerous"].astype(bool)]
-    warned, warned_any, leads, late, late_warned = 0, 0, [], 0, 0
+    warned, warned_any, leads, too_fast, too_fast_warned = 0, 0, [], 0, 0
     for entry, back in zip(entries[scored], no_return[scored], strict=True):
         inside = (time_s >= entry - window_s) & (time_s <= entry) & danger
         in_time = False
@@ -130,9 +132,9 @@ def warning_quality(
             in_time = bool(entry - first >= lead_s)
             warned += in_time
             leads.append(entry - first)
-        if back >= lead_s:
-            late += 1
-            late_warned += in_time
+        if back > 0.0:
+            too_fast += 1
+            too_fast_warned += in_time
     safe_entries = np.zeros(0)
     if curves["curve"].size:
         safe_entries = curves["entry_time"][~curves["dangerous"].astype(bool)]
@@ -149,5 +151,6 @@ def warning_quality(
     return WarningQuality(
         int(scored.sum()), warned, warned_any, tuple(leads), false, safe_km, int((~scored).sum()),
         safe_approaches=int(safe_entries.size), safe_warned=safe_warned,
-        danger_share=float(danger.mean()) if danger.size else 0.0, late=late, late_warned=late_warned,
+        danger_share=float(danger.mean()) if danger.size else 0.0, too_fast=too_fast,
+        too_fast_warned=too_fast_warned,
     )  # fmt: skip

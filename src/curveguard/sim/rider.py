@@ -5,7 +5,12 @@ Speed: the rider wants the speed limit (times a personal factor) and, in a curve
 the lateral acceleration is the rider's comfortable one; a forward pass with the rider's
 acceleration and a backward pass with the comfortable braking make the profile reachable. Some
 curves are approached too fast on purpose: the rider means to enter at 1.1–1.35 × the speed the
-curve allows at the vehicle's lateral limit (√(a_y,max/κ_peak)) and then brakes hard inside it.
+curve allows at the vehicle's lateral limit (√(a_y,max/κ_peak)) and then brakes hard inside it. On
+some of them (``late_brake_share``) the rider also brakes late: he keeps the speed of the road before
+until braking hard brings him to that entry speed at the entry (the paper's rider arriving too fast),
+so that his point of no return lies seconds before the curve; on the others he slows comfortably to
+it. The rider changes his acceleration over a few tenths of a second (``accel_change_s``), not at
+once: a real rider's longitudinal jerk is finite.
 The ground truth calls an approach *dangerous* where the curve, as ridden, needed more grip than the
 vehicle has: a g-g usage (a_x/a_x,max)² + (u·ω/a_y,max)² above 1 somewhere in it
 (:func:`grip_usage`, the planner's own limit, DESIGN §3); every other approach is *safe*.
@@ -66,6 +71,14 @@ class RiderStyle:
     """Share of the curves that slow a rider below the limit which are approached too fast (0 … 1)."""
     overspeed: tuple[float, float] = (1.1, 1.35)
     """Range of the intended entry speed of a too-fast approach, × the curve's allowed speed."""
+    late_brake_share: float = 0.5
+    """Share of the too-fast approaches braked late, at ``hard_brake_mps2`` from the speed of the
+    road before down to the intended entry speed (0 … 1; the others slow comfortably to it)."""
+    accel_change_s: float = 0.3
+    """How gradually the rider changes his acceleration: the standard deviation, s, of a Gaussian
+    smoothing his speed over time (0 … 2; 0: at once, as the rider of earlier versions). The
+    smoothed acceleration stays within the unsmoothed one's bounds; its jerk peaks near
+    Δa/(σ·√(2π)), 4.7 m/s³ for a switch from +1.5 to −2 m/s² at 0.3 s."""
     lean: str = "balanced"
     """``balanced``: the roll obeys the model's roll dynamics (:func:`balanced_roll`); ``steady``:
     the steady-turn roll at every instant (the kinematic rider of earlier versions, for
@@ -74,6 +87,10 @@ class RiderStyle:
     def __post_init__(self) -> None:
         if self.lean not in ("balanced", "steady"):
             raise InputError(f"RiderStyle.lean is 'balanced' or 'steady', not {self.lean!r}")
+        if not 0.0 <= self.late_brake_share <= 1.0:
+            raise InputError(f"RiderStyle.late_brake_share is a share in [0, 1], not {self.late_brake_share}")
+        if not 0.0 <= self.accel_change_s <= 2.0:
+            raise InputError(f"RiderStyle.accel_change_s is in [0, 2] s, not {self.accel_change_s}")
 
 
 @dataclass(frozen=True, eq=False)
@@ -275,8 +292,11 @@ def _speed_profile(
         mid = 0.5 * (c.start_m + c.end_m)
         # Means to enter fast (speeding on the approach where need be) and holds it to the middle ...
         entry = float(rng.uniform(*style.overspeed)) * c.allowed_mps
+        late = bool(rng.random() < style.late_brake_share)
         approach = (s >= c.start_m - 250.0) & (s < c.start_m)
         limit_cap[approach] = np.maximum(limit_cap[approach], entry)
+        if late:  # ... having kept the speed of the road before until he had to brake hard ...
+            brake[approach] = style.hard_brake_mps2
         overrides.append(((s >= c.start_m) & (s < mid), entry))
         # ... then brakes hard, inside the curve, to what it allows.
         overrides.append(((s >= mid) & (s <= c.end_m), 0.95 * c.allowed_mps))
@@ -289,7 +309,35 @@ def _speed_profile(
         u[i] = min(u[i], math.sqrt(u[i - 1] ** 2 + 2 * style.accel_mps2 * ds[i - 1]))
     for i in range(s.size - 2, -1, -1):  # brake
         u[i] = min(u[i], math.sqrt(u[i + 1] ** 2 + 2 * brake[i] * ds[i]))
-    return np.maximum(u, 3.0)
+    return smooth_in_time(s, np.maximum(u, 3.0), style.accel_change_s)
+
+
+def smooth_in_time(s_m: FloatArray, speed_mps: FloatArray, sigma_s: float, dt_s: float = 0.02) -> FloatArray:
+    """The speed profile ``speed_mps`` (m/s, at stations ``s_m``) smoothed over time by a Gaussian
+    of standard deviation ``sigma_s`` (s): resampled on a uniform time grid of ``dt_s`` (the times
+    of the unsmoothed profile), filtered (ends held), and read back at the stations. A kernel of
+    positive weights keeps the acceleration on the grid within the unsmoothed one's bounds; read
+    back on the unsmoothed times, it comes out scaled by the ratio of the two speeds (a few per cent
+    at a curve's slowest point, where smoothing lifts the speed).
+
+    >>> import numpy as np
+    >>> s = np.linspace(0.0, 400.0, 801)
+    >>> u = np.minimum(np.sqrt(100.0 + 2.0 * 1.5 * s), np.sqrt(100.0 + 2.0 * 2.0 * (400.0 - s)))
+    >>> v = smooth_in_time(s, u, 0.3)
+    >>> accel = v[1:-1] * np.gradient(v, s)[1:-1]  # u·du/ds = du/dt
+    >>> bool(v.max() < u.max()), round(float(accel.max()), 2), round(float(accel.min()), 2)
+    (True, 1.5, -2.0)
+    >>> bool(np.allclose(v[200:300], u[200:300]))  # away from the switch (and the ends): unchanged
+    True
+    """
+    u = np.asarray(speed_mps, dtype=np.float64)
+    if sigma_s <= 0 or u.size < 3:
+        return u.copy()
+    ds = np.diff(s_m)
+    t = np.concatenate([[0.0], np.cumsum(ds / (0.5 * (u[1:] + u[:-1])))])
+    grid = np.arange(0.0, t[-1] + dt_s, dt_s)
+    smooth = gaussian_filter1d(np.interp(grid, t, u), sigma_s / dt_s, mode="nearest")
+    return np.interp(t, grid, smooth)
 
 
 def _ride_line(

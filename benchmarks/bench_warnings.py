@@ -194,18 +194,21 @@ def model_results(
 def kinematics(plan: Any, speed_mps: float, accel_mps2: float) -> dict[str, float]:
     """What the road ahead of a plan asks of the rider, without the optimisation, from the grip speed
     v(s) = √(a_y,max/|κ(s)|) of each station: the deceleration needed now to meet it,
-    max (u0² − v²)/(2s), and the time until keeping the present acceleration would exceed it
-    (:func:`~curveguard.planning.warning.time_to_overspeed_s`, the live path's time to act)."""
+    max (u0² − v²)/(2s), the time until keeping the present acceleration would exceed it
+    (:func:`~curveguard.planning.warning.time_to_overspeed_s`, the live path's time to act), and the
+    same time were the rider to stop accelerating now (the present acceleration where negative, else
+    0: a rider who accelerates towards a curve does not go on doing so for seconds)."""
     road, veh = plan.problem.road, plan.problem.vehicle
     s = road.s_m - road.s_m[0]
     v_grip = np.sqrt(veh.ay_max / np.maximum(np.abs(road.curvature), 1e-6))
     far = s > 5.0
     need = float(np.max((speed_mps**2 - v_grip[far] ** 2) / (2 * s[far]), initial=0.0))
     t_over = time_to_overspeed_s(road.s_m, road.curvature, speed_mps, accel_mps2, veh.ay_max)
-    return {"need_decel": need, "t_over": t_over}
+    t_coast = time_to_overspeed_s(road.s_m, road.curvature, speed_mps, min(accel_mps2, 0.0), veh.ay_max)
+    return {"need_decel": need, "t_over": t_over, "t_over_coast": t_coast}
 
 
-KINEMATICS = ("need_decel", "t_over")
+KINEMATICS = ("need_decel", "t_over", "t_over_coast")
 
 
 def features(results: list[FrameResult], window_s: float) -> dict[str, np.ndarray]:

@@ -9,7 +9,9 @@ policy and is scored against the same curve truth, so the rows differ by the rul
   (the live path's rule before ``act_within_s``);
 - ``act within T s``: the jerk rule where keeping his present acceleration would take the rider
   beyond a curve's grip speed √(a_y,max/|κ|) within T seconds (the ``t_over`` feature,
-  :func:`curveguard.planning.warning.time_to_overspeed_s`); else caution. T = 5 s is the default;
+  :func:`curveguard.planning.warning.time_to_overspeed_s`); else caution. T = 6 s is the default;
+- ``act within T s, no acceleration``: the same with the rider's acceleration taken as at most 0
+  (``t_over_coast``): a rider accelerating towards a curve is not assumed to go on accelerating;
 - ``needs ≥ X m/s² now``: the jerk rule where meeting every grip speed ahead needs a deceleration of
   at least X now;
 - a refractory time of 5 s and combinations.
@@ -98,8 +100,9 @@ def curvature_ratios(
     return np.asarray(ratio), np.asarray(length)
 
 
-def rules(options: StreamOptions) -> dict[str, Rule]:
-    """The rules compared; the live path's default is marked."""
+def rules(options: StreamOptions, coast: bool = True) -> dict[str, Rule]:
+    """The rules compared; the live path's default is marked. ``coast``: the frames carry
+    ``t_over_coast`` (logged since the rider's late braking came in)."""
     act = options.act_within_s
 
     def always(r: dict[str, np.ndarray]) -> np.ndarray:
@@ -115,6 +118,11 @@ def rules(options: StreamOptions) -> dict[str, Rule]:
         out[f"act within {t_act:.0f} s{mark}"] = lambda r, t=t_act: (0.0, None, r["t_over"] <= t)
     for t_act in (5.0, 6.0):
         out[f"act within {t_act:.0f} s, brake floor 0.5"] = lambda r, t=t_act: (0.5, None, r["t_over"] <= t)
+    if coast:
+        for t_act in (4.0, 6.0, 8.0):
+            out[f"act within {t_act:.0f} s, no acceleration"] = lambda r, t=t_act: (
+                0.0, None, r["t_over_coast"] <= t
+            )  # fmt: skip
     for need in (0.5, 1.0, 1.5):
         out[f"needs ≥ {need:.1f} m/s² now"] = lambda r, x=need: (0.0, None, r["need_decel"] >= x)
     for refractory in (5.0, 10.0):
@@ -135,7 +143,7 @@ def main() -> None:
     rows: list[dict[str, object]] = []
     header = (
         f"{'set':26s} {'rule':44s} {'warned':>9s} {'lead s':>7s} {'false':>6s} {'/100 km':>8s} "
-        f"{'safe warned':>12s} {'danger':>7s}"
+        f"{'safe warned':>12s} {'danger':>7s} {'too fast warned':>16s}"
     )
     print(header)
     for name in args.names.split(","):
@@ -166,7 +174,7 @@ def main() -> None:
                 "curvature_ratio_long": np.percentile(ratio[length >= 60], [25, 50, 75]).tolist()
                 if (length >= 60).any() else None,
             })  # fmt: skip
-            for label, rule in rules(options).items():
+            for label, rule in rules(options, "t_over_coast" in recs[0]).items():
                 levels = []
                 for r in recs:
                     floor, refractory, gate = rule(r)
@@ -178,7 +186,7 @@ def main() -> None:
                     f"{name + ' ' + set_name:26s} {label:44s} {row['warned_3s']:>4d} of {row['dangerous']:<2d} "
                     f"{lead if lead is None else round(lead, 1)!s:>7s} {row['false_dangers']:>6d} "
                     f"{row['false_per_100km']:>8.0f} {row['safe_warned_3s']:>5d} of {row['safe_approaches']:<3d} "
-                    f"{row['danger_share']:>7.0%}",
+                    f"{row['danger_share']:>7.0%} {row.get('too_fast_warned_3s', 0):>7d} of {row.get('too_fast', 0):<3d}",
                     flush=True,
                 )
     print(

@@ -173,3 +173,11 @@ def test_profile_along_a_gps_track_takes_its_altitude(tmp_path):
         str(out),
     )
     assert both.returncode == 2 and "one of the two" in both.stderr
+
+
+def test_sim_ride_rejects_a_late_brake_share_out_of_range(tmp_path):
+    res = run_cli("sim", "ride", "--out", str(tmp_path / "ride"), "--late-brake-share", "1.5", "--no-video")
+    assert res.returncode != 0
+    assert res.stderr.strip().startswith("curveguard: error:") and "late_brake_share" in res.stderr
+    assert len(res.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "ride").exists()

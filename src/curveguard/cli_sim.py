@@ -78,6 +78,10 @@ def ride_cmd(
     danger_share: Annotated[
         float, typer.Option(help="Share of speed-limiting curves approached too fast.")
     ] = 0.3,
+    late_brake_share: Annotated[
+        float,
+        typer.Option(help="Share of the too-fast approaches braked late and hard (0: none)."),
+    ] = 0.5,
     no_video: Annotated[bool, typer.Option("--no-video", help="Write GPS and truth only.")] = False,
 ) -> None:
     """Simulate a ride: video.mp4, ride.gpx, ride.toml, map.osm (procedural road), truth.parquet and
@@ -93,7 +97,7 @@ def ride_cmd(
         fps=fps,
         gps_rate_hz=gps_hz,
         camera=cam,
-        rider=RiderStyle(danger_share=danger_share),
+        rider=RiderStyle(danger_share=danger_share, late_brake_share=late_brake_share),
         video=not no_video,
     )
     summary = write_ride(out_dir, opts, seed, map_path=map_path, dem_path=dem)

@@ -134,6 +134,22 @@ def test_a_late_braker_keeps_his_speed_and_passes_his_point_of_no_return_before_
             assert back < 0.0
 
 
+@pytest.mark.parametrize("seed", [2, 3])
+def test_a_too_fast_intent_that_cannot_get_up_to_speed_is_dropped(seed: int) -> None:
+    # Every curve that slows the rider is meant to be taken too fast; where the approach is too
+    # short to get above the allowed speed by the entry, the curve is ridden as any other.
+    road = random_road(3000.0, seed=seed)
+    m = ride_motion(road, Vehicle(), RiderStyle(danger_share=1.0), np.random.default_rng(seed))
+    meant = [
+        c for c in find_curves(road, Vehicle())
+        if c.allowed_mps < 1.2 * np.interp(c.start_m, road.s_m, road.speed_limit_mps)
+    ]  # fmt: skip
+    fast = [c for c in m.curves if c.too_fast]
+    assert 0 < len(fast) < len(meant)
+    for c in fast:
+        assert np.interp(c.start_m, m.s_m, m.speed_mps) > c.allowed_mps
+
+
 def test_the_riders_acceleration_changes_gradually() -> None:
     # A switch from +1.5 to −2 m/s² smoothed by a Gaussian of σ = 0.3 s peaks near 3.5/(0.3·√(2π))
     # = 4.7 m/s³; at once (σ = 0) the jerk is only bounded by the grid. The bounds of the

@@ -5,7 +5,9 @@ Speed: the rider wants the speed limit (times a personal factor) and, in a curve
 the lateral acceleration is the rider's comfortable one; a forward pass with the rider's
 acceleration and a backward pass with the comfortable braking make the profile reachable. Some
 curves are approached too fast on purpose: the rider means to enter at 1.1–1.35 × the speed the
-curve allows at the vehicle's lateral limit (√(a_y,max/κ_peak)) and then brakes hard inside it. On
+curve allows at the vehicle's lateral limit (√(a_y,max/κ_peak)) and then brakes hard inside it
+(where the approach is too short to get above that speed by the entry, he rides the curve as any
+other). On
 some of them (``late_brake_share``) the rider also brakes late: he keeps the speed of the road before
 until braking hard brings him to that entry speed at the entry (the paper's rider arriving too fast),
 so that his point of no return lies seconds before the curve; on the others he slows comfortably to
@@ -30,7 +32,7 @@ the impossible.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -102,6 +104,7 @@ class Curve:
     allowed_mps: float
     """√(a_y,max/|κ_peak|): the speed the curve allows at the vehicle's lateral limit."""
     too_fast: bool
+    """Approached too fast: the rider meant to and was above ``allowed_mps`` at the entry."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -277,39 +280,58 @@ def balanced_roll(
 
 def _speed_profile(
     road: RoadProfile, style: RiderStyle, curves: list[Curve], rng: np.random.Generator
-) -> FloatArray:
+) -> tuple[FloatArray, list[bool]]:
+    """The speed profile, m/s, and per curve whether it was approached too fast. A too-fast intent
+    whose approach is too short to reach the curve's allowed speed by the entry is dropped and the
+    curve ridden as the others: braking hard inside a curve entered within grip would make a
+    danger that no state before the entry shows (a rider in a hurry who cannot get up to speed)."""
     s = road.s_m
     ds = np.diff(s)
-    limit_cap = style.limit_factor * road.speed_limit_mps.copy()
     # The tightest curvature near each station (a short corner must slow the rider too).
     kappa = np.maximum(maximum_filter1d(np.abs(road.curvature), 7), 1e-6)
     curve_cap = np.sqrt(style.lateral_mps2 / kappa)
-    brake = np.full(s.size, style.brake_mps2)
-    overrides: list[tuple[NDArray[np.bool_], float]] = []
-    for c in curves:
-        if not c.too_fast:
-            continue
-        mid = 0.5 * (c.start_m + c.end_m)
-        # Means to enter fast (speeding on the approach where need be) and holds it to the middle ...
-        entry = float(rng.uniform(*style.overspeed)) * c.allowed_mps
-        late = bool(rng.random() < style.late_brake_share)
-        approach = (s >= c.start_m - 250.0) & (s < c.start_m)
-        limit_cap[approach] = np.maximum(limit_cap[approach], entry)
-        if late:  # ... having kept the speed of the road before until he had to brake hard ...
-            brake[approach] = style.hard_brake_mps2
-        overrides.append(((s >= c.start_m) & (s < mid), entry))
-        # ... then brakes hard, inside the curve, to what it allows.
-        overrides.append(((s >= mid) & (s <= c.end_m), 0.95 * c.allowed_mps))
-        brake[(s >= c.start_m) & (s <= c.end_m)] = style.hard_brake_mps2
-    cap = np.minimum(limit_cap, curve_cap)
-    for where, value in overrides:
-        cap[where] = value
-    u = cap.copy()
-    for i in range(1, s.size):  # accelerate
-        u[i] = min(u[i], math.sqrt(u[i - 1] ** 2 + 2 * style.accel_mps2 * ds[i - 1]))
-    for i in range(s.size - 2, -1, -1):  # brake
-        u[i] = min(u[i], math.sqrt(u[i + 1] ** 2 + 2 * brake[i] * ds[i]))
-    return smooth_in_time(s, np.maximum(u, 3.0), style.accel_change_s)
+    # Each too-fast approach's intended entry speed and whether it is braked late, drawn once.
+    intents = {
+        i: (float(rng.uniform(*style.overspeed)) * c.allowed_mps, bool(rng.random() < style.late_brake_share))
+        for i, c in enumerate(curves)
+        if c.too_fast
+    }
+
+    def ride(active: set[int]) -> FloatArray:
+        limit_cap = style.limit_factor * road.speed_limit_mps.copy()
+        brake = np.full(s.size, style.brake_mps2)
+        overrides: list[tuple[NDArray[np.bool_], float]] = []
+        for i in sorted(active):
+            c, (entry, late) = curves[i], intents[i]
+            mid = 0.5 * (c.start_m + c.end_m)
+            # Means to enter fast (speeding on the approach where need be) and holds it to the middle ...
+            approach = (s >= c.start_m - 250.0) & (s < c.start_m)
+            limit_cap[approach] = np.maximum(limit_cap[approach], entry)
+            if late:  # ... having kept the speed of the road before until he had to brake hard ...
+                brake[approach] = style.hard_brake_mps2
+            overrides.append(((s >= c.start_m) & (s < mid), entry))
+            # ... then brakes hard, inside the curve, to what it allows.
+            overrides.append(((s >= mid) & (s <= c.end_m), 0.95 * c.allowed_mps))
+            brake[(s >= c.start_m) & (s <= c.end_m)] = style.hard_brake_mps2
+        cap = np.minimum(limit_cap, curve_cap)
+        for where, value in overrides:
+            cap[where] = value
+        u = cap.copy()
+        for k in range(1, s.size):  # accelerate
+            u[k] = min(u[k], math.sqrt(u[k - 1] ** 2 + 2 * style.accel_mps2 * ds[k - 1]))
+        for k in range(s.size - 2, -1, -1):  # brake
+            u[k] = min(u[k], math.sqrt(u[k + 1] ** 2 + 2 * brake[k] * ds[k]))
+        return np.maximum(u, 3.0)
+
+    active = set(intents)
+    u = ride(active)
+    for _ in range(3):
+        reached = {i for i in active if np.interp(curves[i].start_m, s, u) > curves[i].allowed_mps}
+        if reached == active:
+            break
+        active = reached
+        u = ride(active)
+    return smooth_in_time(s, u, style.accel_change_s), [i in active for i in range(len(curves))]
 
 
 def smooth_in_time(s_m: FloatArray, speed_mps: FloatArray, sigma_s: float, dt_s: float = 0.02) -> FloatArray:
@@ -373,7 +395,8 @@ def ride_motion(
     allowed = np.array([c.allowed_mps for c in plain])
     too_fast = (rng.random(len(plain)) < style.danger_share) & (allowed < 1.2 * limit * style.limit_factor)
     curves = find_curves(road, vehicle, too_fast)
-    u = _speed_profile(road, style, curves, rng)
+    u, reached = _speed_profile(road, style, curves, rng)
+    curves = [replace(c, too_fast=flag) for c, flag in zip(curves, reached, strict=True)]
     b = road.width_m
     bump = np.zeros_like(s)
     for c in curves:

@@ -21,7 +21,9 @@ approaches warned ≥ 3 s ahead, the median lead and the false dangers, each row
 approaches with danger in the same window (a false positive per approach) and the share of frames
 in danger. Per set it also prints how often the default rule re-levelled agrees with the levels
 shown live, how many dangerous approaches are entered less than 3 s after the previous curve's exit,
-and the matched route's peak curvature in each curve against the simulated road's.
+the shown levels scored on each approach proper (from the previous curve's exit, so that a danger
+belongs to one approach only), and the matched route's peak curvature in each curve against the
+simulated road's.
 
     python benchmarks/study_warning_rules.py [--names warnings,warnings_check] [--sets procedural,ecrins]
         [--out warning_rules]
@@ -81,6 +83,34 @@ def close_behind(
             total += 1
             close += bool(j > 0 and entry - float(c["exit_time"][j - 1]) < lead_s)
     return close, total
+
+
+def approach_proper(
+    curves: list[dict[str, np.ndarray]], recs: list[dict[str, np.ndarray]], lead_s: float = 3.0
+) -> dict[str, list[int]]:
+    """The shown levels scored on each approach proper: from the previous curve's exit (or 15 s
+    before the entry, whichever is later) to the entry, so that a danger belongs to one approach
+    only. Per kind (``dangerous``, ``safe``): approaches with at least ``lead_s`` of approach and
+    those warned ``lead_s`` ahead within it; approaches with less (entered under ``lead_s`` after
+    the previous exit) and those with danger shown anywhere in what approach they have."""
+    out = {"dangerous": [0, 0, 0, 0], "safe": [0, 0, 0, 0]}
+    for c, r in zip(curves, recs, strict=True):
+        if not c["curve"].size:
+            continue
+        t, danger = r["time"], r["level"] == "danger"
+        for j in range(c["curve"].size):
+            entry = float(c["entry_time"][j])
+            if not t[0] + lead_s + 2.0 <= entry <= t[-1]:
+                continue
+            start = max(entry - 15.0, float(c["exit_time"][j - 1]) if j else -np.inf)
+            row = out["dangerous" if c["dangerous"][j] else "safe"]
+            if start <= entry - lead_s:
+                row[0] += 1
+                row[1] += bool((danger & (t >= start) & (t <= entry - lead_s)).any())
+            else:
+                row[2] += 1
+                row[3] += bool((danger & (t >= start) & (t <= entry)).any())
+    return out
 
 
 def curvature_ratios(
@@ -166,9 +196,15 @@ def main() -> None:
             print(
                 f"{name} {set_name}: {close} of {total} dangerous approaches entered < 3 s after the previous curve's exit"
             )
+            proper = approach_proper(curves, recs)
+            for kind, (room, warned, short, shown_any) in proper.items():
+                print(
+                    f"{name} {set_name}: {kind} approaches, each from the previous exit: {warned} of {room} with "
+                    f"≥ 3 s of approach warned 3 s ahead; {shown_any} of {short} with less shown danger in it"
+                )
             sets.append({
                 "name": name, "set": set_name, "relevel_agreement": float(np.mean(shown == again)),
-                "close_behind": close, "dangerous": total,
+                "close_behind": close, "dangerous": total, "approach_proper": proper,
                 "curvature_ratio_short": np.percentile(ratio[length < 60], [25, 50, 75]).tolist()
                 if (length < 60).any() else None,
                 "curvature_ratio_long": np.percentile(ratio[length >= 60], [25, 50, 75]).tolist()

@@ -38,7 +38,7 @@ from curveguard.params import CostWeights
 from curveguard.pipeline.quality import false_onsets, read_curves, warning_quality
 from curveguard.pipeline.stream import HELD, UNKNOWN, FrameResult, RideStream, StreamOptions, live_planner
 from curveguard.planning import PlannerOptions
-from curveguard.planning.warning import Level, WarningState, time_to_overspeed_s
+from curveguard.planning.warning import Level, WarningState, time_to_brake_s, time_to_overspeed_s
 from curveguard.sim.rider import RiderStyle
 
 TAIL_S = 15.0
@@ -197,18 +197,38 @@ def kinematics(plan: Any, speed_mps: float, accel_mps2: float) -> dict[str, floa
     max (u0² − v²)/(2s), the time until keeping the present acceleration would exceed it
     (:func:`~curveguard.planning.warning.time_to_overspeed_s`, the live path's time to act), and the
     same time were the rider to stop accelerating now (the present acceleration where negative, else
-    0: a rider who accelerates towards a curve does not go on doing so for seconds)."""
+    0: a rider who accelerates towards a curve does not go on doing so for seconds), and the time he
+    may keep his acceleration (or that time with it at most 0) before he must brake at 2 or 3 m/s²
+    (:func:`~curveguard.planning.warning.time_to_brake_s`: 0 once the point of no return for that
+    braking is behind him)."""
     road, veh = plan.problem.road, plan.problem.vehicle
     s = road.s_m - road.s_m[0]
     v_grip = np.sqrt(veh.ay_max / np.maximum(np.abs(road.curvature), 1e-6))
     far = s > 5.0
     need = float(np.max((speed_mps**2 - v_grip[far] ** 2) / (2 * s[far]), initial=0.0))
     t_over = time_to_overspeed_s(road.s_m, road.curvature, speed_mps, accel_mps2, veh.ay_max)
-    t_coast = time_to_overspeed_s(road.s_m, road.curvature, speed_mps, min(accel_mps2, 0.0), veh.ay_max)
-    return {"need_decel": need, "t_over": t_over, "t_over_coast": t_coast}
+    coast = min(accel_mps2, 0.0) if np.isfinite(accel_mps2) else 0.0
+    t_coast = time_to_overspeed_s(road.s_m, road.curvature, speed_mps, coast, veh.ay_max)
+    out = {"need_decel": need, "t_over": t_over, "t_over_coast": t_coast}
+    for b in (2.0, 3.0):
+        out[f"t_brake{b:.0f}"] = time_to_brake_s(
+            road.s_m, road.curvature, speed_mps, accel_mps2, veh.ay_max, b
+        )
+        out[f"t_brake{b:.0f}_coast"] = time_to_brake_s(
+            road.s_m, road.curvature, speed_mps, coast, veh.ay_max, b
+        )
+    return out
 
 
-KINEMATICS = ("need_decel", "t_over", "t_over_coast")
+KINEMATICS = (
+    "need_decel",
+    "t_over",
+    "t_over_coast",
+    "t_brake2",
+    "t_brake2_coast",
+    "t_brake3",
+    "t_brake3_coast",
+)
 
 
 def features(results: list[FrameResult], window_s: float) -> dict[str, np.ndarray]:

@@ -12,6 +12,9 @@ policy and is scored against the same curve truth, so the rows differ by the rul
   :func:`curveguard.planning.warning.time_to_overspeed_s`); else caution. T = 6 s is the default;
 - ``act within T s, no acceleration``: the same with the rider's acceleration taken as at most 0
   (``t_over_coast``): a rider accelerating towards a curve is not assumed to go on accelerating;
+- ``brake at b m/s² within T s``: the jerk rule where the rider may keep his acceleration (or, "no
+  acceleration", that at most 0) for no more than T seconds before he must brake at b to stay
+  within every grip speed ahead (``t_brake*``, :func:`curveguard.planning.warning.time_to_brake_s`);
 - ``needs ≥ X m/s² now``: the jerk rule where meeting every grip speed ahead needs a deceleration of
   at least X now;
 - a refractory time of 5 s and combinations.
@@ -32,6 +35,7 @@ simulated road's.
 from __future__ import annotations
 
 import argparse
+import itertools
 from collections.abc import Callable
 
 import numpy as np
@@ -130,9 +134,9 @@ def curvature_ratios(
     return np.asarray(ratio), np.asarray(length)
 
 
-def rules(options: StreamOptions, coast: bool = True) -> dict[str, Rule]:
-    """The rules compared; the live path's default is marked. ``coast``: the frames carry
-    ``t_over_coast`` (logged since the rider's late braking came in)."""
+def rules(options: StreamOptions, coast: bool = True, brake: bool = True) -> dict[str, Rule]:
+    """The rules compared; the live path's default is marked. ``coast``, ``brake``: the frames carry
+    ``t_over_coast`` and ``t_brake*`` (logged since the rider's late braking came in)."""
     act = options.act_within_s
 
     def always(r: dict[str, np.ndarray]) -> np.ndarray:
@@ -153,6 +157,10 @@ def rules(options: StreamOptions, coast: bool = True) -> dict[str, Rule]:
             out[f"act within {t_act:.0f} s, no acceleration"] = lambda r, t=t_act: (
                 0.0, None, r["t_over_coast"] <= t
             )  # fmt: skip
+    if brake:
+        for b, coasting, t_b in itertools.product((2, 3), ("", "_coast"), (1.0, 2.0, 3.0)):
+            label = f"brake at {b} m/s² within {t_b:.0f} s" + (", no acceleration" if coasting else "")
+            out[label] = lambda r, k=f"t_brake{b}{coasting}", t=t_b: (0.0, None, r[k] <= t)
     for need in (0.5, 1.0, 1.5):
         out[f"needs ≥ {need:.1f} m/s² now"] = lambda r, x=need: (0.0, None, r["need_decel"] >= x)
     for refractory in (5.0, 10.0):
@@ -210,7 +218,7 @@ def main() -> None:
                 "curvature_ratio_long": np.percentile(ratio[length >= 60], [25, 50, 75]).tolist()
                 if (length >= 60).any() else None,
             })  # fmt: skip
-            for label, rule in rules(options, "t_over_coast" in recs[0]).items():
+            for label, rule in rules(options, "t_over_coast" in recs[0], "t_brake2" in recs[0]).items():
                 levels = []
                 for r in recs:
                     floor, refractory, gate = rule(r)

@@ -9,7 +9,13 @@ import numpy as np
 import pytest
 
 from curveguard.errors import InputError
-from curveguard.planning.warning import Level, WarningPolicy, WarningState, time_to_overspeed_s
+from curveguard.planning.warning import (
+    Level,
+    WarningPolicy,
+    WarningState,
+    time_to_brake_s,
+    time_to_overspeed_s,
+)
 
 D, C, S = Level.DANGER, Level.CAUTION, Level.SAFE
 
@@ -63,6 +69,33 @@ def test_time_to_overspeed_on_an_arc_of_known_radius() -> None:
     assert time_to_overspeed_s(s, kappa, u0, a, 7.0) == pytest.approx(math.ceil(s_star) / u0)
     # already in the arc too fast: now
     assert time_to_overspeed_s(s[100:], kappa[100:], 18.0, 0.0, 7.0) == 0.0
+
+
+def _hold_then_brake_fits(s, kappa, u0, a0, hold_s, brake, ay_max=7.0, dt=1e-3) -> bool:
+    """Ride it in small time steps: hold a0 for ``hold_s``, then brake; never above a grip speed."""
+    x, u, t = 0.0, u0, 0.0
+    grip = np.sqrt(ay_max / np.maximum(np.abs(kappa), 1e-9))
+    while x < s[-1] and u > 0:
+        if u > np.interp(x, s, grip) + 1e-6:
+            return False
+        a = a0 if t < hold_s else -brake
+        x, u, t = x + u * dt, u + a * dt, t + dt
+    return True
+
+
+@pytest.mark.parametrize(
+    "u0,a0,brake", [(20.0, 0.0, 2.0), (15.0, 1.0, 2.0), (24.0, -0.5, 3.0), (12.0, 1.5, 2.0)]
+)
+def test_time_to_brake_is_the_last_moment_a_hold_then_brake_fits(u0: float, a0: float, brake: float) -> None:
+    """An arc of radius 40 m after 150 m: the returned hold time fits (ridden in 1 ms steps), a
+    tenth of a second more does not."""
+    s = np.arange(0.0, 400.0, 0.5)
+    kappa = np.where(s >= 150.0, 1 / 40.0, 0.0)
+    hold = time_to_brake_s(s, kappa, u0, a0, 7.0, brake)
+    assert 0.0 < hold < math.inf
+    assert _hold_then_brake_fits(s, kappa, u0, a0, hold - 0.01, brake)
+    assert not _hold_then_brake_fits(s, kappa, u0, a0, hold + 0.1, brake)
+    assert time_to_brake_s(s, kappa, u0, a0, 7.0, 2 * brake) > hold  # braking harder leaves more
 
 
 def test_stream_options_refuse_a_bad_time_to_act_or_floor() -> None:

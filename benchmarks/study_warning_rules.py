@@ -17,13 +17,15 @@ policy and is scored against the same curve truth, so the rows differ by the rul
   within every grip speed ahead (``t_brake*``, :func:`curveguard.planning.warning.time_to_brake_s`);
 - ``needs ≥ X m/s² now``: the jerk rule where meeting every grip speed ahead needs a deceleration of
   at least X now;
-- a refractory time of 5 s and combinations.
+- a refractory time of 5 s and combinations; the default rule with a longer confirmation time
+  (0.6 and 1 s instead of 0.3 s).
 
 Plans that break a limit or find no optimum are danger under every rule. Besides the dangerous
 approaches warned ≥ 3 s ahead, the median lead and the false dangers, each row gives the safe
 approaches with danger in the same window (a false positive per approach) and the share of frames
 in danger. Per set it also prints how often the default rule re-levelled agrees with the levels
-shown live, how many dangerous approaches are entered less than 3 s after the previous curve's exit,
+shown live, what the false dangers have in common (a GPS fix's frame, inside a curve, how near the
+grip limit), how many dangerous approaches are entered less than 3 s after the previous curve's exit,
 the shown levels scored on each approach proper (from the previous curve's exit, so that a danger
 belongs to one approach only), and the matched route's peak curvature in each curve against the
 simulated road's.
@@ -37,6 +39,7 @@ from __future__ import annotations
 import argparse
 import itertools
 from collections.abc import Callable
+from dataclasses import replace
 
 import numpy as np
 
@@ -115,6 +118,37 @@ def approach_proper(
                 row[2] += 1
                 row[3] += bool((danger & (t >= start) & (t <= entry)).any())
     return out
+
+
+def false_anatomy(
+    curves: list[dict[str, np.ndarray]], recs: list[dict[str, np.ndarray]], fix_period_s: float = 1.0
+) -> dict[str, float]:
+    """What the false dangers shown have in common: how many begin (the plan level's rise before
+    the shown onset) at a plan on the frame of a GPS fix (the simulated fixes come every
+    ``fix_period_s`` from 0; at 5 Hz plans and 1 Hz fixes one plan in five is on such a frame), how
+    many are shown inside a curve, and the largest peak g-g usage as ridden of the curves they are
+    in or precede (how near the grip limit the rider came where the warning was false)."""
+    from curveguard.pipeline.quality import false_onsets
+
+    total = at_fix = inside = 0
+    usage: list[float] = []
+    for c, r in zip(curves, recs, strict=True):
+        t, raw = r["time"], r["raw"]
+        for onset in false_onsets(t, r["level"], c):
+            k = int(np.searchsorted(t, onset))
+            while k > 0 and raw[k - 1] == "danger":
+                k -= 1
+            total += 1
+            phase = float(t[k]) % fix_period_s
+            at_fix += min(phase, fix_period_s - phase) < 0.05
+            ahead = np.nonzero(c["exit_time"] >= onset)[0] if c["curve"].size else np.zeros(0, int)
+            if ahead.size:
+                inside += bool(c["entry_time"][ahead[0]] <= onset)
+                usage.append(float(c["peak_grip"][ahead[0]]))
+    return {
+        "false": total, "at_fix": at_fix, "inside_curve": inside,
+        "max_usage": max(usage) if usage else float("nan"),
+    }  # fmt: skip
 
 
 def curvature_ratios(
@@ -204,6 +238,12 @@ def main() -> None:
             print(
                 f"{name} {set_name}: {close} of {total} dangerous approaches entered < 3 s after the previous curve's exit"
             )
+            anatomy = false_anatomy(curves, recs)
+            print(
+                f"{name} {set_name}: of {anatomy['false']} false dangers shown, {anatomy['at_fix']} begin at a plan on "
+                f"a GPS fix's frame (1 plan in 5 is), {anatomy['inside_curve']} are inside a curve; the curves they "
+                f"are in or precede were ridden at a peak g-g usage of {anatomy['max_usage']:.2f} at most"
+            )
             proper = approach_proper(curves, recs)
             for kind, (room, warned, short, shown_any) in proper.items():
                 print(
@@ -212,17 +252,23 @@ def main() -> None:
                 )
             sets.append({
                 "name": name, "set": set_name, "relevel_agreement": float(np.mean(shown == again)),
-                "close_behind": close, "dangerous": total, "approach_proper": proper,
+                "close_behind": close, "dangerous": total, "approach_proper": proper, "false_anatomy": anatomy,
                 "curvature_ratio_short": np.percentile(ratio[length < 60], [25, 50, 75]).tolist()
                 if (length < 60).any() else None,
                 "curvature_ratio_long": np.percentile(ratio[length >= 60], [25, 50, 75]).tolist()
                 if (length >= 60).any() else None,
             })  # fmt: skip
-            for label, rule in rules(options, "t_over_coast" in recs[0], "t_brake2" in recs[0]).items():
+            confirm = {f"act within {options.act_within_s:.0f} s, confirm {c:.1f} s": c for c in (0.6, 1.0)}
+            table = rules(options, "t_over_coast" in recs[0], "t_brake2" in recs[0])
+            table.update({label: (lambda r: (options.brake_floor_mps2, None, None)) for label in confirm})
+            for label, rule in table.items():
                 levels = []
+                opts = options
+                if label in confirm:
+                    opts = replace(options, policy=replace(options.policy, confirm_s=confirm[label]))
                 for r in recs:
                     floor, refractory, gate = rule(r)
-                    levels.append(relevel(r, floor, options, refractory, gate))
+                    levels.append(relevel(r, floor, opts, refractory, gate))
                 row = score(recs, curves, levels)
                 rows.append({"name": name, "set": set_name, "rule": label, **row})
                 lead = row["median_lead_s"]

@@ -11,7 +11,10 @@ brake: a plan that prefers to start braking early asks for a negative jerk long 
 to act. :func:`time_to_overspeed_s` measures how long the rider has: the time, at his present speed,
 until keeping his present acceleration would carry him faster than a curve's grip speed
 √(a_y,max/|κ|). The live path (``StreamOptions.act_within_s``) shows the jerk rule's danger only once
-that time is short, and caution before.
+that time is short, and caution before. :func:`time_to_brake_s` is the time he may keep his
+acceleration before he must brake at a given rate (his comfortable point of no return); the
+benchmarks compare it as a gate (``benchmarks/study_warning_rules.py``), and on the simulated
+country roads it warns fewer dangerous approaches in time than the time to overspeed does.
 """
 
 from __future__ import annotations

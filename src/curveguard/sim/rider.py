@@ -7,12 +7,11 @@ acceleration and a backward pass with the comfortable braking make the profile r
 curves are approached too fast on purpose: the rider means to enter at 1.1–1.35 × the speed the
 curve allows at the vehicle's lateral limit (√(a_y,max/κ_peak)) and then brakes hard inside it
 (where the approach is too short to get above that speed by the entry, he rides the curve as any
-other). On
-some of them (``late_brake_share``) the rider also brakes late: he keeps the speed of the road before
-until braking hard brings him to that entry speed at the entry (the paper's rider arriving too fast),
-so that his point of no return lies seconds before the curve; on the others he slows comfortably to
-it. The rider changes his acceleration over a few tenths of a second (``accel_change_s``), not at
-once: a real rider's longitudinal jerk is finite.
+other). On some of them (``late_brake_share``) the rider also brakes late: he keeps the speed of the
+road before until braking hard brings him to that entry speed at the entry (the paper's rider
+arriving too fast), so that his point of no return lies before the curve; on the others he slows
+comfortably to it. The rider changes his acceleration over a few tenths of a second
+(``accel_change_s``), not at once: a real rider's longitudinal jerk is finite.
 The ground truth calls an approach *dangerous* where the curve, as ridden, needed more grip than the
 vehicle has: a g-g usage (a_x/a_x,max)² + (u·ω/a_y,max)² above 1 somewhere in it
 (:func:`grip_usage`, the planner's own limit, DESIGN §3); every other approach is *safe*.

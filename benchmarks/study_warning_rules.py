@@ -72,26 +72,6 @@ def load(name: str, set_name: str) -> tuple[list[dict[str, np.ndarray]], list[di
     return [recs[i] for i in sorted(recs)], [curves.get(i, {"curve": np.zeros(0)}) for i in sorted(recs)]
 
 
-def close_behind(
-    curves: list[dict[str, np.ndarray]], recs: list[dict[str, np.ndarray]], lead_s: float = 3.0
-) -> tuple[int, int]:
-    """Of the scored dangerous approaches (as ``warning_quality`` scores them), how many are entered
-    less than ``lead_s`` after the previous curve's exit: their warning ``lead_s`` ahead must come
-    while the rider is still in that curve, and it cannot be told from one for that curve."""
-    close = total = 0
-    for c, r in zip(curves, recs, strict=True):
-        if not c["curve"].size:
-            continue
-        t0, t1 = float(r["time"][0]), float(r["time"][-1])
-        for j in np.nonzero(c["dangerous"].astype(bool))[0]:
-            entry = float(c["entry_time"][j])
-            if not t0 + 5.0 <= entry <= t1:
-                continue
-            total += 1
-            close += bool(j > 0 and entry - float(c["exit_time"][j - 1]) < lead_s)
-    return close, total
-
-
 def approach_proper(
     curves: list[dict[str, np.ndarray]], recs: list[dict[str, np.ndarray]], lead_s: float = 3.0
 ) -> dict[str, list[int]]:
@@ -234,7 +214,9 @@ def main() -> None:
             print(
                 f"{name} {set_name}: the default rule re-levelled agrees with the shown on {np.mean(shown == again):.1%} of frames"
             )
-            close, total = close_behind(curves, recs)
+            proper = approach_proper(curves, recs)
+            close = proper["dangerous"][2]  # entered < 3 s after the previous curve's exit
+            total = proper["dangerous"][0] + close
             print(
                 f"{name} {set_name}: {close} of {total} dangerous approaches entered < 3 s after the previous curve's exit"
             )
@@ -244,7 +226,6 @@ def main() -> None:
                 f"a GPS fix's frame (1 plan in 5 is), {anatomy['inside_curve']} are inside a curve; the curves they "
                 f"are in or precede were ridden at a peak g-g usage of {anatomy['max_usage']:.2f} at most"
             )
-            proper = approach_proper(curves, recs)
             for kind, (room, warned, short, shown_any) in proper.items():
                 print(
                     f"{name} {set_name}: {kind} approaches, each from the previous exit: {warned} of {room} with "

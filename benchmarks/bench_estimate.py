@@ -8,8 +8,12 @@ acceleration. Reported per setting: RMS and 95th percentile of the speed error, 
 acceleration error, and the RMS speed error in tight bends (|κ| > 1/50 m⁻¹), where a start speed
 that is too low makes the plan's steady-turn yaw rate g·tan φ/u too high.
 
+A fourth field of a setting fuses the ride's accelerometer (``imu.csv``, means over each 0.1 s, as
+``analyze`` feeds it) with that error per sample, m/s² (0 or absent: GPS alone).
+
     python benchmarks/bench_estimate.py [--rides 6] [--seconds 120] [--gps-hz 1] [--seed-offset 0]
-        [--settings 0.3:inf,10:1.5,10:1.5:0.3]   (jerk PSD (m/s³)²/Hz : acceleration τ s [: speed σ m/s])
+        [--settings 0.3:inf,10:1.5,10:1.5:0.5:1]
+        (jerk PSD (m/s³)²/Hz : acceleration τ s [: speed σ m/s [: accelerometer σ m/s²]])
 """
 
 from __future__ import annotations
@@ -25,7 +29,8 @@ import numpy as np
 from _common import machine, write_result
 from bench_warnings import Variant, matched_route, ride_options, write_benchmark_ride
 from curveguard.pipeline.estimate import EstimatorOptions
-from curveguard.pipeline.stream import RideStream, StreamOptions, live_planner
+from curveguard.pipeline.stream import RideStream, SensorFeed, StreamOptions, live_planner
+from curveguard.sources.imu import read_imu_csv, window_means
 
 
 def ride_errors(
@@ -39,6 +44,8 @@ def ride_errors(
         )
         net, trace, route = matched_route(Path(tmp), map_path, dem_path)
         truth = pq.read_table(Path(tmp) / "truth.parquet").to_pydict()
+        imu = read_imu_csv(Path(tmp) / "imu.csv")
+    imu_t, imu_mean, imu_n = window_means(imu.time_s, imu.forward_mps2, 0.1)
     t_all = np.asarray(truth["time"])
     frames = np.arange(0, t_all.size, 3)  # 30 fps truth → 10 Hz
     frames = frames[t_all[frames] <= seconds]
@@ -47,15 +54,19 @@ def ride_errors(
     for setting in settings:
         jerk_psd, tau = setting[:2]
         speed_sigma = setting[2] if len(setting) > 2 else EstimatorOptions().speed_sigma_mps
-        est = EstimatorOptions(jerk_psd=jerk_psd, accel_tau_s=tau, speed_sigma_mps=speed_sigma)
+        imu_sigma = setting[3] if len(setting) > 3 else 0.0
+        est = EstimatorOptions(
+            jerk_psd=jerk_psd, accel_tau_s=tau, speed_sigma_mps=speed_sigma,
+            imu_noise_mps2=imu_sigma if imu_sigma > 0 else EstimatorOptions().imu_noise_mps2,
+        )  # fmt: skip
         stream = RideStream(route, net.to_xy, planner, options=replace(StreamOptions(), estimator=est))  # type: ignore[arg-type]
         rows: dict[str, list[float]] = {"du": [], "da": [], "kappa": []}
-        k = 0
+        feed = SensorFeed(trace.time_s, trace.lat, trace.lon, trace.speed_mps)
+        if imu_sigma > 0:
+            feed = replace(feed, accel_time_s=imu_t, accel_mps2=imu_mean, accel_count=imu_n)
         for i in frames:
             t = float(t_all[i])
-            while k < trace.time_s.size and trace.time_s[k] <= t:
-                stream.push_fix(trace.time_s[k], trace.lat[k], trace.lon[k], trace.speed_mps[k])
-                k += 1
+            feed.feed(stream, t)
             s, s_rate, s_accel, ok = stream.track.state(t)
             if not ok:
                 continue
@@ -91,15 +102,17 @@ def main() -> None:
                 per[key].append(rows)
         table = []
         print(f"== {name}, GPS {args.gps_hz:g} Hz, {args.rides} rides × {args.seconds:g} s")
-        print("jerk PSD  accel τ  speed σ   RMS du   P95 |du|  RMS da   RMS du in bends")
+        print("jerk PSD  accel τ  speed σ  accel σ   RMS du   P95 |du|  RMS da   RMS du in bends")
         for setting, rides in per.items():
             q, tau = setting[:2]
             sigma = setting[2] if len(setting) > 2 else EstimatorOptions().speed_sigma_mps
+            imu_sigma = setting[3] if len(setting) > 3 else 0.0
             du = np.concatenate([r["du"] for r in rides])
             da = np.concatenate([r["da"] for r in rides])
             bend = np.abs(np.concatenate([r["kappa"] for r in rides])) > 1 / 50
             row = {
-                "jerk_psd": q, "accel_tau_s": tau, "speed_sigma_mps": sigma, "frames": int(du.size),
+                "jerk_psd": q, "accel_tau_s": tau, "speed_sigma_mps": sigma, "imu_sigma_mps2": imu_sigma,
+                "frames": int(du.size),
                 "rms_speed_mps": float(np.sqrt(np.mean(du**2))),
                 "p95_speed_mps": float(np.percentile(np.abs(du), 95)),
                 "rms_accel_mps2": float(np.sqrt(np.mean(da**2))),
@@ -108,7 +121,7 @@ def main() -> None:
             }  # fmt: skip
             table.append(row)
             print(
-                f"{q:8g}  {tau:7g}  {sigma:7g}   {row['rms_speed_mps']:.3f}    {row['p95_speed_mps']:.3f}     "
+                f"{q:8g}  {tau:7g}  {sigma:7g}  {imu_sigma:7g}   {row['rms_speed_mps']:.3f}    {row['p95_speed_mps']:.3f}     "
                 f"{row['rms_accel_mps2']:.3f}    {row['rms_speed_bends_mps']:.3f} ({row['bend_frames']} frames)",
                 flush=True,
             )

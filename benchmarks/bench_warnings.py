@@ -36,10 +36,19 @@ from _common import RESULTS, machine, write_result
 from curveguard._io import atomic_path
 from curveguard.params import CostWeights
 from curveguard.pipeline.quality import false_onsets, read_curves, warning_quality
-from curveguard.pipeline.stream import HELD, UNKNOWN, FrameResult, RideStream, StreamOptions, live_planner
+from curveguard.pipeline.stream import (
+    HELD,
+    UNKNOWN,
+    FrameResult,
+    RideStream,
+    SensorFeed,
+    StreamOptions,
+    live_planner,
+)  # fmt: skip
 from curveguard.planning import PlannerOptions
 from curveguard.planning.warning import Level, WarningState, time_to_brake_s, time_to_overspeed_s
 from curveguard.sim.rider import RiderStyle
+from curveguard.sources.imu import read_imu_csv, window_means
 
 TAIL_S = 15.0
 FLOORS = (0.5, 1.0, 1.5, 2.0, 2.5)
@@ -77,6 +86,9 @@ class Variant:
     true_state: bool = False
     """Start every plan from the ride's true speed and acceleration (the filter's arc length kept):
     a perfect along-track state, as an accelerometer would come close to (oracle perception only)."""
+    imu: bool = True
+    """Fuse the ride's accelerometer (``imu.csv``) into the along-track filter, as ``analyze`` does
+    (False: GPS alone, as in earlier versions)."""
 
 
 def ride_options(seconds: float, v: Variant | None = None, video: bool = False) -> Any:
@@ -135,17 +147,19 @@ def oracle_results(
     t_all = np.asarray(truth["time"])
     if v.true_state:
         stream.track = _TrueAlongTrack(stream, t_all, truth)  # type: ignore[assignment]
-    out, k = [], 0
+    feed = SensorFeed(trace.time_s, trace.lat, trace.lon, trace.speed_mps)
+    if v.true_fixes:
+        feed = SensorFeed(*(np.asarray(truth[k], dtype=float) for k in ("time", "lat", "lon", "speed")))
+    if v.imu and (ride / "imu.csv").is_file():
+        imu = read_imu_csv(ride / "imu.csv")
+        feed = replace(feed, **dict(zip(("accel_time_s", "accel_mps2", "accel_count"),
+                                        window_means(imu.time_s, imu.forward_mps2, 0.1), strict=True)))  # fmt: skip
+    out = []
     for i in np.arange(0, t_all.size, 3):  # 30 fps truth → 10 Hz
         t = float(t_all[i])
         if t > seconds:
             break
-        if v.true_fixes:
-            for j in range(max(i - 2, 0), i + 1):
-                stream.push_fix(float(t_all[j]), truth["lat"][j], truth["lon"][j], truth["speed"][j])
-        while not v.true_fixes and k < trace.time_s.size and trace.time_s[k] <= t:
-            stream.push_fix(trace.time_s[k], trace.lat[k], trace.lon[k], trace.speed_mps[k])
-            k += 1
+        feed.feed(stream, t)
         out.append(stream.push_observation(t, float(truth["offset_m"][i]), float(truth["roll"][i])))
     return out
 
@@ -185,6 +199,8 @@ def model_results(
     from curveguard.pipeline.analyze import AnalyzeOptions, analyze_ride
 
     rider = ("gps_rate_hz", "lean", "late_brake_share", "accel_change_s")
+    if not v.imu:
+        raise SystemExit("--no-imu applies to --perception oracle only")
     if replace(v, **{k: getattr(Variant(), k) for k in rider}) != Variant():
         raise SystemExit("the planning study options apply to --perception oracle only")
     a = analyze_ride(ride, map_path, dem, options=AnalyzeOptions(overlay=False), progress=False)
@@ -428,12 +444,14 @@ def main() -> None:
     ap.add_argument(
         "--true-fixes", action="store_true", help="The ride's true position and speed at 30 Hz for its GPS."
     )
+    ap.add_argument("--no-imu", action="store_true", help="GPS alone: the rides' accelerometer not fused.")
     ap.add_argument("--out", default="warnings", help="Result name under benchmarks/results/.")
     args = ap.parse_args()
     variant = Variant(
         args.accel_weight, args.time_weight, args.jerk_yaw_weight, args.horizon_m, not args.no_slope,
         not args.no_lane_limits, args.plan_period, args.gps_hz, "steady" if args.steady_lean else "balanced",
         args.late_brake_share, args.accel_change_s, args.true_fixes, args.act_within_s, args.true_state,
+        not args.no_imu,
     )  # fmt: skip
     options = StreamOptions(act_within_s=variant.act_within_s)
     result: dict[str, object] = {

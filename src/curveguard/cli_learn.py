@@ -132,7 +132,8 @@ def export_cmd(
 
 def analyze_cmd(
     ride_dir: Annotated[
-        Path, typer.Argument(help="Ride folder: video, one GPS file (or a GoPro MP4), ride.toml.")
+        Path,
+        typer.Argument(help="Ride folder: video, one GPS file (or a GoPro MP4), ride.toml, imu.csv if any."),
     ],
     map_path: Annotated[
         Path, typer.Option("--map", help="OSM file or GIS line layer with the ride's roads.")
@@ -147,6 +148,9 @@ def analyze_cmd(
         typer.Option(help="Plans per second (1 … 10); frames between plans keep the last plan's level."),
     ] = 5.0,
     no_overlay: Annotated[bool, typer.Option("--no-overlay", help="Skip overlay.mp4.")] = False,
+    no_imu: Annotated[
+        bool, typer.Option("--no-imu", help="Leave the ride's accelerometer (imu.csv) out: GPS alone.")
+    ] = False,
     refractory_s: Annotated[
         float, typer.Option(help="Show a danger within this long of the last as caution (0: off).")
     ] = 0.0,
@@ -178,7 +182,7 @@ def analyze_cmd(
         policy=WarningPolicy(refractory_s=refractory_s),
         act_within_s=math.inf if act_within_s == 0 else act_within_s,
     )
-    opts = AnalyzeOptions(stream=stream)
+    opts = AnalyzeOptions(stream=stream, use_imu=not no_imu)
     overlay = None if no_overlay else out_dir / "overlay.mp4"
     analysis = analyze_ride(ride_dir, map_path, dem, options=opts, overlay_path=overlay)
     paths = write_outputs(analysis, out_dir)

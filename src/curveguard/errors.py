@@ -63,6 +63,10 @@ class GpmfError(GpsError):
     """GoPro telemetry that is not a readable GPMF stream."""
 
 
+class ImuError(InputError):
+    """An accelerometer file (``imu.csv``) that cannot be read or holds no usable sample."""
+
+
 class MatchError(InputError):
     """A GPS trace that cannot be matched to the map (off the map, too few fixes)."""
 

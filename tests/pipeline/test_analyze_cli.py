@@ -43,6 +43,7 @@ def test_analyze_writes_the_timeline_and_report(ride: Path) -> None:
     ok = np.asarray(table["gps_valid"])
     assert ok[-40:].all() and np.all(np.diff(s[ok]) > -1.0)
     assert (out / "report.html").stat().st_size > 20_000
+    assert "accelerometer: imu.csv" in (out / "report.html").read_text()  # the simulated ride has one
     assert (out / "overlay.mp4").stat().st_size > 10_000
     assert (out / "timeline.csv").read_text().startswith('"time"')
 

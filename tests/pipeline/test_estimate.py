@@ -76,3 +76,64 @@ def test_singer_transition_matches_its_closed_form() -> None:
     assert f.x is not None
     f.x[2] = -2.0
     assert f.state(1.0)[2] == pytest.approx(-2.0 * math.exp(-1.0))
+
+
+def _ride_with_braking(seconds: float = 90.0) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Times (10 Hz), arc length, speed and acceleration of a ride that accelerates, brakes and
+    cruises (piecewise constant acceleration, integrated exactly)."""
+    t = np.arange(0.0, seconds, 0.1)
+    a = np.select([t % 30 < 8, t % 30 < 14], [1.0, -2.0], 0.0)
+    u = 15.0 + np.concatenate([[0.0], np.cumsum(0.5 * (a[1:] + a[:-1]) * 0.1)])
+    s = np.concatenate([[0.0], np.cumsum(0.5 * (u[1:] + u[:-1]) * 0.1)])
+    return t, s, u, a
+
+
+@pytest.mark.parametrize("bias", [0.0, 0.4])
+def test_accelerometer_holds_the_acceleration_between_fixes_and_finds_its_bias(bias: float) -> None:
+    t, s, u, a = _ride_with_braking()
+    rng = np.random.default_rng(2)
+    opts = EstimatorOptions()
+    errors = {}
+    for use_imu in (False, True):
+        f = AlongTrackFilter(opts)
+        err = []
+        for k in range(t.size):
+            if k % 10 == 0:  # 1 Hz fixes with the receiver's speed
+                f.update(t[k], s[k] + rng.normal(0, 3.0), u[k] + rng.normal(0, 0.4))
+            elif use_imu:  # 10 Hz means of 10 samples with 1 m/s² of vibration each
+                f.update_accel(
+                    t[k],
+                    a[k] + bias + rng.normal(0, 1.0 / math.sqrt(10)),
+                    opts.imu_noise_mps2 / math.sqrt(10),
+                )
+            _, _, a_est, ok = f.state(t[k])
+            if ok and t[k] > 20:
+                err.append(a_est - a[k])
+        errors[use_imu] = float(np.sqrt(np.mean(np.square(err))))
+        if use_imu:
+            assert f.bias_mps2 == pytest.approx(bias, abs=0.15)
+    assert errors[True] < 0.5 * errors[False]
+
+
+def test_accelerometer_before_the_first_fix_or_out_of_order_is_ignored() -> None:
+    f = AlongTrackFilter(EstimatorOptions())
+    f.update_accel(0.0, 3.0, 0.3)
+    assert f.x is None and math.isnan(f.bias_mps2)
+    f.update(1.0, 0.0, 10.0)
+    f.update_accel(2.0, 1.0, 0.3)
+    before = f.x.copy()
+    f.update_accel(1.5, 5.0, 0.3)  # older than the filter's time
+    f.update_accel(2.5, math.nan, 0.3)
+    assert (f.x == before).all()
+
+
+def test_without_accelerometer_the_bias_stays_apart() -> None:
+    """Fixes alone give the same (s, u, a) whatever the bias's prior: it is not seen by them."""
+    t, s, u, _ = _ride_with_braking(30.0)
+    states = []
+    for prior in (0.1, 2.0):
+        f = AlongTrackFilter(EstimatorOptions(imu_bias_sigma_mps2=prior))
+        for k in range(0, t.size, 10):
+            f.update(t[k], s[k], u[k])
+        states.append(f.state(t[-1]))
+    assert states[0] == pytest.approx(states[1], abs=1e-9)

@@ -11,7 +11,7 @@ import pytest
 
 from curveguard.params import Vehicle
 from curveguard.pipeline.quality import warning_quality
-from curveguard.pipeline.stream import HELD, FrameResult, RideStream, StreamOptions, live_planner
+from curveguard.pipeline.stream import HELD, FrameResult, RideStream, SensorFeed, StreamOptions, live_planner
 from curveguard.road.route import RouteProfile
 from curveguard.sim.ride import RideOptions, SimRoad, gps_fixes
 from curveguard.sim.rider import RiderMotion, RiderStyle, grip_usage, ride_motion
@@ -157,3 +157,34 @@ def test_danger_waits_until_the_rider_must_act(road: SimRoad) -> None:
     act = StreamOptions().act_within_s
     assert first_danger(gated) >= t_over - act - 0.5  # 0.5 s for the speed estimate
     assert first_danger(ungated) < first_danger(gated) - 1.0
+
+
+def test_an_accelerometer_brings_the_acceleration_estimate_near_the_riders(road: SimRoad) -> None:
+    """The same ride's GPS at 1 Hz with and without its simulated accelerometer (10 Hz means, as
+    ``analyze`` feeds it): the filter's acceleration at the frames, against the ride's."""
+    from curveguard.sim.imu import ImuOptions, imu_samples
+    from curveguard.sources.imu import window_means
+
+    rng = np.random.default_rng(1)
+    motion = ride_motion(road.profile, Vehicle(), RiderStyle(danger_share=1.0, overspeed=(1.3, 1.3)), rng)
+    opts = RideOptions(seconds=float(motion.time_s[-1]) - 1.0, video=False, dropouts_per_min=0.0)
+    fixes = gps_fixes(motion, road, opts, rng)
+    imu = imu_samples(motion, road.profile, opts.seconds, ImuOptions(), np.random.default_rng(2))
+    means = window_means(imu["time"], imu["ax"], 0.1)
+    times = np.arange(0.0, opts.seconds, 0.1)
+    truth = motion.at_time(times)["accel_mps2"]
+    rms = {}
+    for with_imu in (False, True):
+        feed = SensorFeed(
+            fixes["time"], fixes["lat"], fixes["lon"], fixes["speed"], *(means if with_imu else ())
+        )
+        stream = _stream_on(road, Vehicle(), StreamOptions())
+        err = []
+        for t, a_true in zip(times, truth, strict=True):
+            feed.feed(stream, float(t))
+            _, _, a, ok = stream.track.state(float(t))
+            if ok:
+                err.append(a - a_true)
+        rms[with_imu] = float(np.sqrt(np.mean(np.square(err))))
+    assert rms[True] < 0.6 * rms[False]
+    assert rms[True] < 0.5

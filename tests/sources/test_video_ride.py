@@ -64,6 +64,10 @@ def test_ride_folder_and_its_config(tmp_path: Path) -> None:
     assert ride.config.camera.hfov_rad == pytest.approx(math.radians(120))
     assert ride.config.vehicle.camera_height == 1.3
     assert time_offset_s(ride, None, None) == (2.5, "ride.toml")
+    assert ride.imu is None
+    (tmp_path / "imu.csv").write_text("time,ax\n0,0\n0.01,0\n")  # an accelerometer, not a GPS file
+    ride = find_ride(tmp_path)
+    assert ride.gps.name == "ride.gpx" and ride.imu == tmp_path / "imu.csv"
     (tmp_path / "other.csv").write_text("time,lat,lon\n")
     with pytest.raises(RideError, match="more than one GPS file"):
         find_ride(tmp_path)

@@ -2,14 +2,15 @@
 
 GPS → clean → HMM map matching → the matched route's road profile (with the DEM where given) →
 frames at 10 Hz → LNet/RNet (batched) → :class:`~curveguard.pipeline.stream.RideStream`, fed fix by
-fix and frame by frame in time order (the live path) → timeline, warnings, report and overlay.
+fix, accelerometer window by window (where the ride has ``imu.csv``: means over each frame period,
+at the window's end) and frame by frame in time order (the live path) → timeline, warnings, report
+and overlay.
 """
 
 from __future__ import annotations
 
 import math
 import time
-from collections.abc import Iterator
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -18,7 +19,7 @@ import numpy as np
 
 from curveguard.errors import InputError, VideoError
 from curveguard.params import Vehicle
-from curveguard.pipeline.stream import FrameResult, RideStream, StreamOptions, live_planner
+from curveguard.pipeline.stream import FrameResult, RideStream, SensorFeed, StreamOptions, live_planner
 from curveguard.planning import Planner
 from curveguard.road.route import RouteProfile
 from curveguard.sim.rider import find_curves
@@ -40,6 +41,8 @@ class AnalyzeOptions:
     overlay: bool = True
     keep_plans_every_s: float = 1.0
     """Plans kept for the report: at every level change and at least this often, s."""
+    use_imu: bool = True
+    """Fuse the ride's accelerometer (``imu.csv``) where it has one."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -106,18 +109,6 @@ def warning_events(results: list[FrameResult], route: RouteProfile, vehicle: Veh
     return events
 
 
-def _events(
-    fix_times: np.ndarray, frame_iter: Iterator[tuple[float, np.ndarray]]
-) -> Iterator[tuple[str, float, Any]]:
-    """Fixes and frames merged in time order (a fix at the same time as a frame comes first)."""
-    k = 0
-    for t, frame in frame_iter:
-        while k < fix_times.size and fix_times[k] <= t:
-            yield "fix", float(fix_times[k]), k
-            k += 1
-        yield "frame", t, frame
-
-
 def analyze_ride(
     ride_dir: str | Path,
     map_path: str | Path,
@@ -159,6 +150,13 @@ def analyze_ride(
     timings["profile"] += time.perf_counter() - t0
     offset, how = time_offset_s(ride, info.creation_utc, trace.utc0)
     notes.append(f"video–GPS offset {offset:+.2f} s ({how})")
+    imu_t, imu_mean, imu_n = np.zeros(0), np.zeros(0), np.zeros(0, np.int64)
+    if ride.imu is not None and options.use_imu:
+        from curveguard.sources.imu import read_imu_csv, window_means
+
+        imu = read_imu_csv(ride.imu).on_video_clock(trace.utc0, offset)
+        imu_t, imu_mean, imu_n = window_means(imu.time_s, imu.forward_mps2, 1.0 / options.rate_hz)
+        notes.append(f"accelerometer: {ride.imu.name}, {imu.time_s.size} samples at {imu.rate_hz:.0f} Hz")
     if perception is None:
         from curveguard.perception.infer import Perception
 
@@ -169,7 +167,7 @@ def analyze_ride(
     if ride.config.lane_width_m is not None:
         stream_opts = replace(stream_opts, lane_width_m=ride.config.lane_width_m)
     stream = RideStream(route, net.to_xy, planner, vehicle, options=stream_opts)
-    fix_video_t = trace.time_s - offset
+    feed = SensorFeed(trace.time_s - offset, trace.lat, trace.lon, trace.speed_mps, imu_t, imu_mean, imu_n)
     results: list[FrameResult] = []
     plans: dict[int, Any] = {}
     overlay = None
@@ -199,9 +197,7 @@ def analyze_ride(
         offsets, rolls = perception.predict([f for _, f in batch], batch_size=len(batch))
         timings["perception"] += time.perf_counter() - t_p
         for (t, frame), off, roll in zip(batch, offsets, rolls, strict=True):
-            while pending_fixes and pending_fixes[0][0] <= t:
-                ft, k = pending_fixes.pop(0)
-                stream.push_fix(ft, float(trace.lat[k]), float(trace.lon[k]), float(trace.speed_mps[k]))
+            feed.feed(stream, t)
             t_s = time.perf_counter()
             res = stream.push_observation(t, float(off), float(roll))
             timings["planning"] += time.perf_counter() - t_s
@@ -218,16 +214,12 @@ def analyze_ride(
                 timings["overlay"] += time.perf_counter() - t_o
         batch.clear()
 
-    pending_fixes: list[tuple[float, int]] = []
     try:
         with Progress(disable=not progress, transient=True) as bar:
             task = bar.add_task("analysing the ride", total=total)
             t_d = time.perf_counter()
             try:
-                for kind, t, item in _events(fix_video_t, frames):
-                    if kind == "fix":
-                        pending_fixes.append((t, int(item)))
-                        continue
+                for t, item in frames:
                     timings["decode"] += time.perf_counter() - t_d
                     batch.append((t, item))
                     if len(batch) >= options.batch:

@@ -10,6 +10,10 @@ against the prediction, their error widened where the route bends within the GPS
 and, where the receiver gives it, its speed (Bar-Shalom et al., *Estimation with Applications to
 Tracking and Navigation*, 2001, §6.3; Singer 1970, see :func:`transition`). Between fixes it
 predicts, so every video frame gets s, u and a.
+Where the ride has an accelerometer (``imu.csv``, DESIGN §5), its forward axis, less the road's
+grade, measures the acceleration directly (:meth:`AlongTrackFilter.update_accel`): the filter then
+carries a fourth state, the sensor's bias (its mounting pitch, a random walk), which the fixes make
+observable, and its acceleration no longer jumps at each fix.
 Attitude: LNet's offset and RNet's roll through first-order low-pass filters; roll rate and the
 drift of the lateral position (the local heading) from their filtered differences.
 """
@@ -59,6 +63,17 @@ class EstimatorOptions:
     ride's first seconds would otherwise start every plan from an acceleration of zero)."""
     roll_tau_s: float = 0.15
     offset_tau_s: float = 0.3
+    imu_noise_mps2: float = 3.0
+    """Error of one accelerometer sample's forward axis as the filter counts it, m/s² (a mean of n
+    samples counts σ/√n): the vibration's, and what the measurement model leaves out — the map's
+    grade error, the mounting bias's growth with the lean (1/cos φ), the suspension's pitch. 3
+    was chosen by ``benchmarks/bench_estimate.py`` on the simulated sensor (1 m/s² of vibration):
+    counting its noise alone (1) leaves a quarter more speed error."""
+    imu_bias_sigma_mps2: float = 0.5
+    """Prior error of the accelerometer's bias (its mounting pitch: 1.5° is 0.26 m/s²), m/s²."""
+    imu_bias_psd: float = 1e-3
+    """Spectral density of the bias's random walk, (m/s²)²/s: its error grows by 0.3 m/s² in
+    100 s without fixes."""
 
     def __post_init__(self) -> None:
         for name in (
@@ -68,6 +83,9 @@ class EstimatorOptions:
             "max_fix_age_s",
             "gate_sigmas",
             "accel_tau_s",
+            "imu_noise_mps2",
+            "imu_bias_sigma_mps2",
+            "imu_bias_psd",
         ):
             if not getattr(self, name) > 0:
                 raise InputError(f"EstimatorOptions.{name} must be positive")
@@ -153,20 +171,37 @@ def transition(dt_s: float, jerk_psd: float, accel_tau_s: float = math.inf) -> t
 
 
 class AlongTrackFilter:
-    """Kalman filter of (s, u, a) along the route, fed by fixes, queried at any later time."""
+    """Kalman filter of (s, u, a, b) along the route, fed by fixes (and an accelerometer where there
+    is one), queried at any later time. b, the accelerometer's bias, is a random walk that only
+    the accelerometer sees; without one it stays apart from (s, u, a), which are then the filter of
+    fixes alone."""
 
     def __init__(self, opts: EstimatorOptions) -> None:
         self.opts = opts
         self.x: FloatArray | None = None
-        self.P = np.diag([opts.gps_sigma_m**2, 25.0, 4.0])
+        self.P = np.diag([opts.gps_sigma_m**2, 25.0, 4.0, opts.imu_bias_sigma_mps2**2])
         self.t = -np.inf
         self.last_fix_t = -np.inf
         self.n_fixes = 0
+        self._bias = (0.0, opts.imu_bias_sigma_mps2**2)
+        """The bias and its variance at the last update: a property of the mounting, it survives
+        the restart after a long gap."""
 
     def _predicted(self, dt: float) -> tuple[FloatArray, FloatArray]:
         assert self.x is not None
-        F, Q = transition(dt, self.opts.jerk_psd, self.opts.accel_tau_s)
+        F3, Q3 = transition(dt, self.opts.jerk_psd, self.opts.accel_tau_s)
+        F, Q = np.eye(4), np.zeros((4, 4))
+        F[:3, :3], Q[:3, :3], Q[3, 3] = F3, Q3, self.opts.imu_bias_psd * dt
         return F @ self.x, F @ self.P @ F.T + Q
+
+    def _fuse(
+        self, x: FloatArray, P: FloatArray, rows: list[list[float]], z: list[float], r: list[float]
+    ) -> None:
+        H = np.array(rows)
+        S = H @ P @ H.T + np.diag(r)
+        K = P @ H.T @ np.linalg.inv(S)
+        self.x = x + K @ (np.asarray(z) - H @ x)
+        self.P = (np.eye(4) - K @ H) @ P
 
     def predict_s(self, t: float) -> tuple[float, float] | None:
         """The predicted arc length at time t and its standard deviation, m (None before a fix)."""
@@ -187,27 +222,36 @@ class AlongTrackFilter:
             self.x, self.n_fixes = None, 1  # too long without a usable fix: start again from this one
         if self.x is None:
             u0 = speed_mps if math.isfinite(speed_mps) else 10.0
-            self.x = np.array([s_m, u0, 0.0])
-            self.P = np.diag([self.opts.gps_sigma_m**2, 4.0 if math.isfinite(speed_mps) else 100.0, 4.0])
+            b0, pb = self._bias
+            self.x = np.array([s_m, u0, 0.0, b0])
+            self.P = np.diag([self.opts.gps_sigma_m**2, 4.0 if math.isfinite(speed_mps) else 100.0, 4.0, pb])
             self.t = self.last_fix_t = t
             return
         x, P = self._predicted(max(t - self.t, 0.0))
         rows, z, r = [], [], []
         if abs(s_m - x[0]) <= self.opts.gate_sigmas * math.sqrt(P[0, 0] + sigma_s**2):
-            rows, z, r = [[1.0, 0.0, 0.0]], [s_m], [sigma_s**2]
+            rows, z, r = [[1.0, 0.0, 0.0, 0.0]], [s_m], [sigma_s**2]
         if math.isfinite(speed_mps):
-            rows.append([0.0, 1.0, 0.0])
+            rows.append([0.0, 1.0, 0.0, 0.0])
             z.append(speed_mps)
             r.append(self.opts.speed_sigma_mps**2)
-        if not rows:
-            self.x, self.P, self.t = x, P, t
-            return
-        H = np.array(rows)
-        S = H @ P @ H.T + np.diag(r)
-        K = P @ H.T @ np.linalg.inv(S)
-        self.x = x + K @ (np.asarray(z) - H @ x)
-        self.P = (np.eye(3) - K @ H) @ P
+        if rows:
+            self._fuse(x, P, rows, z, r)
+        else:
+            self.x, self.P = x, P
         self.t = self.last_fix_t = t
+        self._bias = (float(self.x[3]), float(self.P[3, 3]))
+
+    def update_accel(self, t: float, accel_mps2: float, sigma_mps2: float) -> None:
+        """Fuse one accelerometer reading of the acceleration (the forward axis less g·grade, on the
+        filter's line, m/s², error ``sigma_mps2``): it measures a + b. Ignored before the first fix
+        or out of time order."""
+        if self.x is None or not math.isfinite(accel_mps2) or t < self.t:
+            return
+        x, P = self._predicted(t - self.t)
+        self._fuse(x, P, [[0.0, 0.0, 1.0, 1.0]], [accel_mps2], [sigma_mps2**2])
+        self.t = t
+        self._bias = (float(self.x[3]), float(self.P[3, 3]))
 
     def state(self, t: float) -> tuple[float, float, float, bool]:
         """(s, u, a, valid) at time t (prediction from the last fix; invalid before ``min_fixes``
@@ -223,6 +267,11 @@ class AlongTrackFilter:
             and self.n_fixes >= self.opts.min_fixes
         )
         return float(x[0]), max(float(x[1]), 0.0), float(x[2]), bool(valid)
+
+    @property
+    def bias_mps2(self) -> float:
+        """The accelerometer's estimated bias, m/s² (NaN before the first fix)."""
+        return float(self.x[3]) if self.x is not None else math.nan
 
 
 @dataclass

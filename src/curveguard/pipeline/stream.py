@@ -1,9 +1,10 @@
 """The live path: one GPS fix and one frame at a time in, the current warning out.
 
 :class:`RideStream` holds the route's road profile, the estimators, the built-once warm-started
-planner and the warning state. ``push_fix`` feeds the along-track filter; ``push_frame`` (or
-``push_observation``, with LNet/RNet already run on a batch) estimates the rider state at the frame's
-time (DESIGN §2: n(0) = b_r/2 + offset − h_c·sin φ), plans the road ahead and returns a
+planner and the warning state. ``push_fix`` (and, with an accelerometer, ``push_accel``) feeds the
+along-track filter; ``push_frame`` (or ``push_observation``, with LNet/RNet already run on a batch)
+estimates the rider state at the frame's time (DESIGN §2: n(0) = b_r/2 + offset − h_c·sin φ),
+plans the road ahead and returns a
 :class:`FrameResult`. Every step is causal: nothing after the frame's time is used, so offline
 analysis (``analyze``) goes through exactly this path.
 
@@ -120,6 +121,42 @@ class FrameResult:
     plan: PlanSolution | None = field(default=None, repr=False)
 
 
+@dataclass(eq=False)
+class SensorFeed:
+    """A ride's recorded GPS fixes and accelerometer means (each window's mean at its end, with its
+    sample count), fed into a :class:`RideStream` up to each frame's time in time order — as a live
+    receiver and sensor would have delivered them (a fix before an accelerometer mean of the same
+    time). Times on the video's clock, s."""
+
+    fix_time_s: NDArray[np.float64]
+    lat: NDArray[np.float64]
+    lon: NDArray[np.float64]
+    speed_mps: NDArray[np.float64]
+    accel_time_s: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
+    accel_mps2: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
+    accel_count: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, np.int64))
+    _fix: int = field(default=0, init=False, repr=False)
+    _accel: int = field(default=0, init=False, repr=False)
+
+    def feed(self, stream: RideStream, until_s: float) -> None:
+        """Push every fix and accelerometer mean not later than ``until_s`` not yet pushed."""
+        while True:
+            t_fix = self.fix_time_s[self._fix] if self._fix < self.fix_time_s.size else math.inf
+            t_acc = self.accel_time_s[self._accel] if self._accel < self.accel_time_s.size else math.inf
+            if min(t_fix, t_acc) > until_s:
+                return
+            k = self._fix
+            if t_fix <= t_acc:
+                stream.push_fix(
+                    float(t_fix), float(self.lat[k]), float(self.lon[k]), float(self.speed_mps[k])
+                )
+                self._fix += 1
+            else:
+                j = self._accel
+                stream.push_accel(float(t_acc), float(self.accel_mps2[j]), int(self.accel_count[j]))
+                self._accel += 1
+
+
 def live_planner(max_cpu_s: float = 0.3, max_iter: int = 150, **options: Any) -> Planner:
     """The planner for frame-by-frame use: IPOPT with a bound on each solve's time and iterations,
     so that the latency per frame is bounded (a solve cut short holds the last level). Further
@@ -183,6 +220,24 @@ class RideStream:
         n = width / 2 + (self.offset.value if math.isfinite(self.offset.value) else 0.0)
         self.track.update(time_s, s, speed_mps / self._ground_factor(n, kappa), sigma_s)
         return True
+
+    def push_accel(self, time_s: float, forward_mps2: float, n_samples: int = 1) -> None:
+        """Feed the accelerometer: the mean of ``n_samples`` readings of its forward axis (specific
+        force, m/s², ``imu.csv``) up to ``time_s``. Less g·grade of the road where the bike is, it
+        measures u̇ (DESIGN §3: the forward specific force is a_x = u̇ + g·grade), turned into the
+        reference line's rate like the receiver's speed."""
+        pred = self.track.predict_s(time_s)
+        if pred is None or not math.isfinite(forward_mps2) or n_samples < 1:
+            return
+        prof = self.route.profile
+        s = float(np.clip(pred[0], prof.s_m[0], prof.s_m[-1]))
+        grade = float(np.interp(s, prof.s_m, prof.grade))
+        kappa = float(np.interp(s, prof.s_m, prof.curvature))
+        width = self.options.lane_width_m or float(np.interp(s, prof.s_m, prof.width_m))
+        n = width / 2 + (self.offset.value if math.isfinite(self.offset.value) else 0.0)
+        sigma = self.options.estimator.imu_noise_mps2 / math.sqrt(n_samples)
+        u_dot = forward_mps2 - GRAVITY_MPS2 * grade
+        self.track.update_accel(time_s, u_dot / self._ground_factor(n, kappa), sigma)
 
     def push_observation(self, time_s: float, lane_offset_m: float, roll_rad: float) -> FrameResult:
         """One frame whose LNet/RNet outputs are known (NaN where there are none)."""

@@ -1,7 +1,8 @@
 """Simulated rides: a rider on a procedural or a real road, filmed by a windshield camera, tracked by GPS.
 
 A ride folder (DESIGN §5) holds ``video.mp4`` (H.264, PyAV, written frame by frame so that long rides
-never sit in memory), ``ride.gpx``, ``ride.toml`` (camera, time offset), ``map.osm`` (the procedural
+never sit in memory), ``ride.gpx``, ``imu.csv`` (an accelerometer on the bike, :mod:`curveguard.sim.imu`),
+``ride.toml`` (camera, time offset), ``map.osm`` (the procedural
 road as an OSM map; for a real road, the user's map is the map), and the ground truth:
 ``truth.parquet`` (per frame: time, s, n, lane offset of the camera, roll, speed, …, lat, lon) and
 ``curves.parquet`` (per curve: entry time and speed, the speed the curve allows at the vehicle's
@@ -30,6 +31,7 @@ from curveguard.params import Camera, Vehicle
 from curveguard.road.network import local_projection
 from curveguard.road.profile import RoadProfile
 from curveguard.sim.camera import lean_pose
+from curveguard.sim.imu import ImuOptions, imu_samples, write_imu_csv
 from curveguard.sim.render import render
 from curveguard.sim.rider import RiderMotion, RiderStyle, grip_usage, no_return_s, ride_motion
 from curveguard.sim.roads import random_road
@@ -68,6 +70,8 @@ class RideOptions:
     """Where a procedural road is placed on the globe."""
     video: bool = True
     """Render the video (off: GPS and truth only, for quick studies)."""
+    imu: ImuOptions | None = field(default_factory=ImuOptions)
+    """The accelerometer written to ``imu.csv`` (None: the ride has none)."""
 
     def __post_init__(self) -> None:
         if not (self.seconds > 0 and self.fps > 0):
@@ -379,6 +383,9 @@ def write_ride(
             float(road.profile.width_m[0]),
         )
     write_gpx(out / "ride.gpx", fixes)
+    if opts.imu is not None:  # its own random stream: the GPS, world and video stay those of the seed
+        imu = imu_samples(motion, road.profile, opts.seconds, opts.imu, np.random.default_rng([seed, 1]))
+        write_imu_csv(out / "imu.csv", imu)
     with atomic_open(out / "ride.toml") as fh:
         fh.write(_ride_toml(opts, seed, source))
     _write_parquet(out / "truth.parquet", frames)

@@ -1,4 +1,5 @@
-"""A ride folder (DESIGN §5): the video, one GPS file (or a GoPro MP4 carrying both) and ride.toml.
+"""A ride folder (DESIGN §5): the video, one GPS file (or a GoPro MP4 carrying both), ride.toml and,
+where the rider has one, an accelerometer's ``imu.csv`` (:mod:`curveguard.sources.imu`).
 
 ``ride.toml`` (all optional)::
 
@@ -41,6 +42,8 @@ class RideFolder:
     gps: Path
     """The GPS file; the video itself for a GoPro MP4 with GPS in its GPMF track."""
     config: RideConfig
+    imu: Path | None = None
+    """``imu.csv`` where the folder has one."""
 
     @property
     def gps_in_video(self) -> bool:
@@ -98,7 +101,8 @@ def find_ride(root: str | Path) -> RideFolder:
     if not videos:
         raise RideError(f"{root}: no video (one of {', '.join(VIDEO_SUFFIXES)})")
     video = (preferred or videos)[0]
-    gps_files = [p for p in files if p.suffix.lower() in GPS_SUFFIXES and p.stem not in ("timeline", "truth")]
+    not_gps = ("timeline", "truth", "imu")
+    gps_files = [p for p in files if p.suffix.lower() in GPS_SUFFIXES and p.stem not in not_gps]
     if len(gps_files) > 1:
         names = ", ".join(p.name for p in gps_files)
         raise RideError(f"{root}: more than one GPS file ({names}); keep one")
@@ -108,7 +112,8 @@ def find_ride(root: str | Path) -> RideFolder:
         gps = video
     else:
         raise RideError(f"{root}: no GPS file ({', '.join(GPS_SUFFIXES)}) and no GPS in the video")
-    return RideFolder(root, video, gps, read_config(root / "ride.toml"))
+    imu = root / "imu.csv"
+    return RideFolder(root, video, gps, read_config(root / "ride.toml"), imu if imu.is_file() else None)
 
 
 def time_offset_s(

@@ -7,6 +7,7 @@ figures it prints are one ride's, not a benchmark's).
     python benchmarks/inspect_ride.py --set ecrins --seed 0 --seconds 100 --at 62.4 [--before 2]
         [--jerk-psd 0.3 --accel-tau inf]      (the earlier filter)  [--profile 10]  (plan beside ride)
     python benchmarks/inspect_ride.py --set procedural --seed 52 --seconds 120 --at 103.2 --before 2
+        [--no-imu]   (GPS alone, as before the accelerometer)
 """
 
 from __future__ import annotations
@@ -21,8 +22,9 @@ import numpy as np
 from bench_warnings import matched_route, ride_options, write_benchmark_ride
 from curveguard.params import GRAVITY_MPS2
 from curveguard.pipeline.estimate import EstimatorOptions
-from curveguard.pipeline.stream import RideStream, StreamOptions, live_planner
+from curveguard.pipeline.stream import RideStream, SensorFeed, StreamOptions, live_planner
 from curveguard.planning import PlanProblem, RiderState
+from curveguard.sources.imu import read_imu_csv, window_means
 
 
 def main() -> None:
@@ -45,6 +47,7 @@ def main() -> None:
         "--accel-tau", type=float, default=EstimatorOptions().accel_tau_s,
         help="The filter's acceleration correlation time, s (inf: the earlier constant acceleration).",
     )  # fmt: skip
+    ap.add_argument("--no-imu", action="store_true", help="GPS alone: the ride's accelerometer not fused.")
     ap.add_argument(
         "--profile", type=float, default=0.0,
         help="Print the replanned plan beside the rider's ride every this many metres (0: not).",
@@ -55,6 +58,11 @@ def main() -> None:
         net, trace, route = matched_route(Path(tmp), map_path, dem_path)
         truth = pq.read_table(Path(tmp) / "truth.parquet").to_pydict()
         curves = read_curves(tmp)
+        imu = read_imu_csv(Path(tmp) / "imu.csv")
+    feed = SensorFeed(trace.time_s, trace.lat, trace.lon, trace.speed_mps)
+    if not args.no_imu:
+        means = window_means(imu.time_s, imu.forward_mps2, 0.1)
+        feed = SensorFeed(trace.time_s, trace.lat, trace.lon, trace.speed_mps, *means)
     for c in range(len(curves["entry_time"])):
         if args.at - 15.0 <= curves["entry_time"][c] <= args.at + 5.0:
             print(
@@ -65,7 +73,7 @@ def main() -> None:
     est = EstimatorOptions(jerk_psd=args.jerk_psd, accel_tau_s=args.accel_tau)
     stream = RideStream(route, net.to_xy, planner, options=StreamOptions(estimator=est))
     t_all = np.asarray(truth["time"])
-    k, i, res = 0, 0, None
+    i, res = 0, None
     print(
         "time  status        speed est/true  accel est/true  raw     j*(0)  lowest planned a (3 s)  curvature route/true  limits broken"
     )
@@ -73,9 +81,7 @@ def main() -> None:
         t = float(t_all[i])
         if t > args.at + 1e-6:
             break
-        while k < trace.time_s.size and trace.time_s[k] <= t:
-            stream.push_fix(trace.time_s[k], trace.lat[k], trace.lon[k], trace.speed_mps[k])
-            k += 1
+        feed.feed(stream, t)
         res = stream.push_observation(t, float(truth["offset_m"][i]), float(truth["roll"][i]))
         j = int(i)
         if t >= args.at - args.before:

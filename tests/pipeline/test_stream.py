@@ -188,3 +188,24 @@ def test_an_accelerometer_brings_the_acceleration_estimate_near_the_riders(road:
         rms[with_imu] = float(np.sqrt(np.mean(np.square(err))))
     assert rms[True] < 0.6 * rms[False]
     assert rms[True] < 0.5
+
+
+def test_leaning_in_is_not_read_as_heading(road: SimRoad) -> None:
+    """The rider holds his line (n constant, no heading) on the straight while leaning from 0 to
+    20° in a second: the camera moves sideways by h·sin φ, the contact point does not. The plan
+    starts from the contact point's drift, ṅ = u·sin α (DESIGN §3), so with no heading."""
+    u, n, width, h = 20.0, 1.9, 3.5, Vehicle().camera_height
+    stream = _stream_on(road, Vehicle(), StreamOptions(plan_period_s=0.0))
+    for t in np.arange(0.0, 6.0, 1.0):  # perfect fixes
+        x, y = road.scene.point(np.array([u * t]), np.array([n]))
+        lon, lat = road.to_lonlat(x, y)
+        stream.push_fix(float(t), float(lat[0]), float(lon[0]), u)
+    headings = []
+    for t in np.arange(3.0, 6.0, 0.1):
+        roll = math.radians(20.0) * float(np.clip(t - 4.0, 0.0, 1.0))
+        res = stream.push_observation(float(t), n + h * math.sin(roll) - width / 2, roll)
+        if res.plan is not None and 4.2 <= t <= 5.2:
+            headings.append(float(res.plan.state("heading")[0]))
+    assert len(headings) >= 8
+    # the camera's sideways speed h·cos φ·φ̇ ≈ 0.36 m/s would read as 0.018 rad
+    assert np.abs(headings).max() < 0.003

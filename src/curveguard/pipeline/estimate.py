@@ -15,7 +15,7 @@ grade, measures the acceleration directly (:meth:`AlongTrackFilter.update_accel`
 carries a fourth state, the sensor's bias (its mounting pitch, a random walk), which the fixes make
 observable, and its acceleration no longer jumps at each fix.
 Attitude: LNet's offset and RNet's roll through first-order low-pass filters; roll rate and the
-drift of the lateral position (the local heading) from their filtered differences.
+drift of the tyre contact point (n, the local heading: ṅ = u·sin α) from their filtered differences.
 """
 
 from __future__ import annotations

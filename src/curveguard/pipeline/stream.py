@@ -185,6 +185,8 @@ class RideStream:
         self.track = AlongTrackFilter(options.estimator)
         self.roll = LowPass(options.estimator.roll_tau_s)
         self.offset = LowPass(options.estimator.offset_tau_s)
+        self.contact = LowPass(options.estimator.offset_tau_s)
+        """The contact point's n, for its rate: the heading (ṅ = u·sin α, DESIGN §3)."""
         self.warning = WarningState(options.policy)
         self._last_plan: PlanSolution | None = None
         self._last_plan_s = math.nan
@@ -256,6 +258,10 @@ class RideStream:
         grade = float(here["grade"][0])
         h = self.vehicle.camera_height
         n = width / 2 + offset - h * math.sin(roll)
+        if vision_ok:
+            # the heading is the contact point's drift, not the camera's: leaning moves the camera
+            # sideways by h·cos φ·φ̇ more, which read as heading asks the plan for a swerve
+            self.contact(width / 2 + lane_offset_m - h * math.sin(roll_rad), time_s)
         # the filter runs on the reference line's arc length; the bike's own speed is ṡ·(1 − nκ)
         ground = self._ground_factor(n, float(here["curvature"][0]))
         u, a_meas = s_rate * ground, s_accel * ground
@@ -296,7 +302,7 @@ class RideStream:
                 **common, level=str(level), raw_level=str(self._last_raw),
                 jerk_now_mps3=self._last_jerk, status=HELD, solve_ms=0.0,
             )  # fmt: skip
-        alpha = float(np.clip(self.offset.rate / max(u, 1.0), -0.15, 0.15)) if vision_ok else 0.0
+        alpha = float(np.clip(self.contact.rate / max(u, 1.0), -0.15, 0.15)) if vision_ok else 0.0
         state = RiderState(
             n=float(np.clip(n, 0.05, width - 0.05)),
             heading=alpha,

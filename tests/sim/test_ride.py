@@ -69,3 +69,22 @@ def test_same_seed_same_ride_without_video(tmp_path: Path) -> None:
     assert (tmp_path / "a" / "ride.gpx").read_bytes() == (tmp_path / "b" / "ride.gpx").read_bytes()
     with pytest.raises(InputError, match="--dem needs --map"):
         write_ride(tmp_path / "c", opts, seed=2, dem_path=tmp_path / "x.tif", progress=False)
+
+
+def test_the_accelerometer_reads_back_and_measures_the_rides_acceleration(ride: Path) -> None:
+    import tomllib
+
+    from curveguard.params import GRAVITY_MPS2
+    from curveguard.sources.imu import read_imu_csv
+
+    track = read_imu_csv(ride / "imu.csv")
+    assert track.rate_hz == pytest.approx(100.0) and track.time_s[-1] == pytest.approx(5.99)
+    truth = pq.read_table(ride / "truth.parquet").to_pydict()
+    pitch = math.radians(tomllib.loads((ride / "ride.toml").read_text())["simulation"]["imu_mount_pitch_deg"])
+    t = np.asarray(truth["time"])
+    a = np.interp(track.time_s, t, truth["accel"])
+    grade = np.interp(track.time_s, t, truth["grade"])
+    # forward specific force = u̇ + g·grade (small angles), plus the mounting's g·sin δ and noise
+    resid = track.forward_mps2 - a - GRAVITY_MPS2 * np.sin(np.arctan(grade))
+    assert resid.mean() == pytest.approx(GRAVITY_MPS2 * math.sin(pitch), abs=0.15)
+    assert resid.std() == pytest.approx(1.0, abs=0.15)

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from curveguard.errors import InputError, VideoError
-from curveguard.params import Vehicle
+from curveguard.params import GRAVITY_MPS2, Vehicle
 from curveguard.pipeline.stream import FrameResult, RideStream, SensorFeed, StreamOptions, live_planner
 from curveguard.planning import Planner
 from curveguard.road.route import RouteProfile
@@ -237,6 +237,10 @@ def analyze_ride(
         raise
     if overlay is not None:
         overlay.close()
+    if imu_t.size and math.isfinite(stream.track.bias_mps2):
+        bias = stream.track.bias_mps2
+        pitch = math.degrees(math.asin(float(np.clip(bias / GRAVITY_MPS2, -1.0, 1.0))))
+        notes.append(f"accelerometer bias at the end {bias:+.2f} m/s² (as a mounting pitch: {pitch:+.1f}°)")
     if not results:
         raise InputError(f"{ride.video}: no frames to analyse")
     warnings = warning_events(results, route, vehicle)

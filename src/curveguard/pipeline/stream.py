@@ -4,9 +4,9 @@
 planner and the warning state. ``push_fix`` (and, with an accelerometer, ``push_accel``) feeds the
 along-track filter; ``push_frame`` (or ``push_observation``, with LNet/RNet already run on a batch)
 estimates the rider state at the frame's time (DESIGN §2: n(0) = b_r/2 + offset − h_c·sin φ),
-plans the road ahead and returns a
-:class:`FrameResult`. Every step is causal: nothing after the frame's time is used, so offline
-analysis (``analyze``) goes through exactly this path.
+plans the road ahead and returns a :class:`FrameResult`. Every step is causal: nothing after the
+frame's time is used, so offline analysis (``analyze``, through :class:`SensorFeed`) goes through
+exactly this path.
 
 The along-track filter runs on the reference line's arc length (the lane divider, DESIGN §2): the
 receiver's speed over the ground is turned into that line's rate ṡ = u/(1 − nκ) before it is fused,

@@ -197,7 +197,7 @@ def write_gpx(path: Path, fixes: dict[str, FloatArray], start_utc: str = START_U
         fh.write(gpx.to_xml(version="1.0"))  # GPX 1.0 has <speed>; 1.1 dropped it
 
 
-def _ride_toml(opts: RideOptions, seed: int, source: str) -> str:
+def _ride_toml(opts: RideOptions, seed: int, source: str, imu_pitch_rad: float | None = None) -> str:
     cam = opts.camera
     return (
         "# Ride configuration (DESIGN §5). Written by curveguard sim ride.\n"
@@ -206,6 +206,7 @@ def _ride_toml(opts: RideOptions, seed: int, source: str) -> str:
         f"pitch_deg = {math.degrees(cam.pitch_rad):.4f}\ndistortion = {cam.distortion}\n\n"
         "[time]\n# GPS time = video time + offset, s\noffset_s = 0.0\n\n"
         f'[simulation]\nseed = {seed}\nroad = "{source}"\nstart_utc = "{START_UTC}"\n'
+        + ("" if imu_pitch_rad is None else f"imu_mount_pitch_deg = {math.degrees(imu_pitch_rad):.3f}\n")
     )
 
 
@@ -383,11 +384,13 @@ def write_ride(
             float(road.profile.width_m[0]),
         )
     write_gpx(out / "ride.gpx", fixes)
+    pitch = None
     if opts.imu is not None:  # its own random stream: the GPS, world and video stay those of the seed
         imu = imu_samples(motion, road.profile, opts.seconds, opts.imu, np.random.default_rng([seed, 1]))
         write_imu_csv(out / "imu.csv", imu)
+        pitch = float(imu["mount_pitch_rad"][0])
     with atomic_open(out / "ride.toml") as fh:
-        fh.write(_ride_toml(opts, seed, source))
+        fh.write(_ride_toml(opts, seed, source, pitch))
     _write_parquet(out / "truth.parquet", frames)
     _write_parquet(out / "curves.parquet", curves)
     n_video = _write_video(out / "video.mp4", world, motion, opts, rng, progress) if opts.video else 0

@@ -60,6 +60,19 @@ def test_analyze_refuses_an_empty_video_in_one_line(ride: Path, tmp_path: Path) 
     assert not (bad / "analysis").exists()
 
 
+def test_analyze_refuses_a_corrupt_accelerometer_file_in_one_line(ride: Path, tmp_path: Path) -> None:
+    bad = tmp_path / "bad_imu"
+    bad.mkdir()
+    for name in ("video.mp4", "ride.gpx", "ride.toml"):
+        (bad / name).write_bytes((ride / name).read_bytes())
+    (bad / "imu.csv").write_text("time,ax\n0.00,0.1\n0.01,fast\n")
+    res = run_cli("analyze", str(bad), "--map", str(ride / "map.osm"))
+    assert res.returncode == 2
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1 and "imu.csv: line 3" in lines[0]
+    assert not (bad / "analysis").exists()
+
+
 @pytest.mark.parametrize("option", [("--plan-hz", "20"), ("--act-within-s", "-1")])
 def test_analyze_refuses_an_option_out_of_range_in_one_line(
     ride: Path, tmp_path: Path, option: tuple[str, str]

@@ -137,3 +137,14 @@ def test_without_accelerometer_the_bias_stays_apart() -> None:
             f.update(t[k], s[k], u[k])
         states.append(f.state(t[-1]))
     assert states[0] == pytest.approx(states[1], abs=1e-9)
+
+
+def test_an_outlier_without_a_speed_is_not_a_fix() -> None:
+    f = AlongTrackFilter(EstimatorOptions())
+    for k in range(10):
+        f.update(float(k), 15.0 * k)
+    for k in range(10, 13):  # fixes 500 m off the prediction, gated out, and no receiver speed
+        f.update(float(k), 15.0 * k + 500.0)
+    assert f.last_fix_t == 9.0
+    assert f.state(12.5)[0] == pytest.approx(15.0 * 12.5, abs=2.0)  # not pulled by them
+    assert not f.state(13.5)[3]  # more than 4 s after the last usable fix

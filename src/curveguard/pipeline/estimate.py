@@ -237,9 +237,10 @@ class AlongTrackFilter:
             r.append(self.opts.speed_sigma_mps**2)
         if rows:
             self._fuse(x, P, rows, z, r)
-        else:
+            self.last_fix_t = t
+        else:  # an outlier without a speed: not a fix
             self.x, self.P = x, P
-        self.t = self.last_fix_t = t
+        self.t = t
         self._bias = (float(self.x[3]), float(self.P[3, 3]))
 
     def update_accel(self, t: float, accel_mps2: float, sigma_mps2: float) -> None:

@@ -61,9 +61,8 @@ def ride_errors(
         )  # fmt: skip
         stream = RideStream(route, net.to_xy, planner, options=replace(StreamOptions(), estimator=est))  # type: ignore[arg-type]
         rows: dict[str, list[float]] = {"du": [], "da": [], "kappa": []}
-        feed = SensorFeed(trace.time_s, trace.lat, trace.lon, trace.speed_mps)
-        if imu_sigma > 0:
-            feed = replace(feed, accel_time_s=imu_t, accel_mps2=imu_mean, accel_count=imu_n)
+        accel = (imu_t, imu_mean, imu_n) if imu_sigma > 0 else ()
+        feed = SensorFeed(trace.time_s, trace.lat, trace.lon, trace.speed_mps, *accel)
         for i in frames:
             t = float(t_all[i])
             feed.feed(stream, t)

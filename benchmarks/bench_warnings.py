@@ -147,13 +147,14 @@ def oracle_results(
     t_all = np.asarray(truth["time"])
     if v.true_state:
         stream.track = _TrueAlongTrack(stream, t_all, truth)  # type: ignore[assignment]
-    feed = SensorFeed(trace.time_s, trace.lat, trace.lon, trace.speed_mps)
+    fixes = (trace.time_s, trace.lat, trace.lon, trace.speed_mps)
     if v.true_fixes:
-        feed = SensorFeed(*(np.asarray(truth[k], dtype=float) for k in ("time", "lat", "lon", "speed")))
+        fixes = tuple(np.asarray(truth[k], dtype=float) for k in ("time", "lat", "lon", "speed"))
+    accel: tuple[np.ndarray, ...] = ()
     if v.imu and (ride / "imu.csv").is_file():
         imu = read_imu_csv(ride / "imu.csv")
-        feed = replace(feed, **dict(zip(("accel_time_s", "accel_mps2", "accel_count"),
-                                        window_means(imu.time_s, imu.forward_mps2, 0.1), strict=True)))  # fmt: skip
+        accel = window_means(imu.time_s, imu.forward_mps2, 0.1)
+    feed = SensorFeed(*fixes, *accel)
     out = []
     for i in np.arange(0, t_all.size, 3):  # 30 fps truth → 10 Hz
         t = float(t_all[i])

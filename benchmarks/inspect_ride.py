@@ -59,10 +59,8 @@ def main() -> None:
         truth = pq.read_table(Path(tmp) / "truth.parquet").to_pydict()
         curves = read_curves(tmp)
         imu = read_imu_csv(Path(tmp) / "imu.csv")
-    feed = SensorFeed(trace.time_s, trace.lat, trace.lon, trace.speed_mps)
-    if not args.no_imu:
-        means = window_means(imu.time_s, imu.forward_mps2, 0.1)
-        feed = SensorFeed(trace.time_s, trace.lat, trace.lon, trace.speed_mps, *means)
+    accel = () if args.no_imu else window_means(imu.time_s, imu.forward_mps2, 0.1)
+    feed = SensorFeed(trace.time_s, trace.lat, trace.lon, trace.speed_mps, *accel)
     for c in range(len(curves["entry_time"])):
         if args.at - 15.0 <= curves["entry_time"][c] <= args.at + 5.0:
             print(

@@ -1,9 +1,11 @@
 """Time per stage of the end-to-end analysis against the ride's own length: the demo's simulated
 Écrins ride (480×270 video at 15 fps, analysed at 10 Hz), with the default models. The same ride is
 then analysed again with a plan at every frame (``--baseline-plan-period``, default 0), side by
-side, so that the effect of the plan rate is measured on one machine in one run.
+side, so that the effect of the plan rate is measured on one machine in one run; or, with
+``--baseline-no-imu``, at the default plan rate without the ride's accelerometer.
 
-    python benchmarks/bench_pipeline.py [--seconds 60] [--baseline-plan-period 0]
+    python benchmarks/bench_pipeline.py [--seconds 60] [--baseline-plan-period 0 | --baseline-no-imu]
+        [--out pipeline]
 """
 
 from __future__ import annotations
@@ -53,6 +55,11 @@ def main() -> None:
         "--baseline-plan-period", type=float, default=0.0,
         help="Plan period (s) of the side-by-side baseline run; negative: no baseline.",
     )  # fmt: skip
+    ap.add_argument(
+        "--baseline-no-imu", action="store_true",
+        help="The baseline: the default plan rate, the ride's accelerometer left out.",
+    )  # fmt: skip
+    ap.add_argument("--out", default="pipeline", help="Result name under benchmarks/results/.")
     args = ap.parse_args()
     roads, dem = bundled_road()
     runs: dict[str, Any] = {}
@@ -65,16 +72,19 @@ def main() -> None:
         runs[f"plan every {period:g} s (default)"] = summary(
             result["analysis"], result["analysis_wall_s"], ride_dir
         )
-        if args.baseline_plan_period >= 0:
+        options, name = None, ""
+        if args.baseline_no_imu:
+            options, name = AnalyzeOptions(use_imu=False), f"plan every {period:g} s, no accelerometer"
+        elif args.baseline_plan_period >= 0:
             options = AnalyzeOptions(stream=replace(StreamOptions(), plan_period_s=args.baseline_plan_period))
+            name = f"plan every {args.baseline_plan_period:g} s"
+        if options is not None:
             t1 = time.perf_counter()
             base = analyze_ride(
                 ride_dir, roads, dem, options=options, overlay_path=Path(tmp) / "base" / "overlay.mp4"
             )
             write_outputs(base, Path(tmp) / "base")
-            runs[f"plan every {args.baseline_plan_period:g} s"] = summary(
-                base, time.perf_counter() - t1, ride_dir
-            )
+            runs[name] = summary(base, time.perf_counter() - t1, ride_dir)
     for name, run in runs.items():
         print(f"== {name}: {run['solves']} solves, {run['solves_over_250ms']} over 250 ms")
         for k, v in run["stages_s"].items():
@@ -88,7 +98,7 @@ def main() -> None:
         )
     out = {"machine": machine(), "demo_total_s": total, "seed": result["seed"], "runs": runs}
     print(f"whole demo (simulation, rendering, analysis) {total:.0f} s")
-    print("wrote", write_result("pipeline", out))
+    print("wrote", write_result(args.out, out))
 
 
 if __name__ == "__main__":

@@ -215,13 +215,20 @@ class RideStream:
         prof = self.route.profile
         kappa = float(np.interp(s, prof.s_m, prof.curvature))
         sigma_s = opts.gps_sigma_m * (1.0 + opts.bend_inflation * opts.gps_sigma_m * abs(kappa))
-        # the receiver's speed is the bike's over the ground; the filter's is the reference line's
-        # ṡ = u / (1 − nκ) (DESIGN §3 with α ≈ 0): a bike on the inside of a hairpin covers more of
-        # the line than it rides, and without this the arc length drifts by metres per bend
-        width = self.options.lane_width_m or float(np.interp(s, prof.s_m, prof.width_m))
-        n = width / 2 + (self.offset.value if math.isfinite(self.offset.value) else 0.0)
-        self.track.update(time_s, s, speed_mps / self._ground_factor(n, kappa), sigma_s)
+        self.track.update(time_s, s, speed_mps / self._line_factor_at(s), sigma_s)
         return True
+
+    def _line_factor_at(self, s_m: float) -> float:
+        """1 − nκ at arc length ``s_m`` with the lateral offset estimated so far (the lane centre
+        before any): the receiver's speed and the accelerometer are the bike's over the ground, the
+        filter's rates the reference line's, ṡ = u / (1 − nκ) (DESIGN §3 with α ≈ 0). A bike on the
+        inside of a hairpin covers more of the line than it rides; without this the arc length
+        drifts by metres per bend."""
+        prof = self.route.profile
+        kappa = float(np.interp(s_m, prof.s_m, prof.curvature))
+        width = self.options.lane_width_m or float(np.interp(s_m, prof.s_m, prof.width_m))
+        n = width / 2 + (self.offset.value if math.isfinite(self.offset.value) else 0.0)
+        return self._ground_factor(n, kappa)
 
     def push_accel(self, time_s: float, forward_mps2: float, n_samples: int = 1) -> None:
         """Feed the accelerometer: the mean of ``n_samples`` readings of its forward axis (specific
@@ -234,12 +241,9 @@ class RideStream:
         prof = self.route.profile
         s = float(np.clip(pred[0], prof.s_m[0], prof.s_m[-1]))
         grade = float(np.interp(s, prof.s_m, prof.grade))
-        kappa = float(np.interp(s, prof.s_m, prof.curvature))
-        width = self.options.lane_width_m or float(np.interp(s, prof.s_m, prof.width_m))
-        n = width / 2 + (self.offset.value if math.isfinite(self.offset.value) else 0.0)
         sigma = self.options.estimator.imu_noise_mps2 / math.sqrt(n_samples)
         u_dot = forward_mps2 - GRAVITY_MPS2 * grade
-        self.track.update_accel(time_s, u_dot / self._ground_factor(n, kappa), sigma)
+        self.track.update_accel(time_s, u_dot / self._line_factor_at(s), sigma)
 
     def push_observation(self, time_s: float, lane_offset_m: float, roll_rad: float) -> FrameResult:
         """One frame whose LNet/RNet outputs are known (NaN where there are none)."""

@@ -73,7 +73,7 @@ def main() -> None:
     t_all = np.asarray(truth["time"])
     i, res = 0, None
     print(
-        "time  status        speed est/true  accel est/true  raw     j*(0)  lowest planned a (3 s)  curvature route/true  limits broken"
+        "time  status        speed est/true  accel est/true  heading plan/true  raw     j*(0)  lowest planned a (3 s)  curvature route/true  limits broken"
     )
     for i in np.arange(0, t_all.size, 3):  # 30 fps truth → 10 Hz
         t = float(t_all[i])
@@ -83,14 +83,16 @@ def main() -> None:
         res = stream.push_observation(t, float(truth["offset_m"][i]), float(truth["roll"][i]))
         j = int(i)
         if t >= args.at - args.before:
-            broken, low = {}, math.nan
+            broken, low, heading = {}, math.nan, math.nan
             if res.plan is not None:
+                heading = float(res.plan.state("heading")[0])
                 broken = {n: round(v, 2) for n, v in res.plan.violations.items() if v > 1e-3}
                 ahead = res.plan.s_m <= max(res.speed_mps, 1.0) * stream.options.brake_window_s
                 low = float(res.plan.state("accel")[ahead].min())
             print(
                 f"{t:5.1f} {res.status[:13]:13s} {res.speed_mps:5.2f}/{truth['speed'][j]:5.2f}    "
-                f"{res.accel_mps2:5.2f}/{truth['accel'][j]:5.2f}     {res.raw_level:7s} "
+                f"{res.accel_mps2:5.2f}/{truth['accel'][j]:5.2f}     {heading:+.4f}/{truth['heading'][j]:+.4f}    "
+                f"{res.raw_level:7s} "
                 f"{res.jerk_now_mps3:6.2f}  {low:6.2f}                  "
                 f"{res.curvature:.4f}/{truth['curvature'][j]:.4f}       {broken}"
             )

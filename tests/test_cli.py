@@ -181,3 +181,12 @@ def test_sim_ride_rejects_a_late_brake_share_out_of_range(tmp_path):
     assert res.stderr.strip().startswith("curveguard: error:") and "late_brake_share" in res.stderr
     assert len(res.stderr.strip().splitlines()) == 1
     assert not (tmp_path / "ride").exists()
+
+
+def test_sim_ride_writes_an_accelerometer_unless_told_not_to(tmp_path):
+    for flags, has_imu in (((), True), (("--no-imu",), False)):
+        out = tmp_path / f"ride{len(flags)}"
+        res = run_cli("sim", "ride", "--out", str(out), "--seconds", "5", "--no-video", *flags)
+        assert res.returncode == 0, res.stderr
+        assert (out / "imu.csv").is_file() == has_imu
+        assert ("imu_mount_pitch_deg" in (out / "ride.toml").read_text()) == has_imu

@@ -83,11 +83,13 @@ def ride_cmd(
         typer.Option(help="Share of the too-fast approaches braked late and hard (0: none)."),
     ] = 0.5,
     no_video: Annotated[bool, typer.Option("--no-video", help="Write GPS and truth only.")] = False,
+    no_imu: Annotated[bool, typer.Option("--no-imu", help="Write no accelerometer (imu.csv).")] = False,
 ) -> None:
-    """Simulate a ride: video.mp4, ride.gpx, ride.toml, map.osm (procedural road), truth.parquet and
-    curves.parquet."""
+    """Simulate a ride: video.mp4, ride.gpx, imu.csv, ride.toml, map.osm (procedural road),
+    truth.parquet and curves.parquet."""
     import dataclasses
 
+    from curveguard.sim.imu import ImuOptions
     from curveguard.sim.ride import RideOptions, default_ride_camera, write_ride
     from curveguard.sim.rider import RiderStyle
 
@@ -99,6 +101,7 @@ def ride_cmd(
         camera=cam,
         rider=RiderStyle(danger_share=danger_share, late_brake_share=late_brake_share),
         video=not no_video,
+        imu=None if no_imu else ImuOptions(),
     )
     summary = write_ride(out_dir, opts, seed, map_path=map_path, dem_path=dem)
     out.print(

@@ -68,7 +68,7 @@ class EstimatorOptions:
     samples counts σ/√n): the vibration's, and what the measurement model leaves out — the map's
     grade error, the mounting bias's growth with the lean (1/cos φ), the suspension's pitch. 3
     was chosen by ``benchmarks/bench_estimate.py`` on the simulated sensor (1 m/s² of vibration):
-    counting its noise alone (1) leaves a quarter more speed error."""
+    counting its noise alone (1) leaves 13–19 % more speed error."""
     imu_bias_sigma_mps2: float = 0.5
     """Prior error of the accelerometer's bias (its mounting pitch: 1.5° is 0.26 m/s²), m/s²."""
     imu_bias_psd: float = 1e-3

@@ -17,6 +17,7 @@ offline from the logged plans with the default policy.
         [--no-slope] [--no-lane-limits]   (studies)
         [--plan-period 0.2] [--gps-hz 1] [--steady-lean] [--true-fixes] [--true-state] [--act-within-s 6]
         [--late-brake-share 0.5] [--accel-change-s 0.3]   (the simulated rider)
+        [--no-imu] [--route-jitter-m 0.5] [--map-jitter-m 0.25]   (the sensors and the map)
 """
 
 from __future__ import annotations
@@ -89,6 +90,11 @@ class Variant:
     imu: bool = True
     """Fuse the ride's accelerometer (``imu.csv``) into the along-track filter, as ``analyze`` does
     (False: GPS alone, as in earlier versions)."""
+    route_jitter_m: float | None = None
+    """The map nodes' noise the matched route is smoothed for, m (None: read from its nodes, as
+    ``analyze`` does; 0.5: every route alike, as in earlier versions). Oracle perception only."""
+    map_jitter_m: float = 0.25
+    """Noise of the procedural rides' map nodes, m (0: exact nodes, as in earlier versions)."""
 
 
 def ride_options(seconds: float, v: Variant | None = None, video: bool = False) -> Any:
@@ -100,7 +106,13 @@ def ride_options(seconds: float, v: Variant | None = None, video: bool = False) 
     rider = RiderStyle(
         danger_share=0.4, lean=v.lean, late_brake_share=v.late_brake_share, accel_change_s=v.accel_change_s
     )
-    return RideOptions(seconds=seconds + TAIL_S, video=video, gps_rate_hz=v.gps_rate_hz, rider=rider)
+    return RideOptions(
+        seconds=seconds + TAIL_S,
+        video=video,
+        gps_rate_hz=v.gps_rate_hz,
+        rider=rider,
+        map_jitter_m=v.map_jitter_m,
+    )
 
 
 def write_benchmark_ride(out: str | Path, name: str, seed: int, opts: Any) -> tuple[Path, Path | None]:
@@ -118,8 +130,11 @@ def write_benchmark_ride(out: str | Path, name: str, seed: int, opts: Any) -> tu
     return Path(out) / "map.osm", None
 
 
-def matched_route(ride: Path, map_path: Path, dem: Path | None) -> tuple[Any, Any, Any]:
-    """The map, the cleaned GPS trace and the profiled matched route of a ride folder."""
+def matched_route(
+    ride: Path, map_path: Path, dem: Path | None, jitter_m: float | None = None
+) -> tuple[Any, Any, Any]:
+    """The map, the cleaned GPS trace and the profiled matched route of a ride folder (``jitter_m``:
+    the map nodes' noise the route is smoothed for, None: read from them)."""
     from curveguard.matching.along import profile_along_trace
     from curveguard.road.elevation import Dem
     from curveguard.road.maps import load_map
@@ -127,7 +142,7 @@ def matched_route(ride: Path, map_path: Path, dem: Path | None) -> tuple[Any, An
 
     net = load_map(map_path)
     trace, _ = clean(read_gps(ride / "ride.gpx"))
-    route, _ = profile_along_trace(net, trace, dem=Dem.read(dem) if dem else None)
+    route, _ = profile_along_trace(net, trace, dem=Dem.read(dem) if dem else None, jitter_m=jitter_m)
     return net, trace, route
 
 
@@ -137,7 +152,7 @@ def oracle_results(
     """The live path over the first ``seconds`` of a simulated ride, perception being the truth."""
     import pyarrow.parquet as pq
 
-    net, trace, route = matched_route(ride, map_path, dem)
+    net, trace, route = matched_route(ride, map_path, dem, v.route_jitter_m)
     stream = RideStream(
         route, net.to_xy, live_planner(slope=v.slope, roll_lane_limits=v.lane_limits),
         weights=CostWeights(time=v.time_weight, accel=v.accel_weight, jerk_yaw=v.jerk_yaw_weight),
@@ -446,13 +461,21 @@ def main() -> None:
         "--true-fixes", action="store_true", help="The ride's true position and speed at 30 Hz for its GPS."
     )
     ap.add_argument("--no-imu", action="store_true", help="GPS alone: the rides' accelerometer not fused.")
+    ap.add_argument(
+        "--route-jitter-m", type=float, default=None,
+        help="Smooth the matched route for this much map node noise, m (default: read from the nodes).",
+    )  # fmt: skip
+    ap.add_argument(
+        "--map-jitter-m", type=float, default=Variant().map_jitter_m,
+        help="Node noise of the procedural rides' maps, m.",
+    )  # fmt: skip
     ap.add_argument("--out", default="warnings", help="Result name under benchmarks/results/.")
     args = ap.parse_args()
     variant = Variant(
         args.accel_weight, args.time_weight, args.jerk_yaw_weight, args.horizon_m, not args.no_slope,
         not args.no_lane_limits, args.plan_period, args.gps_hz, "steady" if args.steady_lean else "balanced",
         args.late_brake_share, args.accel_change_s, args.true_fixes, args.act_within_s, args.true_state,
-        not args.no_imu,
+        not args.no_imu, args.route_jitter_m, args.map_jitter_m,
     )  # fmt: skip
     options = StreamOptions(act_within_s=variant.act_within_s)
     result: dict[str, object] = {

@@ -21,9 +21,11 @@ def profile_along_trace(
     dem: Dem | None = None,
     params: MatchParams = MatchParams(),
     use_advisory: bool = False,
+    jitter_m: float | None = None,
 ) -> tuple[RouteProfile, str]:
     """Match ``trace`` and profile its route; returns the profile and a note (which stretch was used
-    where the match broke into several)."""
+    where the match broke into several). ``jitter_m``: the map nodes' noise, m, as
+    :func:`~curveguard.road.route.profile_along` takes it (None: read from the route's nodes)."""
     result = match(net, trace, params)
     route = result.route
     if route.size == 0:
@@ -40,5 +42,7 @@ def profile_along_trace(
     start = float(np.concatenate([[0.0], np.cumsum(net.seg_length_m[route])])[best[0]])
     on = np.isin(result.seg, segs) & np.isfinite(trace.ele_m)
     gps = (result.s_along_m[on] - start, trace.ele_m[on]) if on.sum() >= 5 else None
-    profile = profile_along(net, nodes, ds_m=ds_m, dem=dem, use_advisory=use_advisory, gps_elevation=gps)
+    profile = profile_along(
+        net, nodes, ds_m=ds_m, dem=dem, use_advisory=use_advisory, gps_elevation=gps, jitter_m=jitter_m
+    )
     return profile, note

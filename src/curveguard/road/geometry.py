@@ -16,6 +16,12 @@ equivalent variable kernel method", Ann. Statist. 12, 1984) the local smoothing 
 the noise of a second derivative smoothed over h scales as σ·√(Δ/h⁵). Curvature is then
 κ = (x′y″ − y′x″)/(x′² + y′²)^{3/2} of the fitted curve, sampled every ds of its own arc length,
 and its sign turned to DESIGN §2 (right-hand curve > 0, in x east / y north coordinates).
+
+The jitter σ is the chain's own unless given: :func:`node_jitter_m` reads it from the nodes'
+scatter about a light fit. Maps differ by a factor of ten (the bundled IGN Écrins ways about
+0.5 m, OpenStreetMap's Monaco about 0.25 m, a surveyed or simulated map a few centimetres), and a
+smoothing length set for the worst would flatten the short curves of the best: a 45 m curve comes
+out at half its curvature when 0.5 m is assumed of exact nodes (``benchmarks/bench_roads.py``).
 """
 
 from __future__ import annotations
@@ -84,6 +90,67 @@ def curvature_three_point(x: ArrayLike, y: ArrayLike) -> FloatArray:
     return out
 
 
+DEFAULT_JITTER_M = 0.5
+"""Node jitter assumed where a chain is too short to show its own, m (OSM traced from imagery)."""
+JITTER_RANGE_M = (0.1, 2.0)
+"""Bounds on an estimated node jitter, m: no map is trusted to better than 0.1 m between nodes."""
+_JITTER_MIN_NODES = 12
+_PROBES = 4
+
+
+def node_jitter_m(x: ArrayLike, y: ArrayLike) -> float | None:
+    """The position noise σ of a node chain's nodes, m, read from the chain itself; None for a chain
+    of fewer than 12 nodes (after dropping near-duplicates).
+
+    The chain is fitted with smoothing splines whose local smoothing length is half the local node
+    spacing: light enough to follow every curve a mapper draws (a cubic spline's bias on a curve
+    of radius R smoothed over h is about h⁴/R³, millimetres here), heavy enough to leave a share
+    of the noise in the residuals. The smoother is linear, so the residual of noise alone is
+    (I − H)ε; fitting standard normal probes at the same nodes gives its scale per metre of σ. The
+    estimate is the median absolute residual across the fit over the probes' median absolute
+    residual (medians, so that the few nodes where the curvature jumps do not count). On chains
+    drawn as a mapper draws them (``benchmarks/bench_roads.py``) it gives 0.02–0.07 m for exact
+    nodes and, with the sampling error of a median (± 20 % for 180 nodes), σ from 0.1 to 1 m.
+
+    >>> t = np.linspace(0.0, 3.0, 181)
+    >>> x, y = 300.0 * np.cos(t), 300.0 * np.sin(t)  # an exact arc of radius 300 m, 5 m a node
+    >>> bool(node_jitter_m(x, y) < 0.01)
+    True
+    >>> rng = np.random.default_rng(1)
+    >>> round(node_jitter_m(x + rng.normal(0, 0.5, 181), y + rng.normal(0, 0.5, 181)), 1)
+    0.5
+    >>> node_jitter_m(x[:8], y[:8]) is None
+    True
+    """
+    x, y = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
+    keep = drop_close_nodes(x, y, min_gap_m=1.0)
+    x, y = x[keep], y[keep]
+    if x.size < _JITTER_MIN_NODES:
+        return None
+    t = chord_length(x, y)
+    local = _local_spacing(t)
+    # Silverman's local smoothing length (λ/(w·density))^¼ with λ = 1 and w = 1/(c⁴Δ³) is c·Δ
+    weights = 1.0 / ((0.5**4) * local**3)
+    fx = make_smoothing_spline(t, x, w=weights, lam=1.0)
+    fy = make_smoothing_spline(t, y, w=weights, lam=1.0)
+    dx, dy = fx(t, 1), fy(t, 1)
+    norm = np.maximum(np.hypot(dx, dy), 1e-12)
+    across = ((y - fy(t)) * dx - (x - fx(t)) * dy) / norm
+    rng = np.random.default_rng(0)
+    probes = rng.standard_normal((_PROBES, t.size))
+    unit = np.concatenate([e - make_smoothing_spline(t, e, w=weights, lam=1.0)(t) for e in probes])
+    return float(np.median(np.abs(across[2:-2])) / np.median(np.abs(unit)))
+
+
+def _local_spacing(t: FloatArray) -> FloatArray:
+    """Each node's mean distance to its neighbours along the chord length ``t``, m."""
+    gaps = np.diff(t)
+    local = np.empty_like(t)
+    local[1:-1] = 0.5 * (gaps[1:] + gaps[:-1])
+    local[0], local[-1] = gaps[0], gaps[-1]
+    return local
+
+
 def smoothing_length_m(spacing_m: float, jitter_m: float, target_noise: float = 1e-3) -> float:
     """The smoothing length h, m, at which the curvature's noise from node jitter ``jitter_m`` at
     node spacing ``spacing_m`` is about ``target_noise`` 1/m (h ∝ (σ²Δ/noise²)^⅕), kept within
@@ -110,21 +177,25 @@ class Centreline:
     """Direction of travel, rad, counter-clockwise from x (east)."""
     node_s_m: FloatArray
     """Arc length at each input node (nearest point of the smoothed line), m."""
+    jitter_m: float = DEFAULT_JITTER_M
+    """The nodes' position noise the smoothing was set for, m (given, or :func:`node_jitter_m`)."""
 
 
 def smooth_centreline(
     x: ArrayLike,
     y: ArrayLike,
     ds_m: float = 1.0,
-    jitter_m: float = 0.5,
+    jitter_m: float | None = None,
     smoothing_m: float | None = None,
     adaptive: bool = True,
     curve_fraction: float = 0.4,
 ) -> Centreline:
     """Fit the node chain (x, y), m, with smoothing splines and sample it every ``ds_m``.
 
-    ``jitter_m`` is the nodes' position noise (0.5 m for OSM traced from imagery); ``smoothing_m``
-    overrides the smoothing length h that would follow from it (see :func:`smoothing_length_m`).
+    ``jitter_m`` is the nodes' position noise, m: None reads it from the chain
+    (:func:`node_jitter_m`, within :data:`JITTER_RANGE_M`; :data:`DEFAULT_JITTER_M` for a chain too
+    short to tell). ``smoothing_m`` overrides the smoothing length h that would follow from it (see
+    :func:`smoothing_length_m`).
     With ``adaptive`` (and no override), a second pass shortens the smoothing length in curves to
     ``curve_fraction`` times their radius, estimated by the first pass.
     """
@@ -138,14 +209,14 @@ def smooth_centreline(
     t = chord_length(xk, yk)
     if t[-1] < 2 * ds_m:
         raise RoadProfileError(f"the road line is only {t[-1]:.1f} m long")
-    gaps = np.diff(t)
-    spacing = float(np.median(gaps))
+    spacing = float(np.median(np.diff(t)))
+    if jitter_m is None:
+        estimate = node_jitter_m(xk, yk)
+        jitter_m = DEFAULT_JITTER_M if estimate is None else float(np.clip(estimate, *JITTER_RANGE_M))
     h0 = smoothing_length_m(spacing, jitter_m) if smoothing_m is None else float(smoothing_m)
     if xk.size >= 5:
         # local node spacing as weight: the smoothing length is h0 wherever the nodes lie
-        local = np.empty_like(t)
-        local[1:-1] = 0.5 * (gaps[1:] + gaps[:-1])
-        local[0], local[-1] = gaps[0], gaps[-1]
+        local = _local_spacing(t)
         fx, fy = _fit(t, xk, yk, local, h0)
         if adaptive and smoothing_m is None:
             # second pass: in a curve of radius R smooth over at most curve_fraction·R, so that
@@ -177,6 +248,7 @@ def smooth_centreline(
         curvature=-kappa_ccw,
         heading_rad=np.arctan2(y1, x1),
         node_s_m=np.asarray(node_s, dtype=np.float64),
+        jitter_m=float(jitter_m),
     )
 
 

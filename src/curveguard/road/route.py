@@ -52,6 +52,9 @@ class RouteProfile:
     """Whether the route lies in a left-hand-traffic country and κ was mirrored."""
     nodes: NDArray[np.int64]
     """The route's node indices in the network."""
+    node_jitter_m: float = 0.5
+    """The map nodes' position noise the curvature was smoothed for, m (read from the route's own
+    nodes unless given: :func:`curveguard.road.geometry.node_jitter_m`)."""
 
     def table(self) -> dict[str, np.ndarray]:
         """Columns of the ``curveguard profile`` CSV (DESIGN §5), SI units."""
@@ -101,12 +104,14 @@ def profile_along(
     nodes: NDArray[np.int64],
     ds_m: float = 1.0,
     dem: Dem | None = None,
-    jitter_m: float = 0.5,
+    jitter_m: float | None = None,
     use_advisory: bool = False,
     gps_elevation: tuple[FloatArray, FloatArray] | None = None,
 ) -> RouteProfile:
     """The profile along a node path, every ``ds_m`` metres.
 
+    ``jitter_m`` is the map nodes' position noise, m, which sets how much the line is smoothed
+    (None: read from the route's nodes, see :func:`~curveguard.road.geometry.smooth_centreline`).
     ``use_advisory`` takes the lower of the legal limit and a tagged advisory speed
     (``maxspeed:advisory``/``:practical``), as curve warning signs give it. ``gps_elevation`` gives
     elevations (m) measured along the path, at distances (m) along its node chain: the grade comes
@@ -172,4 +177,5 @@ def profile_along(
         grade_source=source,
         mirrored=mirrored,
         nodes=np.asarray(nodes, dtype=np.int64),
+        node_jitter_m=line.jitter_m,
     )

@@ -45,10 +45,13 @@ def road_osm(
     speed_limit_mps: NDArray[np.float64],
     lane_width_m: float,
     degrees_per_node: float = 6.0,
+    jitter_m: float = 0.0,
+    rng: np.random.Generator | None = None,
 ) -> Path:
     """A two-way road as a mapper would draw it: a node every ``degrees_per_node`` of turning (2–30 m
-    apart), a new way wherever the speed limit changes (``maxspeed`` in km/h), ``highway=secondary``,
-    ``lanes=2`` and ``width`` = two lanes."""
+    apart), each displaced by Gaussian noise of ``jitter_m`` metres (drawn from ``rng``), a new way
+    wherever the speed limit changes (``maxspeed`` in km/h), ``highway=secondary``, ``lanes=2`` and
+    ``width`` = two lanes."""
     radius = 1.0 / np.maximum(np.abs(curvature), 1e-9)
     spacing = np.clip(np.radians(degrees_per_node) * radius, 2.0, 30.0)
     picks = [0]
@@ -58,8 +61,14 @@ def road_osm(
             break
         picks.append(int(nxt))
     picks.append(s_m.size - 1)
+    lon, lat = np.array(lon[picks], dtype=np.float64), np.array(lat[picks], dtype=np.float64)
+    if jitter_m > 0:
+        rng = rng if rng is not None else np.random.default_rng()
+        metres_per_deg = 6_371_000.0 * np.pi / 180.0
+        lat += rng.normal(0.0, jitter_m, lat.size) / metres_per_deg
+        lon += rng.normal(0.0, jitter_m, lon.size) / (metres_per_deg * np.cos(np.radians(lat)))
     kmh = np.round(speed_limit_mps[picks] * 3.6).astype(int)
-    nodes = {k + 1: (float(lon[i]), float(lat[i])) for k, i in enumerate(picks)}
+    nodes = {k + 1: (float(lon[k]), float(lat[k])) for k in range(len(picks))}
     ways: list[tuple[dict[str, str], list[int]]] = []
     start = 0
     for k in range(1, len(picks)):

@@ -72,10 +72,16 @@ class RideOptions:
     """Render the video (off: GPS and truth only, for quick studies)."""
     imu: ImuOptions | None = field(default_factory=ImuOptions)
     """The accelerometer written to ``imu.csv`` (None: the ride has none)."""
+    map_jitter_m: float = 0.25
+    """Position noise of the nodes of a procedural road's ``map.osm``, m (0 … 2): a mapper tracing
+    imagery. OpenStreetMap's Monaco ways scatter about 0.25 m
+    (:func:`~curveguard.road.geometry.node_jitter_m`, ``benchmarks/bench_roads.py``)."""
 
     def __post_init__(self) -> None:
         if not (self.seconds > 0 and self.fps > 0):
             raise InputError("a ride needs a positive length and frame rate")
+        if not 0.0 <= self.map_jitter_m <= 2.0:
+            raise InputError(f"map node jitter {self.map_jitter_m} m is outside 0 … 2 m")
         if not 0.2 <= self.gps_rate_hz <= 20:
             raise InputError(f"the GPS rate must be within 0.2 … 20 Hz, got {self.gps_rate_hz}")
 
@@ -126,7 +132,8 @@ def map_road(
                     f"{map_path}: no drivable route of {min(length_m, 1000.0):.0f} m or more for the ride"
                 ) from None
             want = max(0.75 * want, 1000.0)
-    route = profile_along(net, nodes, ds_m=1.0, dem=dem)
+    # the simulated road is the map's line smoothed as for OSM traced from imagery (0.5 m)
+    route = profile_along(net, nodes, ds_m=1.0, dem=dem, jitter_m=0.5)
     x, y = net.to_xy(route.lon, route.lat)
     scene = RoadScene.from_xy(x, y, route.profile.width_m, z_m=route.elevation_m)
     return SimRoad(route.profile, scene, *net.origin_lonlat)
@@ -198,6 +205,7 @@ def write_gpx(path: Path, fixes: dict[str, FloatArray], start_utc: str = START_U
 
 
 def _ride_toml(opts: RideOptions, seed: int, source: str, imu_pitch_rad: float | None = None) -> str:
+    jitter = f"map_jitter_m = {opts.map_jitter_m}\n" if source == "procedural" else ""
     cam = opts.camera
     return (
         "# Ride configuration (DESIGN §5). Written by curveguard sim ride.\n"
@@ -206,6 +214,7 @@ def _ride_toml(opts: RideOptions, seed: int, source: str, imu_pitch_rad: float |
         f"pitch_deg = {math.degrees(cam.pitch_rad):.4f}\ndistortion = {cam.distortion}\n\n"
         "[time]\n# GPS time = video time + offset, s\noffset_s = 0.0\n\n"
         f'[simulation]\nseed = {seed}\nroad = "{source}"\nstart_utc = "{START_UTC}"\n'
+        + jitter
         + ("" if imu_pitch_rad is None else f"imu_mount_pitch_deg = {math.degrees(imu_pitch_rad):.3f}\n")
     )
 
@@ -382,6 +391,8 @@ def write_ride(
             prof.curvature,
             prof.speed_limit_mps,
             float(road.profile.width_m[0]),
+            jitter_m=opts.map_jitter_m,
+            rng=np.random.default_rng([seed, 2]),  # its own stream: the ride stays that of the seed
         )
     write_gpx(out / "ride.gpx", fixes)
     pitch = None

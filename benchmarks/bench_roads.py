@@ -3,6 +3,13 @@ baseline), grade from a DEM, explicit speed limits on the real Monaco extract, a
 big the network build is.
 
     python benchmarks/bench_roads.py [--seeds 10]
+    python benchmarks/bench_roads.py --node-noise [--seeds 20]
+
+``--node-noise``: the map nodes' noise read from the chains themselves (``node_jitter_m``) on
+country roads drawn with known noise, by the simulator's mapper (a node every 6° of turning, 2–30 m
+apart) and by the tests' OSM-like one (8°, 2–40 m, ± 30 %); what the smoothing it sets does to short
+curves (< 60 m) and long ones, against the fixed 0.5 m of earlier versions; and what it reads on the
+bundled real maps (IGN's Écrins, OpenStreetMap's Monaco), way by way.
 
 Writes benchmarks/results/roads.json and prints Markdown tables (copied into BENCHMARKS.md).
 """
@@ -21,13 +28,18 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from _common import machine, write_result
+from curveguard.params import Vehicle
 from curveguard.road.elevation import bilinear, smoothed_grade
-from curveguard.road.geometry import curvature_three_point, smooth_centreline
+from curveguard.road.geometry import curvature_three_point, node_jitter_m, smooth_centreline
+from curveguard.road.maps import load_map
 from curveguard.road.osm import read_osm
 from curveguard.road.route import profile_along
+from curveguard.sim.mapfile import mapper_picks
+from curveguard.sim.rider import find_curves
 from curveguard.sim.roads import Segment, centreline_xy, osm_like_nodes, random_road, road_from_segments
 
 MONACO = Path(__file__).resolve().parents[1] / "tests" / "data" / "monaco.osm.pbf"
+ECRINS = Path(__file__).resolve().parents[1] / "src" / "curveguard" / "data" / "ecrins" / "roads.geojson"
 
 CASES = {
     "arc R 100 m": ([Segment(100), Segment(200, 1 / 100), Segment(100)], 30.0),
@@ -212,11 +224,108 @@ def scaling(sizes: list[int]) -> list[dict]:
     return rows
 
 
+def drawn_nodes(road, mapper: str, jitter: float, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """The nodes of ``road`` as the simulator's mapper (``sim``) or the OSM-like one (``osm``) draws
+    them, with ``jitter`` metres of noise."""
+    if mapper == "osm":
+        xn, yn, _ = osm_like_nodes(road, rng, jitter_m=jitter)
+        return xn, yn
+    x, y, _ = centreline_xy(road.curvature, float(road.s_m[1] - road.s_m[0]))
+    picks = mapper_picks(road.s_m, road.curvature)
+    return x[picks] + rng.normal(0, jitter, len(picks)), y[picks] + rng.normal(0, jitter, len(picks))
+
+
+def node_noise_case(mapper: str, jitter: float, seeds: int) -> dict:
+    """Per setting: the estimated noise's median and range over ``seeds`` 4 km country roads; the
+    peak curvature of the fit in each curve over the road's, short (< 60 m) and long curves, with the
+    smoothing set for the estimate and for 0.5 m; the 99th percentile of |κ| on straights."""
+    est: list[float] = []
+    peaks: dict[str, dict[str, list[float]]] = {k: {"short": [], "long": []} for k in ("own", "fixed")}
+    straight: dict[str, list[np.ndarray]] = {"own": [], "fixed": []}
+    for seed in range(seeds):
+        road = random_road(4000, seed=seed)
+        xn, yn = drawn_nodes(road, mapper, jitter, np.random.default_rng(seed + 1000))
+        est.append(float(node_jitter_m(xn, yn) or np.nan))
+        x, y, _ = centreline_xy(road.curvature, 1.0)
+        tree = cKDTree(np.c_[x, y])
+        for key, kw in (("own", {}), ("fixed", {"jitter_m": 0.5})):
+            fit = smooth_centreline(xn, yn, ds_m=1.0, **kw)
+            _, j = tree.query(np.c_[fit.x_m, fit.y_m])
+            along = np.full(road.s_m.size, np.nan)
+            along[j] = np.abs(fit.curvature)
+            for c in find_curves(road, Vehicle()):
+                inside = (road.s_m >= c.start_m) & (road.s_m <= c.end_m)
+                kind = "short" if c.end_m - c.start_m < 60 else "long"
+                peaks[key][kind].append(float(np.nanmax(along[inside]) / abs(c.peak_curvature)))
+            straight[key].append(np.abs(fit.curvature[np.abs(road.curvature[j]) < 1e-3]))
+    row: dict = {"mapper": mapper, "jitter_m": jitter, "estimate_median_m": float(np.nanmedian(est)),
+                 "estimate_range_m": [float(np.nanmin(est)), float(np.nanmax(est))]}  # fmt: skip
+    for key in ("own", "fixed"):
+        for kind in ("short", "long"):
+            row[f"{kind}_{key}"] = [float(q) for q in np.percentile(peaks[key][kind], [10, 50, 90])]
+            row[f"{kind}_curves"] = len(peaks[key][kind])
+        row[f"straight_p99_{key}"] = float(np.percentile(np.concatenate(straight[key]), 99))
+    return row
+
+
+def real_map_noise(path: Path) -> dict:
+    """The noise read from each way of a real map with enough nodes to tell (quartiles)."""
+    net = load_map(path)
+    est = []
+    for wi in range(len(net.ways)):
+        segs = np.nonzero((net.seg_way == wi) & net.seg_forward)[0]
+        if segs.size < 12 or not np.all(net.seg_from[segs[1:]] == net.seg_to[segs[:-1]]):
+            continue  # too short, or not one chain in node order
+        chain = np.r_[net.seg_from[segs], net.seg_to[segs[-1:]]]
+        e = node_jitter_m(net.x_m[chain], net.y_m[chain])
+        if e is not None:
+            est.append(e)
+    return {
+        "map": path.name,
+        "ways": len(est),
+        "quartiles_m": [float(q) for q in np.percentile(est, [25, 50, 75])],
+    }
+
+
+def node_noise(seeds: int) -> None:
+    rows = [node_noise_case(m, j, seeds) for m in ("sim", "osm") for j in (0.0, 0.1, 0.25, 0.5, 1.0)]
+    maps = [real_map_noise(ECRINS), real_map_noise(MONACO)]
+    path = write_result(
+        "roads_node_noise", {"machine": machine(), "seeds": seeds, "rows": rows, "maps": maps}
+    )
+    print(f"machine: {machine()}\n")
+    print("| mapper | node noise | read from the nodes (median, range) | short curves' peak, own · 0.5 m | "
+          "long curves' peak, own · 0.5 m | straights' p99 abs(κ), own · 0.5 m |")  # fmt: skip
+    print("| --- | ---: | ---: | ---: | ---: | ---: |")
+
+    def q(v: list[float]) -> str:
+        return f"{v[1]:.2f} ({v[0]:.2f}–{v[2]:.2f})"
+
+    for r in rows:
+        lo, hi = r["estimate_range_m"]
+        print(
+            f"| {r['mapper']} | {r['jitter_m']:.2f} m | {r['estimate_median_m']:.2f} ({lo:.2f}–{hi:.2f}) | "
+            f"{q(r['short_own'])} · {q(r['short_fixed'])} | {q(r['long_own'])} · {q(r['long_fixed'])} | "
+            f"{r['straight_p99_own']:.4f} · {r['straight_p99_fixed']:.4f} |"
+        )
+    print(
+        f"\n({rows[0]['short_curves']} short and {rows[0]['long_curves']} long curves; peaks: median (10th–90th percentile))"
+    )
+    for m in maps:
+        a, b, c = m["quartiles_m"]
+        print(f"{m['map']}: {m['ways']} ways, node noise read {b:.2f} m (quartiles {a:.2f}–{c:.2f})")
+    print(f"\nwritten to {path}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=10)
     ap.add_argument("--scaling", action="store_true", help="only the build-scaling study on synthetic cities")
+    ap.add_argument("--node-noise", action="store_true", help="only the node-noise study")
     args = ap.parse_args()
+    if args.node_noise:
+        node_noise(args.seeds)
+        return
     if args.scaling:
         print("| grid | nodes | segments | build (s) | nodes/s | peak memory (MB) | KB per node |")
         print("| --- | ---: | ---: | ---: | ---: | ---: | ---: |")

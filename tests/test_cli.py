@@ -65,6 +65,7 @@ def test_profile_writes_the_contract_csv(tmp_path):
     assert max(abs(float(r[3])) for r in rows) > 0.05  # the hairpin
     assert {round(float(r[6]) * 3.6) for r in rows} == {50}
     assert "grade from flat" in res.stdout
+    assert "node noise 0." in res.stdout  # OpenStreetMap's Monaco: read from the route's nodes
     assert png.stat().st_size > 10_000
 
 

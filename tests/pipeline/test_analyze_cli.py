@@ -43,7 +43,9 @@ def test_analyze_writes_the_timeline_and_report(ride: Path) -> None:
     ok = np.asarray(table["gps_valid"])
     assert ok[-40:].all() and np.all(np.diff(s[ok]) > -1.0)
     assert (out / "report.html").stat().st_size > 20_000
-    assert "accelerometer: imu.csv" in (out / "report.html").read_text()  # the simulated ride has one
+    html = (out / "report.html").read_text()
+    assert "accelerometer: imu.csv" in html  # the simulated ride has one
+    assert "curvature smoothed for 0.50 m" in html  # 6 nodes on its route: too few to read their own
     assert (out / "overlay.mp4").stat().st_size > 10_000
     assert (out / "timeline.csv").read_text().startswith('"time"')
 

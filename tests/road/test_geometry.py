@@ -5,7 +5,13 @@ import pytest
 from scipy.spatial import cKDTree
 
 from curveguard.errors import RoadProfileError
-from curveguard.road.geometry import curvature_three_point, drop_close_nodes, smooth_centreline
+from curveguard.road.geometry import (
+    JITTER_RANGE_M,
+    curvature_three_point,
+    drop_close_nodes,
+    node_jitter_m,
+    smooth_centreline,
+)
 from curveguard.sim.roads import Segment, centreline_xy, osm_like_nodes, random_road, road_from_segments
 
 
@@ -86,3 +92,40 @@ def test_too_short_or_broken_lines_are_refused():
         smooth_centreline([0, 0.5], [0, 0])
     with pytest.raises(RoadProfileError, match="non-finite"):
         smooth_centreline([0, np.nan, 2], [0, 0, 0])
+
+
+@pytest.mark.parametrize(("jitter", "rel"), [(0.1, 0.6), (0.25, 0.25), (0.5, 0.25), (1.0, 0.25)])
+def test_node_jitter_is_read_from_the_chain(jitter, rel):
+    # country roads drawn as a mapper draws them, with known noise: the median over roads within 25 %
+    # (at 0.1 m the estimate runs high: within 60 %)
+    roads = [(random_road(3000, seed=s), np.random.default_rng(s)) for s in range(5)]
+    nodes = [osm_like_nodes(road, rng, jitter_m=jitter) for road, rng in roads]
+    estimates = [node_jitter_m(xn, yn) for xn, yn, _ in nodes]
+    assert np.median(estimates) == pytest.approx(jitter, rel=rel)
+
+
+def test_exact_nodes_show_next_to_no_jitter():
+    for seed in range(3):
+        xn, yn, _ = osm_like_nodes(random_road(3000, seed=seed), np.random.default_rng(seed), jitter_m=0.0)
+        assert node_jitter_m(xn, yn) < 0.15
+        # the smoothing is set for the floor, not for the estimate
+        assert smooth_centreline(xn, yn).jitter_m == JITTER_RANGE_M[0]
+
+
+def test_a_short_curve_on_a_precise_map_keeps_its_curvature():
+    # a 45 m curve of radius 75 m: smoothed for 0.5 m of noise that its nodes do not have, it comes
+    # out at three quarters of its curvature; smoothed for the chain's own, within 15 %
+    road = road_from_segments([Segment(200), Segment(45, 1 / 75), Segment(200)], ds_m=0.5, ramp_m=10)
+    own, assumed = [], []
+    for seed in range(3):
+        xn, yn, _ = osm_like_nodes(road, np.random.default_rng(seed), jitter_m=0.05)
+        own.append(np.abs(smooth_centreline(xn, yn).curvature).max() * 75)
+        assumed.append(np.abs(smooth_centreline(xn, yn, jitter_m=0.5).curvature).max() * 75)
+    assert max(assumed) < 0.8
+    assert np.mean(own) == pytest.approx(1.0, abs=0.15)
+
+
+def test_a_chain_too_short_to_judge_is_smoothed_as_before():
+    x = np.array([0.0, 30.0, 60.0, 90.0, 120.0, 150.0])
+    assert node_jitter_m(x, np.zeros(6)) is None
+    assert smooth_centreline(x, np.zeros(6)).jitter_m == 0.5

@@ -88,3 +88,20 @@ def test_the_accelerometer_reads_back_and_measures_the_rides_acceleration(ride: 
     resid = track.forward_mps2 - a - GRAVITY_MPS2 * np.sin(np.arctan(grade))
     assert resid.mean() == pytest.approx(GRAVITY_MPS2 * math.sin(pitch), abs=0.15)
     assert resid.std() == pytest.approx(1.0, abs=0.15)
+
+
+def test_the_map_is_drawn_with_its_node_noise_and_the_ride_stays_that_of_the_seed(tmp_path: Path) -> None:
+    import tomllib
+
+    exact, noisy = tmp_path / "a", tmp_path / "b"
+    write_ride(exact, RideOptions(seconds=60.0, video=False, map_jitter_m=0.0), 3, progress=False)
+    write_ride(noisy, RideOptions(seconds=60.0, video=False, map_jitter_m=0.5), 3, progress=False)
+    assert (exact / "ride.gpx").read_bytes() == (noisy / "ride.gpx").read_bytes()
+    a, b = load_map(exact / "map.osm"), load_map(noisy / "map.osm")
+    assert a.lon.size == b.lon.size > 30
+    metres_lat = (b.lat - a.lat) * 111_195
+    metres_lon = (b.lon - a.lon) * 111_195 * np.cos(np.radians(a.lat))
+    assert np.std(np.r_[metres_lat, metres_lon]) == pytest.approx(0.5, rel=0.2)
+    assert tomllib.loads((noisy / "ride.toml").read_text())["simulation"]["map_jitter_m"] == 0.5
+    with pytest.raises(InputError, match="jitter"):
+        RideOptions(map_jitter_m=3.0)

@@ -94,27 +94,27 @@ DEFAULT_JITTER_M = 0.5
 """Node jitter assumed where a chain is too short to show its own, m (OSM traced from imagery)."""
 JITTER_RANGE_M = (0.1, 2.0)
 """Bounds on an estimated node jitter, m: no map is trusted to better than 0.1 m between nodes."""
-_JITTER_MIN_NODES = 12
-_PROBES = 4
+_JITTER_MIN_NODES = 8
 
 
 def node_jitter_m(x: ArrayLike, y: ArrayLike) -> float | None:
-    """The position noise σ of a node chain's nodes, m, read from the chain itself; None for a chain
-    of fewer than 12 nodes (after dropping near-duplicates).
+    """The position noise σ of a node chain's nodes (per coordinate), m, read from the chain itself;
+    None where fewer than 8 nodes (after dropping near-duplicates) can be judged.
 
-    The chain is fitted with smoothing splines whose local smoothing length is half the local node
-    spacing: light enough to follow every curve a mapper draws (a cubic spline's bias on a curve
-    of radius R smoothed over h is about h⁴/R³, millimetres here), heavy enough to leave a share
-    of the noise in the residuals. The smoother is linear, so the residual of noise alone is
-    (I − H)ε; fitting standard normal probes at the same nodes gives its scale per metre of σ. The
-    estimate is the median absolute residual across the fit over the probes' median absolute
-    residual (medians, so that the few nodes where the curvature jumps do not count). On chains
-    drawn as a mapper draws them (``benchmarks/bench_roads.py``) it gives 0.02–0.07 m for exact
-    nodes and, with the sampling error of a median (± 20 % for 180 nodes), σ from 0.1 to 1 m.
+    Each interior node is predicted from its four neighbours (two each side) by the cubic through
+    them, in the frame of the chord between its next neighbours: across the chord, the cubic's value
+    at the node is Σ cₖvₖ with Lagrange weights cₖ. On a smooth road the prediction misses an exact
+    node by the fourth derivative of the line times Δ⁴/24, millimetres at a mapper's spacing; with
+    noise σ on every node it misses by σ·√(1 + Σcₖ²). The estimate is the median of those misses,
+    each scaled by its √(1 + Σcₖ²), over 0.6745 (the median absolute value of a unit normal): a
+    median, so that the few nodes where the curvature jumps (a curve's ends) do not count. Nodes
+    whose neighbours do not run in order along the chord (a sparse hairpin) are left out. On chains
+    drawn as a mapper draws them (``benchmarks/bench_roads.py``) it gives about 0.01–0.05 m for
+    exact nodes and σ within the sampling error of a median for σ from 0.1 to 1 m.
 
     >>> t = np.linspace(0.0, 3.0, 181)
     >>> x, y = 300.0 * np.cos(t), 300.0 * np.sin(t)  # an exact arc of radius 300 m, 5 m a node
-    >>> bool(node_jitter_m(x, y) < 0.01)
+    >>> bool(node_jitter_m(x, y) < 0.001)
     True
     >>> rng = np.random.default_rng(1)
     >>> round(node_jitter_m(x + rng.normal(0, 0.5, 181), y + rng.normal(0, 0.5, 181)), 1)
@@ -125,21 +125,27 @@ def node_jitter_m(x: ArrayLike, y: ArrayLike) -> float | None:
     x, y = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
     keep = drop_close_nodes(x, y, min_gap_m=1.0)
     x, y = x[keep], y[keep]
-    if x.size < _JITTER_MIN_NODES:
+    if x.size < _JITTER_MIN_NODES + 4:
         return None
-    t = chord_length(x, y)
-    local = _local_spacing(t)
-    # Silverman's local smoothing length (λ/(w·density))^¼ with λ = 1 and w = 1/(c⁴Δ³) is c·Δ
-    weights = 1.0 / ((0.5**4) * local**3)
-    fx = make_smoothing_spline(t, x, w=weights, lam=1.0)
-    fy = make_smoothing_spline(t, y, w=weights, lam=1.0)
-    dx, dy = fx(t, 1), fy(t, 1)
-    norm = np.maximum(np.hypot(dx, dy), 1e-12)
-    across = ((y - fy(t)) * dx - (x - fx(t)) * dy) / norm
-    rng = np.random.default_rng(0)
-    probes = rng.standard_normal((_PROBES, t.size))
-    unit = np.concatenate([e - make_smoothing_spline(t, e, w=weights, lam=1.0)(t) for e in probes])
-    return float(np.median(np.abs(across[2:-2])) / np.median(np.abs(unit)))
+    i = np.arange(2, x.size - 2)
+    ex, ey = x[i + 1] - x[i - 1], y[i + 1] - y[i - 1]
+    norm = np.hypot(ex, ey)
+    ex, ey = ex / norm, ey / norm
+    nb = np.stack([i - 2, i - 1, i + 1, i + 2], axis=1)
+    dx, dy = x[nb] - x[i, None], y[nb] - y[i, None]
+    u = dx * ex[:, None] + dy * ey[:, None]  # along the chord, from the node
+    v = dy * ex[:, None] - dx * ey[:, None]  # across it
+    ordered = np.all(np.diff(u, axis=1) > 0.1, axis=1) & (u[:, 1] < 0) & (u[:, 2] > 0)
+    u, v = u[ordered], v[ordered]
+    if u.shape[0] < _JITTER_MIN_NODES:
+        return None
+    weights = np.ones_like(u)
+    for a in range(4):  # Lagrange weights of the cubic through the four neighbours, at u = 0
+        for b in range(4):
+            if a != b:
+                weights[:, a] *= -u[:, b] / (u[:, a] - u[:, b])
+    miss = np.abs(np.sum(weights * v, axis=1)) / np.sqrt(1.0 + np.sum(weights**2, axis=1))
+    return float(np.median(miss) / 0.6745)
 
 
 def _local_spacing(t: FloatArray) -> FloatArray:

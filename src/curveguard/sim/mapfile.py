@@ -36,6 +36,28 @@ def write_osm_xml(
     return Path(path)
 
 
+def mapper_picks(
+    s_m: NDArray[np.float64], curvature: NDArray[np.float64], degrees_per_node: float = 6.0
+) -> list[int]:
+    """Indices of the stations ``s_m`` (m) where a mapper puts a node: one every ``degrees_per_node``
+    of turning at the curvature (1/m) there, 2–30 m apart, and the two ends.
+
+    >>> s = np.arange(0.0, 101.0)
+    >>> mapper_picks(s, np.zeros(101))  # a straight: every 30 m
+    [0, 30, 60, 90, 100]
+    """
+    radius = 1.0 / np.maximum(np.abs(curvature), 1e-9)
+    spacing = np.clip(np.radians(degrees_per_node) * radius, 2.0, 30.0)
+    picks = [0]
+    while True:
+        nxt = int(np.searchsorted(s_m, s_m[picks[-1]] + spacing[picks[-1]]))
+        if nxt >= s_m.size - 1:
+            break
+        picks.append(nxt)
+    picks.append(s_m.size - 1)
+    return picks
+
+
 def road_osm(
     path: str | Path,
     lon: NDArray[np.float64],
@@ -52,15 +74,7 @@ def road_osm(
     apart), each displaced by Gaussian noise of ``jitter_m`` metres (drawn from ``rng``), a new way
     wherever the speed limit changes (``maxspeed`` in km/h), ``highway=secondary``, ``lanes=2`` and
     ``width`` = two lanes."""
-    radius = 1.0 / np.maximum(np.abs(curvature), 1e-9)
-    spacing = np.clip(np.radians(degrees_per_node) * radius, 2.0, 30.0)
-    picks = [0]
-    while True:
-        nxt = np.searchsorted(s_m, s_m[picks[-1]] + spacing[picks[-1]])
-        if nxt >= s_m.size - 1:
-            break
-        picks.append(int(nxt))
-    picks.append(s_m.size - 1)
+    picks = mapper_picks(s_m, curvature, degrees_per_node)
     lon, lat = np.array(lon[picks], dtype=np.float64), np.array(lat[picks], dtype=np.float64)
     if jitter_m > 0:
         rng = rng if rng is not None else np.random.default_rng()

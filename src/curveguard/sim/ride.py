@@ -132,8 +132,7 @@ def map_road(
                     f"{map_path}: no drivable route of {min(length_m, 1000.0):.0f} m or more for the ride"
                 ) from None
             want = max(0.75 * want, 1000.0)
-    # the simulated road is the map's line smoothed as for OSM traced from imagery (0.5 m)
-    route = profile_along(net, nodes, ds_m=1.0, dem=dem, jitter_m=0.5)
+    route = profile_along(net, nodes, ds_m=1.0, dem=dem)
     x, y = net.to_xy(route.lon, route.lat)
     scene = RoadScene.from_xy(x, y, route.profile.width_m, z_m=route.elevation_m)
     return SimRoad(route.profile, scene, *net.origin_lonlat)

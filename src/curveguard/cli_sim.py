@@ -84,6 +84,9 @@ def ride_cmd(
     ] = 0.5,
     no_video: Annotated[bool, typer.Option("--no-video", help="Write GPS and truth only.")] = False,
     no_imu: Annotated[bool, typer.Option("--no-imu", help="Write no accelerometer (imu.csv).")] = False,
+    map_jitter: Annotated[
+        float, typer.Option("--map-jitter-m", help="Position noise of a procedural map's nodes, m (0 … 2).")
+    ] = 0.25,
 ) -> None:
     """Simulate a ride: video.mp4, ride.gpx, imu.csv, ride.toml, map.osm (procedural road),
     truth.parquet and curves.parquet."""
@@ -102,6 +105,7 @@ def ride_cmd(
         rider=RiderStyle(danger_share=danger_share, late_brake_share=late_brake_share),
         video=not no_video,
         imu=None if no_imu else ImuOptions(),
+        map_jitter_m=map_jitter,
     )
     summary = write_ride(out_dir, opts, seed, map_path=map_path, dem_path=dem)
     out.print(

@@ -151,13 +151,31 @@ def analyze_ride(
     timings["profile"] += time.perf_counter() - t0
     offset, how = time_offset_s(ride, info.creation_utc, trace.utc0)
     notes.append(f"video–GPS offset {offset:+.2f} s ({how})")
+    from curveguard.sources.imu import read_imu_csv, window_means
+
     imu_t, imu_mean, imu_n = np.zeros(0), np.zeros(0), np.zeros(0, np.int64)
     if ride.imu is not None and options.use_imu:
-        from curveguard.sources.imu import read_imu_csv, window_means
-
         imu = read_imu_csv(ride.imu).on_video_clock(trace.utc0, offset)
         imu_t, imu_mean, imu_n = window_means(imu.time_s, imu.forward_mps2, 1.0 / options.rate_hz)
         notes.append(f"accelerometer: {ride.imu.name}, {imu.time_s.size} samples at {imu.rate_hz:.0f} Hz")
+    elif trace.imu is not None and trace.imu.accel.shape[0] and options.use_imu:
+        from curveguard.errors import ImuError
+        from curveguard.sources.mounting import camera_accelerometer
+
+        try:  # a GoPro's ACCL, in camera axes: its forward axis found against the GPS speed
+            camera, mounting = camera_accelerometer(trace)
+        except ImuError as exc:
+            notes.append(f"camera accelerometer not used: {exc}")
+        else:
+            imu_t, imu_mean, imu_n = window_means(
+                camera.time_s - offset, camera.forward_mps2, 1.0 / options.rate_hz
+            )
+            axis = ", ".join(f"{v:+.2f}" for v in mounting.forward)
+            notes.append(
+                f"accelerometer: the camera's ({trace.source}), {camera.time_s.size} samples at "
+                f"{camera.rate_hz:.0f} Hz; forward axis ({axis}) in its axes, found against the GPS "
+                f"speed (correlation {mounting.correlation:.2f}, gain {mounting.gain:.2f})"
+            )
     if perception is None:
         from curveguard.perception.infer import Perception
 

@@ -28,7 +28,8 @@ SEMICIRCLE_DEG = 180.0 / 2**31
 
 @dataclass(frozen=True)
 class ImuSamples:
-    """Accelerometer (m/s²) and gyro (rad/s) samples in the camera's axes, times in s like the trace."""
+    """Accelerometer (m/s²) and gyro (rad/s) samples in the camera's axes, times in s like the trace
+    (since its first fix)."""
 
     accel_time_s: FloatArray
     accel: FloatArray
@@ -110,8 +111,15 @@ def _trace(
         fix=np.full(n, -1, np.int8) if fix is None else np.asarray(fix, dtype=np.int8),
         utc0=(utc0 + dt.timedelta(seconds=float(t[0]))) if utc0 is not None else None,
         source=source,
-        imu=imu,
+        imu=_shifted(imu, float(t[0])),
     )
+
+
+def _shifted(imu: ImuSamples | None, t0: float) -> ImuSamples | None:
+    """The IMU samples on the trace's clock (seconds since its first fix)."""
+    if imu is None or t0 == 0.0:
+        return imu
+    return ImuSamples(imu.accel_time_s - t0, imu.accel, imu.gyro_time_s - t0, imu.gyro)
 
 
 def _utc_seconds(stamps: list[dt.datetime]) -> tuple[list[float], dt.datetime]:

@@ -64,8 +64,9 @@ def test_profile_writes_the_contract_csv(tmp_path):
     assert s[0] == 0.0 and all(b - a == 1.0 for a, b in itertools.pairwise(s))
     assert max(abs(float(r[3])) for r in rows) > 0.05  # the hairpin
     assert {round(float(r[6]) * 3.6) for r in rows} == {50}
-    assert "grade from flat" in res.stdout
-    assert "node noise 0." in res.stdout  # OpenStreetMap's Monaco: read from the route's nodes
+    said = " ".join(res.stdout.split())  # as printed, wrapped to the terminal
+    assert "grade from flat" in said
+    assert "node noise 0." in said  # OpenStreetMap's Monaco: read from the route's nodes
     assert png.stat().st_size > 10_000
 
 
@@ -158,7 +159,7 @@ def test_profile_along_a_gps_track_takes_its_altitude(tmp_path):
     out = tmp_path / "p.csv"
     res = run_cli("profile", "--map", str(DATA / "monaco.osm.pbf"), "--gps", str(track), "--out", str(out))
     assert res.returncode == 0, res.stderr
-    assert "grade from gps" in res.stdout
+    assert "grade from gps" in " ".join(res.stdout.split())  # as printed, wrapped to the terminal
     with out.open() as fh:
         grade = np.array([float(r["grade"]) for r in csv.DictReader(fh)])
     assert np.median(grade) == pytest.approx(0.05, abs=0.005)

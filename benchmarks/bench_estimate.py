@@ -9,10 +9,13 @@ acceleration error, and the RMS speed error in tight bends (|κ| > 1/50 m⁻¹),
 that is too low makes the plan's steady-turn yaw rate g·tan φ/u too high.
 
 A fourth field of a setting fuses the ride's accelerometer (``imu.csv``, means over each 0.1 s, as
-``analyze`` feeds it) with that error per sample, m/s² (0 or absent: GPS alone).
+``analyze`` feeds it) with that error per sample, m/s² (0 or absent: GPS alone). ``--camera-imu``
+turns the sensor's three axes by a random rotation per ride, as a camera's accelerometer (a GoPro's)
+would read them, and finds the forward axis against the GPS speed as ``analyze`` does
+(``sources/mounting.py``); it prints the found axis's angle to the sensor's own per ride.
 
     python benchmarks/bench_estimate.py [--rides 6] [--seconds 120] [--gps-hz 1] [--seed-offset 0]
-        [--settings 0.3:inf,10:1.5,10:1.5:0.5:1]
+        [--settings 0.3:inf,10:1.5,10:1.5:0.5:1] [--camera-imu]
         (jerk PSD (m/s³)²/Hz : acceleration τ s [: speed σ m/s [: accelerometer σ m/s²]])
 """
 
@@ -33,8 +36,30 @@ from curveguard.pipeline.stream import RideStream, SensorFeed, StreamOptions, li
 from curveguard.sources.imu import read_imu_csv, window_means
 
 
+def camera_forward(imu_csv: Path, trace: object, seed: int) -> tuple[np.ndarray, np.ndarray, float]:
+    """The ride's sensor turned by a random rotation (seeded by ``seed``), its forward axis found
+    against the trace's GPS speed: sample times, forward specific force, and the found axis's angle
+    to the sensor's x axis, degrees."""
+    from scipy.spatial.transform import Rotation
+
+    from curveguard.sources.mounting import calibrate_forward
+
+    table = np.loadtxt(imu_csv, delimiter=",", skiprows=1)
+    turn = Rotation.random(random_state=seed)
+    camera = turn.apply(table[:, 1:4])
+    m = calibrate_forward(table[:, 0], camera, trace.time_s, trace.speed_mps)  # type: ignore[attr-defined]
+    angle = float(np.degrees(np.arccos(np.clip(m.forward @ turn.apply([1.0, 0.0, 0.0]), -1.0, 1.0))))
+    return table[:, 0], m.forward_mps2(camera), angle
+
+
 def ride_errors(
-    name: str, seed: int, seconds: float, gps_hz: float, settings: list[tuple[float, ...]], planner: object
+    name: str,
+    seed: int,
+    seconds: float,
+    gps_hz: float,
+    settings: list[tuple[float, ...]],
+    planner: object,
+    camera_imu: bool = False,
 ) -> dict[tuple[float, ...], dict[str, np.ndarray]]:
     import pyarrow.parquet as pq
 
@@ -45,7 +70,14 @@ def ride_errors(
         net, trace, route = matched_route(Path(tmp), map_path, dem_path)
         truth = pq.read_table(Path(tmp) / "truth.parquet").to_pydict()
         imu = read_imu_csv(Path(tmp) / "imu.csv")
-    imu_t, imu_mean, imu_n = window_means(imu.time_s, imu.forward_mps2, 0.1)
+        imu_time, imu_forward = imu.time_s, imu.forward_mps2
+        if camera_imu:
+            imu_time, imu_forward, angle = camera_forward(Path(tmp) / "imu.csv", trace, seed)
+            print(
+                f"{name} ride {seed}: the camera's forward axis found {angle:.1f}° off the sensor's",
+                flush=True,
+            )
+    imu_t, imu_mean, imu_n = window_means(imu_time, imu_forward, 0.1)
     t_all = np.asarray(truth["time"])
     frames = np.arange(0, t_all.size, 3)  # 30 fps truth → 10 Hz
     frames = frames[t_all[frames] <= seconds]
@@ -86,18 +118,23 @@ def main() -> None:
     ap.add_argument("--gps-hz", type=float, default=1.0)
     ap.add_argument("--seed-offset", type=int, default=0, help="Another set of rides (a check set: e.g. 50).")
     ap.add_argument("--settings", default="0.3:inf,1:inf,3:inf,0.3:1.5,1:1.5,1:0.7")
+    ap.add_argument(
+        "--camera-imu", action="store_true", help="The sensor turned as a camera's; axis calibrated."
+    )
     ap.add_argument("--out", default="estimate")
     args = ap.parse_args()
     settings = [tuple(float(v) for v in x.split(":")) for x in args.settings.split(",")]
     planner = live_planner()  # built once; the filter alone is measured, nothing is planned
     result: dict[str, object] = {
         "machine": machine(), "gps_hz": args.gps_hz, "rides": args.rides, "seconds": args.seconds,
-        "seed_offset": args.seed_offset, "sets": {},
+        "seed_offset": args.seed_offset, "camera_imu": args.camera_imu, "sets": {},
     }  # fmt: skip
     for name in args.sets.split(","):
         per: dict[tuple[float, ...], list[dict[str, np.ndarray]]] = {s: [] for s in settings}
         for seed in range(args.seed_offset, args.seed_offset + args.rides):
-            for key, rows in ride_errors(name, seed, args.seconds, args.gps_hz, settings, planner).items():
+            for key, rows in ride_errors(
+                name, seed, args.seconds, args.gps_hz, settings, planner, args.camera_imu
+            ).items():
                 per[key].append(rows)
         table = []
         print(f"== {name}, GPS {args.gps_hz:g} Hz, {args.rides} rides × {args.seconds:g} s")

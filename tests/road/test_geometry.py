@@ -129,3 +129,10 @@ def test_a_chain_too_short_to_judge_is_smoothed_as_before():
     x = np.array([0.0, 30.0, 60.0, 90.0, 120.0, 150.0])
     assert node_jitter_m(x, np.zeros(6)) is None
     assert smooth_centreline(x, np.zeros(6)).jitter_m == 0.5
+
+
+def test_a_chain_that_doubles_back_is_judged_without_a_warning():
+    # out and back along the same nodes (a route turning on a dead end): neighbours coincide
+    x = np.r_[np.arange(0.0, 200.0, 10.0), np.arange(190.0, -10.0, -10.0)[1:]]
+    y = np.r_[np.zeros(20), np.full(19, 0.0)]
+    assert node_jitter_m(x, y) is not None

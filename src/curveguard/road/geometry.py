@@ -130,12 +130,13 @@ def node_jitter_m(x: ArrayLike, y: ArrayLike) -> float | None:
     i = np.arange(2, x.size - 2)
     ex, ey = x[i + 1] - x[i - 1], y[i + 1] - y[i - 1]
     norm = np.hypot(ex, ey)
-    ex, ey = ex / norm, ey / norm
+    apart = norm > 0.5  # a chain that doubles back can bring a node's neighbours together
+    ex, ey = ex / np.maximum(norm, 1e-9), ey / np.maximum(norm, 1e-9)
     nb = np.stack([i - 2, i - 1, i + 1, i + 2], axis=1)
     dx, dy = x[nb] - x[i, None], y[nb] - y[i, None]
     u = dx * ex[:, None] + dy * ey[:, None]  # along the chord, from the node
     v = dy * ex[:, None] - dx * ey[:, None]  # across it
-    ordered = np.all(np.diff(u, axis=1) > 0.1, axis=1) & (u[:, 1] < 0) & (u[:, 2] > 0)
+    ordered = apart & np.all(np.diff(u, axis=1) > 0.1, axis=1) & (u[:, 1] < 0) & (u[:, 2] > 0)
     u, v = u[ordered], v[ordered]
     if u.shape[0] < _JITTER_MIN_NODES:
         return None

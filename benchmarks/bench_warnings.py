@@ -16,6 +16,7 @@ offline from the logged plans with the default policy.
         [--accel-weight 0.1] [--time-weight 1] [--jerk-yaw-weight 1] [--horizon-m 300]
         [--no-slope] [--no-lane-limits]   (studies)
         [--plan-period 0.2] [--gps-hz 1] [--steady-lean] [--true-fixes] [--true-state] [--act-within-s 6]
+        [--act-on-acceleration]
         [--late-brake-share 0.5] [--accel-change-s 0.3]   (the simulated rider)
         [--no-imu] [--route-jitter-m 0.5] [--map-jitter-m 0.25]   (the sensors and the map)
 """
@@ -95,6 +96,8 @@ class Variant:
     ``analyze`` does; 0.5: every route alike, as in earlier versions). Oracle perception only."""
     map_jitter_m: float = 0.25
     """Noise of the procedural rides' map nodes, m (0: exact nodes, as in earlier versions)."""
+    act_on_acceleration: bool = StreamOptions().act_on_acceleration
+    """Count an accelerating rider's acceleration in the time to act (as earlier versions did)."""
 
 
 def ride_options(seconds: float, v: Variant | None = None, video: bool = False) -> Any:
@@ -156,7 +159,10 @@ def oracle_results(
     stream = RideStream(
         route, net.to_xy, live_planner(slope=v.slope, roll_lane_limits=v.lane_limits),
         weights=CostWeights(time=v.time_weight, accel=v.accel_weight, jerk_yaw=v.jerk_yaw_weight),
-        options=StreamOptions(horizon_m=v.horizon_m, plan_period_s=v.plan_period_s, act_within_s=v.act_within_s),
+        options=StreamOptions(
+            horizon_m=v.horizon_m, plan_period_s=v.plan_period_s, act_within_s=v.act_within_s,
+            act_on_acceleration=v.act_on_acceleration,
+        ),
     )  # fmt: skip
     truth = pq.read_table(ride / "truth.parquet").to_pydict()
     t_all = np.asarray(truth["time"])
@@ -315,7 +321,8 @@ def relevel(
     the logged plans, with the default jerk thresholds and policy otherwise; frames not judged stay
     unknown. Where ``gate`` (per frame) is false, a plan's danger by the jerk rule counts as caution
     (plans forced to danger stay danger); without one, the live path's time to act
-    (``options.act_within_s`` against the logged ``t_over``). ``thresholds`` (``WarningThresholds``)
+    (``options.act_within_s`` against the logged ``t_over_coast``, or ``t_over`` with
+    ``options.act_on_acceleration``). ``thresholds`` (``WarningThresholds``)
     replaces the default jerk thresholds."""
     from curveguard.params import WarningThresholds
 
@@ -323,7 +330,8 @@ def relevel(
     policy = options.policy if refractory_s is None else replace(options.policy, refractory_s=refractory_s)
     state = WarningState(policy)
     shown, last = [], Level.SAFE
-    gates = rec["t_over"] <= options.act_within_s if gate is None else gate
+    t_act = rec["t_over"] if options.act_on_acceleration or "t_over_coast" not in rec else rec["t_over_coast"]
+    gates = t_act <= options.act_within_s if gate is None else gate
     for t, u, raw0, j, forced, cut, held, a, ok in zip(
         rec["time"], rec["speed"], rec["raw"], rec["jerk"], rec["forced"], rec["cut"], rec["held"],
         rec["min_accel"], gates,
@@ -460,6 +468,10 @@ def main() -> None:
     ap.add_argument(
         "--true-fixes", action="store_true", help="The ride's true position and speed at 30 Hz for its GPS."
     )
+    ap.add_argument(
+        "--act-on-acceleration", action="store_true",
+        help="Count an accelerating rider's acceleration in the time to act (earlier versions).",
+    )  # fmt: skip
     ap.add_argument("--no-imu", action="store_true", help="GPS alone: the rides' accelerometer not fused.")
     ap.add_argument(
         "--route-jitter-m", type=float, default=None,
@@ -477,7 +489,10 @@ def main() -> None:
         args.late_brake_share, args.accel_change_s, args.true_fixes, args.act_within_s, args.true_state,
         not args.no_imu, args.route_jitter_m, args.map_jitter_m,
     )  # fmt: skip
-    options = StreamOptions(act_within_s=variant.act_within_s)
+    variant = replace(variant, act_on_acceleration=args.act_on_acceleration)
+    options = StreamOptions(
+        act_within_s=variant.act_within_s, act_on_acceleration=variant.act_on_acceleration
+    )
     result: dict[str, object] = {
         "machine": machine(), "rides_per_set": args.rides, "seconds": args.seconds,
         "seed_offset": args.seed_offset, "perception": args.perception, "variant": asdict(variant),

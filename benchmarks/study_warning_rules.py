@@ -9,9 +9,11 @@ policy and is scored against the same curve truth, so the rows differ by the rul
   (the live path's rule before ``act_within_s``);
 - ``act within T s``: the jerk rule where keeping his present acceleration would take the rider
   beyond a curve's grip speed √(a_y,max/|κ|) within T seconds (the ``t_over`` feature,
-  :func:`curveguard.planning.warning.time_to_overspeed_s`); else caution. T = 6 s is the default;
+  :func:`curveguard.planning.warning.time_to_overspeed_s`); else caution (the default before
+  2026-12-14, with T = 6 s);
 - ``act within T s, no acceleration``: the same with the rider's acceleration taken as at most 0
-  (``t_over_coast``): a rider accelerating towards a curve is not assumed to go on accelerating;
+  (``t_over_coast``): a rider accelerating towards a curve is not assumed to go on accelerating.
+  T = 6 s is the default;
 - ``brake at b m/s² within T s``: the jerk rule where the rider may keep his acceleration (or, "no
   acceleration", that at most 0) for no more than T seconds before he must brake at b to stay
   within every grip speed ahead (``t_brake*``, :func:`curveguard.planning.warning.time_to_brake_s`);
@@ -161,14 +163,16 @@ def rules(options: StreamOptions, coast: bool = True, brake: bool = True) -> dic
         "brake floor 0.5 m/s² (the previous default)": lambda r: (0.5, None, always(r)),
         "brake floor 0.5, refractory 5 s": lambda r: (0.5, 5.0, always(r)),
     }
+    on_accel = options.act_on_acceleration
     for t_act in (3.0, 4.0, 5.0, 6.0, 8.0):
-        mark = " (default)" if t_act == act and options.brake_floor_mps2 == 0.0 else ""
+        mark = " (default)" if t_act == act and options.brake_floor_mps2 == 0.0 and on_accel else ""
         out[f"act within {t_act:.0f} s{mark}"] = lambda r, t=t_act: (0.0, None, r["t_over"] <= t)
     for t_act in (5.0, 6.0):
         out[f"act within {t_act:.0f} s, brake floor 0.5"] = lambda r, t=t_act: (0.5, None, r["t_over"] <= t)
     if coast:
         for t_act in (4.0, 6.0, 8.0):
-            out[f"act within {t_act:.0f} s, no acceleration"] = lambda r, t=t_act: (
+            mark = " (default)" if t_act == act and options.brake_floor_mps2 == 0.0 and not on_accel else ""
+            out[f"act within {t_act:.0f} s, no acceleration{mark}"] = lambda r, t=t_act: (
                 0.0, None, r["t_over_coast"] <= t
             )  # fmt: skip
     if brake:
@@ -177,8 +181,9 @@ def rules(options: StreamOptions, coast: bool = True, brake: bool = True) -> dic
             out[label] = lambda r, k=f"t_brake{b}{coasting}", t=t_b: (0.0, None, r[k] <= t)
     for need in (0.5, 1.0, 1.5):
         out[f"needs ≥ {need:.1f} m/s² now"] = lambda r, x=need: (0.0, None, r["need_decel"] >= x)
+    default = f"act within {act:.0f} s" + ("" if on_accel else ", no acceleration")
     for refractory in (5.0, 10.0):
-        out[f"act within {act:.0f} s, refractory {refractory:.0f} s"] = lambda r, x=refractory: (
+        out[f"{default}, refractory {refractory:.0f} s"] = lambda r, x=refractory: (
             options.brake_floor_mps2, x, None
         )  # fmt: skip
     return out
@@ -239,7 +244,10 @@ def main() -> None:
                 "curvature_ratio_long": np.percentile(ratio[length >= 60], [25, 50, 75]).tolist()
                 if (length >= 60).any() else None,
             })  # fmt: skip
-            confirm = {f"act within {options.act_within_s:.0f} s, confirm {c:.1f} s": c for c in (0.6, 1.0)}
+            default = f"act within {options.act_within_s:.0f} s" + (
+                "" if options.act_on_acceleration else ", no acceleration"
+            )
+            confirm = {f"{default}, confirm {c:.1f} s": c for c in (0.6, 1.0)}
             table = rules(options, "t_over_coast" in recs[0], "t_brake2" in recs[0])
             table.update({label: (lambda r: (options.brake_floor_mps2, None, None)) for label in confirm})
             for label, rule in table.items():

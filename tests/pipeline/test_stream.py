@@ -159,6 +159,22 @@ def test_danger_waits_until_the_rider_must_act(road: SimRoad) -> None:
     assert first_danger(ungated) < first_danger(gated) - 1.0
 
 
+def test_a_rider_accelerating_towards_a_curve_is_taken_to_hold_his_speed(road: SimRoad) -> None:
+    """The time to act, 50 m before an arc of radius 40 m (grip speed √(7·40) ≈ 16.7 m/s): at
+    15 m/s and 2 m/s² the rider would meet the arc too fast in 3.5 s if he went on accelerating;
+    by default he is taken to hold 15 m/s, which never gets there. At a steady 20 m/s he meets it
+    too fast in under 3 s, within the 6 s, either way; braking at 2 m/s² he never does."""
+    ahead = road.profile.ahead(400.0, 300.0, 1.0)
+    default = _stream_on(road, Vehicle(), StreamOptions())
+    counted = _stream_on(road, Vehicle(), StreamOptions(act_on_acceleration=True))
+    assert not default._must_act(ahead, 15.0, 2.0)
+    assert counted._must_act(ahead, 15.0, 2.0)
+    for stream in (default, counted):
+        assert stream._must_act(ahead, 20.0, 0.0)
+        assert not stream._must_act(ahead, 20.0, -2.0)
+        assert stream._must_act(ahead, 20.0, math.nan)  # an acceleration not known counts as 0
+
+
 def test_an_accelerometer_brings_the_acceleration_estimate_near_the_riders(road: SimRoad) -> None:
     """The same ride's GPS at 1 Hz with and without its simulated accelerometer (10 Hz means, as
     ``analyze`` feeds it): the filter's acceleration at the frames, against the ride's."""

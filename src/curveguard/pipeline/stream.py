@@ -74,12 +74,18 @@ class StreamOptions:
     brake_window_s: float = 3.0
     act_within_s: float = 6.0
     """A plan's danger by the jerk rule is shown only once the rider has at most this long (s, > 0;
-    inf: always) before keeping his present acceleration would carry him faster than a curve's grip
-    speed (:func:`~curveguard.planning.warning.time_to_overspeed_s`); until then it is caution.
-    Plans that break a limit or find no optimum are danger regardless. 6 s was chosen by
+    inf: always) before keeping his speed would carry him faster than a curve's grip speed
+    (:func:`~curveguard.planning.warning.time_to_overspeed_s`); until then it is caution. Plans
+    that break a limit or find no optimum are danger regardless. 6 s was chosen by
     ``benchmarks/study_warning_rules.py`` (BENCHMARKS.md): on country roads it halves the false
     dangers of a rider who brakes late but within grip and warns as many dangerous approaches as
     the rule without it."""
+    act_on_acceleration: bool = False
+    """Count the rider's present acceleration in the time to act where he is accelerating (as
+    versions before 2026-12-14 did). Off, a rider accelerating towards a curve is taken to hold his
+    speed (a present deceleration still counts): he is not assumed to go on accelerating for
+    seconds. On the benchmark's rides it warns as many dangerous approaches with a third to a half
+    fewer false dangers (``benchmarks/study_warning_rules.py``, BENCHMARKS.md)."""
     plan_period_s: float = 0.2
     """Time between two plans, s (0 … 1; 0 plans every frame). Frames in between keep the last
     plan's level (status ``between plans``): at 10 Hz frames the default plans at 5 Hz, which
@@ -396,10 +402,14 @@ class RideStream:
         return bool(sol.state("accel")[ahead].min() < -self.options.brake_floor_mps2)
 
     def _must_act(self, road: RoadProfile, speed_mps: float, accel_mps2: float) -> bool:
-        """Whether keeping the present acceleration meets a curve too fast within ``act_within_s``."""
+        """Whether keeping his speed (or his deceleration; with ``act_on_acceleration``, any
+        acceleration) meets a curve too fast within ``act_within_s``."""
         if not math.isfinite(self.options.act_within_s):
             return True
-        t_over = time_to_overspeed_s(road.s_m, road.curvature, speed_mps, accel_mps2, self.vehicle.ay_max)
+        a = accel_mps2 if math.isfinite(accel_mps2) else 0.0
+        if not self.options.act_on_acceleration:
+            a = min(a, 0.0)
+        t_over = time_to_overspeed_s(road.s_m, road.curvature, speed_mps, a, self.vehicle.ay_max)
         return t_over <= self.options.act_within_s
 
     def push_frame(self, time_s: float, frame: NDArray[np.uint8], perception: object) -> FrameResult:

@@ -16,7 +16,7 @@ offline from the logged plans with the default policy.
         [--accel-weight 0.1] [--time-weight 1] [--jerk-yaw-weight 1] [--horizon-m 300]
         [--no-slope] [--no-lane-limits]   (studies)
         [--plan-period 0.2] [--gps-hz 1] [--steady-lean] [--true-fixes] [--true-state] [--act-within-s 6]
-        [--act-on-acceleration]
+        [--act-accel-for-s 0]
         [--late-brake-share 0.5] [--accel-change-s 0.3]   (the simulated rider)
         [--no-imu] [--route-jitter-m 0.5] [--map-jitter-m 0.25]   (the sensors and the map)
 """
@@ -96,8 +96,9 @@ class Variant:
     ``analyze`` does; 0.5: every route alike, as in earlier versions). Oracle perception only."""
     map_jitter_m: float = 0.25
     """Noise of the procedural rides' map nodes, m (0: exact nodes, as in earlier versions)."""
-    act_on_acceleration: bool = StreamOptions().act_on_acceleration
-    """Count an accelerating rider's acceleration in the time to act (as earlier versions did)."""
+    act_accel_for_s: float = StreamOptions().act_accel_for_s
+    """How long an accelerating rider is taken to go on accelerating in the time to act, s (inf: as
+    earlier versions did)."""
 
 
 def ride_options(seconds: float, v: Variant | None = None, video: bool = False) -> Any:
@@ -161,7 +162,7 @@ def oracle_results(
         weights=CostWeights(time=v.time_weight, accel=v.accel_weight, jerk_yaw=v.jerk_yaw_weight),
         options=StreamOptions(
             horizon_m=v.horizon_m, plan_period_s=v.plan_period_s, act_within_s=v.act_within_s,
-            act_on_acceleration=v.act_on_acceleration,
+            act_accel_for_s=v.act_accel_for_s,
         ),
     )  # fmt: skip
     truth = pq.read_table(ride / "truth.parquet").to_pydict()
@@ -235,7 +236,8 @@ def kinematics(plan: Any, speed_mps: float, accel_mps2: float) -> dict[str, floa
     max (u0² − v²)/(2s), the time until keeping the present acceleration would exceed it
     (:func:`~curveguard.planning.warning.time_to_overspeed_s`, the live path's time to act), and the
     same time were the rider to stop accelerating now (the present acceleration where negative, else
-    0: a rider who accelerates towards a curve does not go on doing so for seconds), and the time he
+    0: a rider who accelerates towards a curve does not go on doing so for seconds) or after 1 or 2 s
+    (``t_over_a1``, ``t_over_a2``), and the time he
     may keep his acceleration (or that time with it at most 0) before he must brake at 2 or 3 m/s²
     (:func:`~curveguard.planning.warning.time_to_brake_s`: 0 once the point of no return for that
     braking is behind him)."""
@@ -248,6 +250,10 @@ def kinematics(plan: Any, speed_mps: float, accel_mps2: float) -> dict[str, floa
     coast = min(accel_mps2, 0.0) if np.isfinite(accel_mps2) else 0.0
     t_coast = time_to_overspeed_s(road.s_m, road.curvature, speed_mps, coast, veh.ay_max)
     out = {"need_decel": need, "t_over": t_over, "t_over_coast": t_coast}
+    for held in ACCEL_HELD_S:
+        out[f"t_over_a{held:g}"] = time_to_overspeed_s(
+            road.s_m, road.curvature, speed_mps, accel_mps2, veh.ay_max, held
+        )
     for b in (2.0, 3.0):
         out[f"t_brake{b:.0f}"] = time_to_brake_s(
             road.s_m, road.curvature, speed_mps, accel_mps2, veh.ay_max, b
@@ -258,10 +264,13 @@ def kinematics(plan: Any, speed_mps: float, accel_mps2: float) -> dict[str, floa
     return out
 
 
+ACCEL_HELD_S = (1.0, 2.0)
+"""How long an accelerating rider goes on accelerating in the logged ``t_over_a*`` features, s."""
 KINEMATICS = (
     "need_decel",
     "t_over",
     "t_over_coast",
+    *(f"t_over_a{held:g}" for held in ACCEL_HELD_S),
     "t_brake2",
     "t_brake2_coast",
     "t_brake3",
@@ -309,6 +318,20 @@ def features(results: list[FrameResult], window_s: float) -> dict[str, np.ndarra
     return {k: np.asarray(v) for k, v in cols.items()}
 
 
+def act_feature(rec: dict[str, np.ndarray], accel_for_s: float) -> np.ndarray:
+    """The logged time to act (per frame) for an acceleration kept ``accel_for_s`` seconds."""
+    key = (
+        "t_over"
+        if accel_for_s == math.inf
+        else "t_over_coast"
+        if accel_for_s == 0
+        else f"t_over_a{accel_for_s:g}"
+    )
+    if key not in rec:
+        raise SystemExit(f"the frames have no {key}: rerun bench_warnings.py for this time to act")
+    return rec[key]
+
+
 def relevel(
     rec: dict[str, np.ndarray],
     floor: float,
@@ -321,8 +344,8 @@ def relevel(
     the logged plans, with the default jerk thresholds and policy otherwise; frames not judged stay
     unknown. Where ``gate`` (per frame) is false, a plan's danger by the jerk rule counts as caution
     (plans forced to danger stay danger); without one, the live path's time to act
-    (``options.act_within_s`` against the logged ``t_over_coast``, or ``t_over`` with
-    ``options.act_on_acceleration``). ``thresholds`` (``WarningThresholds``)
+    (``options.act_within_s`` against the logged feature of ``options.act_accel_for_s``:
+    ``t_over_coast`` for 0, ``t_over`` for inf, ``t_over_a1``/``a2`` for 1 and 2 s). ``thresholds`` (``WarningThresholds``)
     replaces the default jerk thresholds."""
     from curveguard.params import WarningThresholds
 
@@ -330,8 +353,7 @@ def relevel(
     policy = options.policy if refractory_s is None else replace(options.policy, refractory_s=refractory_s)
     state = WarningState(policy)
     shown, last = [], Level.SAFE
-    t_act = rec["t_over"] if options.act_on_acceleration or "t_over_coast" not in rec else rec["t_over_coast"]
-    gates = t_act <= options.act_within_s if gate is None else gate
+    gates = act_feature(rec, options.act_accel_for_s) <= options.act_within_s if gate is None else gate
     for t, u, raw0, j, forced, cut, held, a, ok in zip(
         rec["time"], rec["speed"], rec["raw"], rec["jerk"], rec["forced"], rec["cut"], rec["held"],
         rec["min_accel"], gates,
@@ -469,8 +491,8 @@ def main() -> None:
         "--true-fixes", action="store_true", help="The ride's true position and speed at 30 Hz for its GPS."
     )
     ap.add_argument(
-        "--act-on-acceleration", action="store_true",
-        help="Count an accelerating rider's acceleration in the time to act (earlier versions).",
+        "--act-accel-for-s", type=float, default=Variant().act_accel_for_s,
+        help="How long an accelerating rider is taken to go on accelerating in the time to act, s (inf: earlier versions).",
     )  # fmt: skip
     ap.add_argument("--no-imu", action="store_true", help="GPS alone: the rides' accelerometer not fused.")
     ap.add_argument(
@@ -489,10 +511,8 @@ def main() -> None:
         args.late_brake_share, args.accel_change_s, args.true_fixes, args.act_within_s, args.true_state,
         not args.no_imu, args.route_jitter_m, args.map_jitter_m,
     )  # fmt: skip
-    variant = replace(variant, act_on_acceleration=args.act_on_acceleration)
-    options = StreamOptions(
-        act_within_s=variant.act_within_s, act_on_acceleration=variant.act_on_acceleration
-    )
+    variant = replace(variant, act_accel_for_s=args.act_accel_for_s)
+    options = StreamOptions(act_within_s=variant.act_within_s, act_accel_for_s=variant.act_accel_for_s)
     result: dict[str, object] = {
         "machine": machine(), "rides_per_set": args.rides, "seconds": args.seconds,
         "seed_offset": args.seed_offset, "perception": args.perception, "variant": asdict(variant),

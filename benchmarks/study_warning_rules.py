@@ -12,8 +12,9 @@ policy and is scored against the same curve truth, so the rows differ by the rul
   :func:`curveguard.planning.warning.time_to_overspeed_s`); else caution (the default before
   2026-12-14, with T = 6 s);
 - ``act within T s, no acceleration``: the same with the rider's acceleration taken as at most 0
-  (``t_over_coast``): a rider accelerating towards a curve is not assumed to go on accelerating.
-  T = 6 s is the default;
+  (``t_over_coast``): a rider accelerating towards a curve is not assumed to go on accelerating;
+- ``act within T s, acceleration for A s``: the same with an acceleration kept A seconds and the
+  speed then held (``t_over_a1``, ``t_over_a2``; ``StreamOptions.act_accel_for_s``);
 - ``brake at b m/s² within T s``: the jerk rule where the rider may keep his acceleration (or, "no
   acceleration", that at most 0) for no more than T seconds before he must brake at b to stay
   within every grip speed ahead (``t_brake*``, :func:`curveguard.planning.warning.time_to_brake_s`);
@@ -40,13 +41,14 @@ from __future__ import annotations
 
 import argparse
 import itertools
+import math
 from collections.abc import Callable
 from dataclasses import replace
 
 import numpy as np
 
 from _common import RESULTS, machine, write_result
-from bench_warnings import relevel, score
+from bench_warnings import ACCEL_HELD_S, relevel, score
 from curveguard.pipeline.stream import StreamOptions
 
 Rule = Callable[[dict[str, np.ndarray]], tuple[float, float | None, np.ndarray | None]]
@@ -150,9 +152,24 @@ def curvature_ratios(
     return np.asarray(ratio), np.asarray(length)
 
 
-def rules(options: StreamOptions, coast: bool = True, brake: bool = True) -> dict[str, Rule]:
+def act_label(accel_for_s: float) -> str:
+    """How a rule's label names the time an acceleration is kept in its time to act."""
+    return (
+        ""
+        if accel_for_s == math.inf
+        else ", no acceleration"
+        if accel_for_s == 0
+        else f", acceleration for {accel_for_s:g} s"
+    )
+
+
+def rules(
+    options: StreamOptions, coast: bool = True, brake: bool = True, first: dict[str, np.ndarray] | None = None
+) -> dict[str, Rule]:
     """The rules compared; the live path's default is marked. ``coast``, ``brake``: the frames carry
-    ``t_over_coast`` and ``t_brake*`` (logged since the rider's late braking came in)."""
+    ``t_over_coast`` and ``t_brake*`` (logged since the rider's late braking came in); ``first``, a
+    ride's frames, says which ``t_over_a*`` features were logged."""
+    first = first or {}
     act = options.act_within_s
 
     def always(r: dict[str, np.ndarray]) -> np.ndarray:
@@ -163,17 +180,25 @@ def rules(options: StreamOptions, coast: bool = True, brake: bool = True) -> dic
         "brake floor 0.5 m/s² (the previous default)": lambda r: (0.5, None, always(r)),
         "brake floor 0.5, refractory 5 s": lambda r: (0.5, 5.0, always(r)),
     }
-    on_accel = options.act_on_acceleration
+    held = options.act_accel_for_s
     for t_act in (3.0, 4.0, 5.0, 6.0, 8.0):
-        mark = " (default)" if t_act == act and options.brake_floor_mps2 == 0.0 and on_accel else ""
+        mark = " (default)" if t_act == act and options.brake_floor_mps2 == 0.0 and held == math.inf else ""
         out[f"act within {t_act:.0f} s{mark}"] = lambda r, t=t_act: (0.0, None, r["t_over"] <= t)
     for t_act in (5.0, 6.0):
         out[f"act within {t_act:.0f} s, brake floor 0.5"] = lambda r, t=t_act: (0.5, None, r["t_over"] <= t)
     if coast:
         for t_act in (4.0, 6.0, 8.0):
-            mark = " (default)" if t_act == act and options.brake_floor_mps2 == 0.0 and not on_accel else ""
+            mark = " (default)" if t_act == act and options.brake_floor_mps2 == 0.0 and held == 0 else ""
             out[f"act within {t_act:.0f} s, no acceleration{mark}"] = lambda r, t=t_act: (
                 0.0, None, r["t_over_coast"] <= t
+            )  # fmt: skip
+    for a_s in ACCEL_HELD_S:
+        if f"t_over_a{a_s:g}" not in first:
+            continue
+        for t_act in (6.0, 8.0):
+            mark = " (default)" if t_act == act and options.brake_floor_mps2 == 0.0 and held == a_s else ""
+            out[f"act within {t_act:.0f} s, acceleration for {a_s:g} s{mark}"] = lambda r, t=t_act, k=a_s: (
+                0.0, None, r[f"t_over_a{k:g}"] <= t
             )  # fmt: skip
     if brake:
         for b, coasting, t_b in itertools.product((2, 3), ("", "_coast"), (1.0, 2.0, 3.0)):
@@ -181,7 +206,7 @@ def rules(options: StreamOptions, coast: bool = True, brake: bool = True) -> dic
             out[label] = lambda r, k=f"t_brake{b}{coasting}", t=t_b: (0.0, None, r[k] <= t)
     for need in (0.5, 1.0, 1.5):
         out[f"needs ≥ {need:.1f} m/s² now"] = lambda r, x=need: (0.0, None, r["need_decel"] >= x)
-    default = f"act within {act:.0f} s" + ("" if on_accel else ", no acceleration")
+    default = f"act within {act:.0f} s" + act_label(held)
     for refractory in (5.0, 10.0):
         out[f"{default}, refractory {refractory:.0f} s"] = lambda r, x=refractory: (
             options.brake_floor_mps2, x, None
@@ -244,11 +269,9 @@ def main() -> None:
                 "curvature_ratio_long": np.percentile(ratio[length >= 60], [25, 50, 75]).tolist()
                 if (length >= 60).any() else None,
             })  # fmt: skip
-            default = f"act within {options.act_within_s:.0f} s" + (
-                "" if options.act_on_acceleration else ", no acceleration"
-            )
+            default = f"act within {options.act_within_s:.0f} s" + act_label(options.act_accel_for_s)
             confirm = {f"{default}, confirm {c:.1f} s": c for c in (0.6, 1.0)}
-            table = rules(options, "t_over_coast" in recs[0], "t_brake2" in recs[0])
+            table = rules(options, "t_over_coast" in recs[0], "t_brake2" in recs[0], recs[0])
             table.update({label: (lambda r: (options.brake_floor_mps2, None, None)) for label in confirm})
             for label, rule in table.items():
                 levels = []

@@ -166,7 +166,7 @@ def test_a_rider_accelerating_towards_a_curve_is_taken_to_hold_his_speed(road: S
     too fast in under 3 s, within the 6 s, either way; braking at 2 m/s² he never does."""
     ahead = road.profile.ahead(400.0, 300.0, 1.0)
     default = _stream_on(road, Vehicle(), StreamOptions())
-    counted = _stream_on(road, Vehicle(), StreamOptions(act_on_acceleration=True))
+    counted = _stream_on(road, Vehicle(), StreamOptions(act_accel_for_s=math.inf))
     assert not default._must_act(ahead, 15.0, 2.0)
     assert counted._must_act(ahead, 15.0, 2.0)
     for stream in (default, counted):

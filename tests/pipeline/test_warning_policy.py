@@ -107,3 +107,6 @@ def test_stream_options_refuse_a_bad_time_to_act_or_floor() -> None:
     with pytest.raises(InputError, match="brake floor"):
         StreamOptions(brake_floor_mps2=-0.5)
     assert StreamOptions(act_within_s=math.inf).act_within_s == math.inf
+    for bad in (-1.0, math.nan):
+        with pytest.raises(InputError, match="acceleration is kept"):
+            StreamOptions(act_accel_for_s=bad)

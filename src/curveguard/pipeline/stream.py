@@ -80,12 +80,11 @@ class StreamOptions:
     ``benchmarks/study_warning_rules.py`` (BENCHMARKS.md): on country roads it halves the false
     dangers of a rider who brakes late but within grip and warns as many dangerous approaches as
     the rule without it."""
-    act_on_acceleration: bool = False
-    """Count the rider's present acceleration in the time to act where he is accelerating (as
-    versions before 2026-12-14 did). Off, a rider accelerating towards a curve is taken to hold his
-    speed (a present deceleration still counts): he is not assumed to go on accelerating for
-    seconds. On the benchmark's rides it warns as many dangerous approaches with a third to a half
-    fewer false dangers (``benchmarks/study_warning_rules.py``, BENCHMARKS.md)."""
+    act_accel_for_s: float = 0.0
+    """How long a rider accelerating now is taken to go on accelerating in the time to act, s (≥ 0;
+    0: he holds his speed from now; inf: he keeps accelerating, as versions before 2026-12-14
+    did). A deceleration always counts. Chosen by ``benchmarks/study_warning_rules.py``
+    (BENCHMARKS.md)."""
     plan_period_s: float = 0.2
     """Time between two plans, s (0 … 1; 0 plans every frame). Frames in between keep the last
     plan's level (status ``between plans``): at 10 Hz frames the default plans at 5 Hz, which
@@ -97,6 +96,10 @@ class StreamOptions:
             raise InputError(f"the time between plans must lie in 0 … 1 s, not {self.plan_period_s:g} s")
         if not self.brake_floor_mps2 >= 0:
             raise InputError(f"the brake floor must be >= 0 m/s², not {self.brake_floor_mps2:g}")
+        if not self.act_accel_for_s >= 0:  # also refuses NaN
+            raise InputError(
+                f"the time an acceleration is kept must be >= 0 s, not {self.act_accel_for_s:g} s"
+            )
         if not self.act_within_s > 0:  # also refuses NaN
             raise InputError(f"the time to act must be > 0 s (inf: always warn), not {self.act_within_s:g} s")
 
@@ -402,14 +405,13 @@ class RideStream:
         return bool(sol.state("accel")[ahead].min() < -self.options.brake_floor_mps2)
 
     def _must_act(self, road: RoadProfile, speed_mps: float, accel_mps2: float) -> bool:
-        """Whether keeping his speed (or his deceleration; with ``act_on_acceleration``, any
-        acceleration) meets a curve too fast within ``act_within_s``."""
+        """Whether keeping his speed (his acceleration for ``act_accel_for_s``, a deceleration
+        throughout) meets a curve too fast within ``act_within_s``."""
         if not math.isfinite(self.options.act_within_s):
             return True
-        a = accel_mps2 if math.isfinite(accel_mps2) else 0.0
-        if not self.options.act_on_acceleration:
-            a = min(a, 0.0)
-        t_over = time_to_overspeed_s(road.s_m, road.curvature, speed_mps, a, self.vehicle.ay_max)
+        t_over = time_to_overspeed_s(
+            road.s_m, road.curvature, speed_mps, accel_mps2, self.vehicle.ay_max, self.options.act_accel_for_s
+        )
         return t_over <= self.options.act_within_s
 
     def push_frame(self, time_s: float, frame: NDArray[np.uint8], perception: object) -> FrameResult:

@@ -19,6 +19,7 @@ country roads it warns fewer dangerous approaches in time than the time to overs
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from enum import StrEnum
 
@@ -49,12 +50,19 @@ def level_codes(
 
 
 def time_to_overspeed_s(
-    s_m: ArrayLike, curvature: ArrayLike, speed_mps: float, accel_mps2: float, ay_max_mps2: float
+    s_m: ArrayLike,
+    curvature: ArrayLike,
+    speed_mps: float,
+    accel_mps2: float,
+    ay_max_mps2: float,
+    accel_for_s: float = math.inf,
 ) -> float:
     """Seconds, at the present speed, until the rider would be faster than the grip speed
     v(s) = √(a_y,max/|κ(s)|) if he kept his present acceleration: u(s)² = u0² + 2·a0·s (s from the
-    rider, m; the speed never below 0). The first station where u(s) > v(s) is at distance s*, and
-    the time is s*/u0; inf if there is none ahead. A NaN acceleration counts as 0.
+    rider, m; the speed never below 0). A positive acceleration is kept for ``accel_for_s`` seconds
+    at most, the distance u0·T + a0·T²/2, and the speed then held (0: the rider holds his speed
+    from now; a deceleration is always kept). The first station where u(s) > v(s) is at distance
+    s*, and the time is s*/u0; inf if there is none ahead. A NaN acceleration counts as 0.
 
     A rider at 20 m/s, 100 m before an arc of radius 40 m (v = √(7·40) ≈ 16.7 m/s): 5 s at a
     steady speed, none if he brakes at 1.5 m/s² (√(400 − 300) = 10 m/s there):
@@ -63,12 +71,23 @@ def time_to_overspeed_s(
     >>> kappa = np.where(s >= 100.0, 1 / 40.0, 0.0)
     >>> time_to_overspeed_s(s, kappa, 20.0, 0.0, 7.0), time_to_overspeed_s(s, kappa, 20.0, -1.5, 7.0)
     (5.0, inf)
+
+    At 15 m/s and 1 m/s², 60 m before that arc: kept on, the acceleration meets it too fast (at
+    60 m, √(225 + 120) ≈ 18.6 m/s), kept for one second it does not (√(225 + 2·15.5) = 16 m/s):
+
+    >>> kappa = np.where(s >= 60.0, 1 / 40.0, 0.0)
+    >>> time_to_overspeed_s(s, kappa, 15.0, 1.0, 7.0), time_to_overspeed_s(s, kappa, 15.0, 1.0, 7.0, 1.0)
+    (4.0, inf)
     """
     s = np.asarray(s_m, dtype=np.float64)
     kappa = np.abs(np.asarray(curvature, dtype=np.float64))
     a0 = accel_mps2 if np.isfinite(accel_mps2) else 0.0
     grip = np.sqrt(ay_max_mps2 / np.maximum(kappa, 1e-9))
-    keep = np.sqrt(np.maximum(speed_mps**2 + 2.0 * a0 * (s - s[0]), 0.0))
+    along = s - s[0]
+    if a0 > 0 and accel_for_s < math.inf:
+        t_a = max(accel_for_s, 0.0)
+        along = np.minimum(along, speed_mps * t_a + 0.5 * a0 * t_a**2)
+    keep = np.sqrt(np.maximum(speed_mps**2 + 2.0 * a0 * along, 0.0))
     over = np.nonzero(keep > grip)[0]
     if not over.size or speed_mps <= 0:
         return float("inf")

@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 
 from curveguard.errors import InputError, NoRouteError
 from curveguard.road.elevation import Dem, grade_from_dem, smoothed_grade
-from curveguard.road.geometry import smooth_centreline
+from curveguard.road.geometry import DEFAULT_JITTER_M, smooth_centreline
 from curveguard.road.lanes import LEFT_HAND_TRAFFIC
 from curveguard.road.network import RoadNetwork
 from curveguard.road.profile import RoadProfile
@@ -52,7 +52,7 @@ class RouteProfile:
     """Whether the route lies in a left-hand-traffic country and κ was mirrored."""
     nodes: NDArray[np.int64]
     """The route's node indices in the network."""
-    node_jitter_m: float = 0.5
+    node_jitter_m: float = DEFAULT_JITTER_M
     """The map nodes' position noise the curvature was smoothed for, m (read from the route's own
     nodes unless given: :func:`curveguard.road.geometry.node_jitter_m`)."""
 

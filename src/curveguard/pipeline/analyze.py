@@ -13,9 +13,10 @@ import math
 import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from curveguard.errors import InputError, VideoError
 from curveguard.params import GRAVITY_MPS2, Vehicle
@@ -23,6 +24,10 @@ from curveguard.pipeline.stream import FrameResult, RideStream, SensorFeed, Stre
 from curveguard.planning import Planner
 from curveguard.road.route import RouteProfile
 from curveguard.sim.rider import find_curves
+
+if TYPE_CHECKING:
+    from curveguard.sources.gps import GpsTrace
+    from curveguard.sources.ride import RideFolder
 
 TIMELINE_COLUMNS = (
     "time", "lat", "lon", "s", "way_id", "curvature", "grade", "lane_width", "speed_limit", "speed",
@@ -109,6 +114,40 @@ def warning_events(results: list[FrameResult], route: RouteProfile, vehicle: Veh
     return events
 
 
+def accelerometer_feed(
+    ride: RideFolder, trace: GpsTrace, offset_s: float, period_s: float, notes: list[str]
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.int64]]:
+    """The ride's forward specific force as ``period_s`` means on the video's clock (window end
+    times s, means m/s², sample counts), for the along-track filter: the folder's ``imu.csv`` where
+    it has one, else the accelerometer of a GoPro's telemetry (``trace.imu``, camera axes) with its
+    forward axis found against the GPS speed (:mod:`curveguard.sources.mounting`); nothing where
+    neither can be had. What was used, or why not, goes to ``notes``. ``offset_s``: GPS time =
+    video time + offset."""
+    from curveguard.errors import ImuError
+    from curveguard.sources.imu import read_imu_csv, window_means
+    from curveguard.sources.mounting import camera_accelerometer
+
+    if ride.imu is not None:
+        imu = read_imu_csv(ride.imu).on_video_clock(trace.utc0, offset_s)
+        notes.append(f"accelerometer: {ride.imu.name}, {imu.time_s.size} samples at {imu.rate_hz:.0f} Hz")
+        return window_means(imu.time_s, imu.forward_mps2, period_s)
+    none = (np.zeros(0), np.zeros(0), np.zeros(0, np.int64))
+    if trace.imu is None or not trace.imu.accel.shape[0]:
+        return none
+    try:
+        camera, mounting = camera_accelerometer(trace)
+    except ImuError as exc:
+        notes.append(f"camera accelerometer not used: {exc}")
+        return none
+    axis = ", ".join(f"{v:+.2f}" for v in mounting.forward)
+    notes.append(
+        f"accelerometer: the camera's ({trace.source}), {camera.time_s.size} samples at "
+        f"{camera.rate_hz:.0f} Hz; forward axis ({axis}) in its axes, found against the GPS "
+        f"speed (correlation {mounting.correlation:.2f}, gain {mounting.gain:.2f})"
+    )
+    return window_means(camera.time_s - offset_s, camera.forward_mps2, period_s)
+
+
 def analyze_ride(
     ride_dir: str | Path,
     map_path: str | Path,
@@ -151,31 +190,11 @@ def analyze_ride(
     timings["profile"] += time.perf_counter() - t0
     offset, how = time_offset_s(ride, info.creation_utc, trace.utc0)
     notes.append(f"video–GPS offset {offset:+.2f} s ({how})")
-    from curveguard.sources.imu import read_imu_csv, window_means
-
-    imu_t, imu_mean, imu_n = np.zeros(0), np.zeros(0), np.zeros(0, np.int64)
-    if ride.imu is not None and options.use_imu:
-        imu = read_imu_csv(ride.imu).on_video_clock(trace.utc0, offset)
-        imu_t, imu_mean, imu_n = window_means(imu.time_s, imu.forward_mps2, 1.0 / options.rate_hz)
-        notes.append(f"accelerometer: {ride.imu.name}, {imu.time_s.size} samples at {imu.rate_hz:.0f} Hz")
-    elif trace.imu is not None and trace.imu.accel.shape[0] and options.use_imu:
-        from curveguard.errors import ImuError
-        from curveguard.sources.mounting import camera_accelerometer
-
-        try:  # a GoPro's ACCL, in camera axes: its forward axis found against the GPS speed
-            camera, mounting = camera_accelerometer(trace)
-        except ImuError as exc:
-            notes.append(f"camera accelerometer not used: {exc}")
-        else:
-            imu_t, imu_mean, imu_n = window_means(
-                camera.time_s - offset, camera.forward_mps2, 1.0 / options.rate_hz
-            )
-            axis = ", ".join(f"{v:+.2f}" for v in mounting.forward)
-            notes.append(
-                f"accelerometer: the camera's ({trace.source}), {camera.time_s.size} samples at "
-                f"{camera.rate_hz:.0f} Hz; forward axis ({axis}) in its axes, found against the GPS "
-                f"speed (correlation {mounting.correlation:.2f}, gain {mounting.gain:.2f})"
-            )
+    imu_t, imu_mean, imu_n = (
+        accelerometer_feed(ride, trace, offset, 1.0 / options.rate_hz, notes)
+        if options.use_imu
+        else (np.zeros(0), np.zeros(0), np.zeros(0, np.int64))
+    )
     if perception is None:
         from curveguard.perception.infer import Perception
 

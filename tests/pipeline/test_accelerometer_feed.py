@@ -1,0 +1,98 @@
+"""What ``analyze`` feeds the along-track filter from a ride's accelerometer: the folder's
+``imu.csv``, or a GoPro MP4's own ACCL in the camera's axes, its forward axis found against the GPS
+speed; and a clear note where neither serves."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+from scipy.spatial.transform import Rotation
+
+from curveguard.pipeline.analyze import accelerometer_feed
+from curveguard.sim.ride import RideOptions, write_ride
+from curveguard.sources.gps import clean, read_gps
+from curveguard.sources.imu import read_imu_csv, window_means
+from curveguard.sources.ride import RideConfig, RideFolder, find_ride
+from tests.sources.gpmf_write import payload
+from tests.sources.mp4 import gpmf_mp4
+
+GPMF = Path(__file__).resolve().parents[1] / "data" / "gpmf"
+
+
+@pytest.fixture(scope="module")
+def ride(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A simulated minute on a country road, GPS and accelerometer only (no video)."""
+    out = tmp_path_factory.mktemp("accel_ride")
+    write_ride(out, RideOptions(seconds=60.0, video=False, dropouts_per_min=0.0), 4, progress=False)
+    return out
+
+
+def _gopro_folder(ride: Path, out: Path) -> Path:
+    """The ride as a GoPro would have written it: one MP4 with a GPMF track, GPS5 at 10 Hz from the
+    ride's truth and its accelerometer turned into the camera's axes."""
+    truth = pq.read_table(ride / "truth.parquet").to_pydict()
+    t_true = np.asarray(truth["time"])
+    table = np.loadtxt(ride / "imu.csv", delimiter=",", skiprows=1)
+    turn = Rotation.from_euler("zyx", [90.0, 20.0, -90.0], degrees=True)  # a camera facing forward, tilted
+    camera = turn.apply(table[:, 1:4])
+    payloads = []
+    for second in range(int(table[-1, 0])):
+        tg = second + np.arange(10) / 10.0
+        speed = np.interp(tg, t_true, truth["speed"])
+        gps = np.c_[np.interp(tg, t_true, truth["lat"]), np.interp(tg, t_true, truth["lon"]),
+                    np.full(10, 500.0), speed, speed]  # fmt: skip
+        rows = (table[:, 0] >= second) & (table[:, 0] < second + 1)
+        payloads.append(payload(gps, camera[rows]))
+    out.mkdir()
+    (out / "GX010001.MP4").write_bytes(gpmf_mp4(payloads))
+    return out
+
+
+def test_a_gopro_accelerometer_is_calibrated_and_fed(ride: Path, tmp_path: Path) -> None:
+    folder = _gopro_folder(ride, tmp_path / "gopro")
+    found = find_ride(folder)
+    assert found.gps_in_video and found.imu is None
+    trace, _ = clean(read_gps(found.gps))
+    notes: list[str] = []
+    t, mean, n = accelerometer_feed(found, trace, 0.0, 0.1, notes)
+    assert notes[0].startswith("accelerometer: the camera's (GX010001.MP4)")
+    # against the bike's own forward axis, as imu.csv holds it: the same up to the sensor's mounting
+    # pitch (the found axis is the level one, DESIGN §3's a_x = u̇ + g·grade), within 0.1 m/s²
+    bike = read_imu_csv(ride / "imu.csv")
+    t_b, mean_b, _ = window_means(bike.time_s, bike.forward_mps2, 0.1)
+    common = np.intersect1d(np.round(t, 3), np.round(t_b, 3))
+    a = mean[np.isin(np.round(t, 3), common)]
+    b = mean_b[np.isin(np.round(t_b, 3), common)]
+    assert common.size > 500 and n.min() >= 1
+    assert np.std(a - b) < 0.1
+
+
+def test_the_folders_imu_csv_is_taken_as_it_is(ride: Path) -> None:
+    # the folder of a ride without video (find_ride wants one): its GPX and imu.csv
+    folder = RideFolder(ride, ride / "video.mp4", ride / "ride.gpx", RideConfig(), ride / "imu.csv")
+    trace, _ = clean(read_gps(folder.gps))
+    notes: list[str] = []
+    _, mean, _ = accelerometer_feed(folder, trace, 0.0, 0.1, notes)
+    samples = read_imu_csv(ride / "imu.csv").time_s.size
+    assert notes == [f"accelerometer: imu.csv, {samples} samples at 100 Hz"]
+    bike = read_imu_csv(ride / "imu.csv")
+    expected = window_means(bike.time_s, bike.forward_mps2, 0.1)[1]
+    np.testing.assert_array_equal(mean, expected)
+
+
+def test_a_clip_too_short_to_calibrate_is_said_and_left_out(tmp_path: Path) -> None:
+    from tests.sources.test_gps import _payloads
+
+    folder = tmp_path / "clip"
+    folder.mkdir()
+    (folder / "GX010002.MP4").write_bytes(gpmf_mp4(_payloads((GPMF / "hero7.raw").read_bytes())))
+    found = find_ride(folder)
+    trace, _ = clean(read_gps(found.gps))
+    notes: list[str] = []
+    t, mean, n = accelerometer_feed(found, trace, 0.0, 0.1, notes)
+    assert t.size == mean.size == n.size == 0
+    assert len(notes) == 1
+    assert notes[0].startswith("camera accelerometer not used: the accelerometer and the GPS overlap")

@@ -1,0 +1,41 @@
+"""A minimal GPMF writer for tests: one ``DEVC`` payload a second holding a ``GPS5`` stream and an
+``ACCL`` stream, encoded as GoPro's gpmf-parser documents the KLV format (a four-character key, a
+type character, the size of one sample, the repeat count, the data padded to four bytes; nested
+items have type 0). Scaled integers with their ``SCAL``, as the cameras write them."""
+
+from __future__ import annotations
+
+import struct
+
+import numpy as np
+
+
+def klv(key: str, type_c: str, size: int, repeat: int, data: bytes) -> bytes:
+    head = key.encode("ascii") + type_c.encode("latin-1") + bytes([size]) + struct.pack(">H", repeat)
+    return head + data + b"\0" * (-len(data) % 4)
+
+
+def nested(key: str, *children: bytes) -> bytes:
+    body = b"".join(children)
+    return klv(key, "\0", 1, len(body), body)
+
+
+def payload(gps: np.ndarray, accel: np.ndarray, accel_scale: float = 100.0) -> bytes:
+    """One second's ``DEVC``: ``gps`` rows (lat °, lon °, altitude m, 2D speed m/s, 3D speed m/s) and
+    ``accel`` rows (m/s², the camera's three axes)."""
+    gps_scale = np.array([1e7, 1e7, 1000.0, 1000.0, 100.0])
+    gps_rows = np.round(gps * gps_scale).astype(">i4")
+    gps_strm = nested(
+        "STRM",
+        klv("GPSF", "L", 4, 1, struct.pack(">I", 3)),
+        klv("GPSP", "S", 2, 1, struct.pack(">H", 150)),
+        klv("SCAL", "l", 4, 5, gps_scale.astype(">i4").tobytes()),
+        klv("GPS5", "l", 20, len(gps_rows), gps_rows.tobytes()),
+    )
+    accel_rows = np.round(accel * accel_scale).astype(">i2")
+    accel_strm = nested(
+        "STRM",
+        klv("SCAL", "s", 2, 1, struct.pack(">h", int(accel_scale))),
+        klv("ACCL", "s", 6, len(accel_rows), accel_rows.tobytes()),
+    )
+    return nested("DEVC", gps_strm, accel_strm)

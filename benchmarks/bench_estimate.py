@@ -12,10 +12,13 @@ A fourth field of a setting fuses the ride's accelerometer (``imu.csv``, means o
 ``analyze`` feeds it) with that error per sample, m/s² (0 or absent: GPS alone). ``--camera-imu``
 turns the sensor's three axes by a random rotation per ride, as a camera's accelerometer (a GoPro's)
 would read them, and finds the forward axis against the GPS speed as ``analyze`` does
-(``sources/mounting.py``); it prints the found axis's angle to the sensor's own per ride.
+(``sources/mounting.py``); it prints the found axis's angle to the sensor's own per ride. Every row
+also gives the RMS error of the roll rate the plans start from against the ride's, the true roll
+put through the live path's filter (oracle perception); ``--gyro`` feeds the ride's gyroscope
+(``gx``) with the accelerometer.
 
     python benchmarks/bench_estimate.py [--rides 6] [--seconds 120] [--gps-hz 1] [--seed-offset 0]
-        [--settings 0.3:inf,10:1.5,10:1.5:0.5:1] [--camera-imu]
+        [--settings 0.3:inf,10:1.5,10:1.5:0.5:1] [--camera-imu] [--gyro]
         (jerk PSD (m/s³)²/Hz : acceleration τ s [: speed σ m/s [: accelerometer σ m/s²]])
 """
 
@@ -60,6 +63,7 @@ def ride_errors(
     settings: list[tuple[float, ...]],
     planner: object,
     camera_imu: bool = False,
+    with_gyro: bool = False,
 ) -> dict[tuple[float, ...], dict[str, np.ndarray]]:
     import pyarrow.parquet as pq
 
@@ -78,6 +82,10 @@ def ride_errors(
                 flush=True,
             )
     imu_t, imu_mean, imu_n = window_means(imu_time, imu_forward, 0.1)
+    gyro: tuple[np.ndarray, ...] = ()
+    if with_gyro and imu.roll_rate_rps is not None:
+        gyro = window_means(imu.time_s, imu.roll_rate_rps, 0.1)[:2]
+    roll_rate = np.gradient(np.asarray(truth["roll"]), np.asarray(truth["time"]))
     t_all = np.asarray(truth["time"])
     frames = np.arange(0, t_all.size, 3)  # 30 fps truth → 10 Hz
     frames = frames[t_all[frames] <= seconds]
@@ -92,12 +100,14 @@ def ride_errors(
             imu_noise_mps2=imu_sigma if imu_sigma > 0 else EstimatorOptions().imu_noise_mps2,
         )  # fmt: skip
         stream = RideStream(route, net.to_xy, planner, options=replace(StreamOptions(), estimator=est))  # type: ignore[arg-type]
-        rows: dict[str, list[float]] = {"du": [], "da": [], "kappa": []}
-        accel = (imu_t, imu_mean, imu_n) if imu_sigma > 0 else ()
+        rows: dict[str, list[float]] = {"du": [], "da": [], "kappa": [], "dp": []}
+        accel = (imu_t, imu_mean, imu_n, *gyro) if imu_sigma > 0 else ()
         feed = SensorFeed(trace.time_s, trace.lat, trace.lon, trace.speed_mps, *accel)
         for i in frames:
             t = float(t_all[i])
             feed.feed(stream, t)
+            stream.roll(float(truth["roll"][i]), t)  # the true roll through the live path's filter
+            rows["dp"].append(stream._roll_rate(t) - float(roll_rate[i]))
             s, s_rate, s_accel, ok = stream.track.state(t)
             if not ok:
                 continue
@@ -118,6 +128,7 @@ def main() -> None:
     ap.add_argument("--gps-hz", type=float, default=1.0)
     ap.add_argument("--seed-offset", type=int, default=0, help="Another set of rides (a check set: e.g. 50).")
     ap.add_argument("--settings", default="0.3:inf,1:inf,3:inf,0.3:1.5,1:1.5,1:0.7")
+    ap.add_argument("--gyro", action="store_true", help="Also feed the ride's gyroscope roll rate (gx).")
     ap.add_argument(
         "--camera-imu", action="store_true", help="The sensor turned as a camera's; axis calibrated."
     )
@@ -127,24 +138,27 @@ def main() -> None:
     planner = live_planner()  # built once; the filter alone is measured, nothing is planned
     result: dict[str, object] = {
         "machine": machine(), "gps_hz": args.gps_hz, "rides": args.rides, "seconds": args.seconds,
-        "seed_offset": args.seed_offset, "camera_imu": args.camera_imu, "sets": {},
+        "seed_offset": args.seed_offset, "camera_imu": args.camera_imu, "gyro": args.gyro, "sets": {},
     }  # fmt: skip
     for name in args.sets.split(","):
         per: dict[tuple[float, ...], list[dict[str, np.ndarray]]] = {s: [] for s in settings}
         for seed in range(args.seed_offset, args.seed_offset + args.rides):
             for key, rows in ride_errors(
-                name, seed, args.seconds, args.gps_hz, settings, planner, args.camera_imu
+                name, seed, args.seconds, args.gps_hz, settings, planner, args.camera_imu, args.gyro
             ).items():
                 per[key].append(rows)
         table = []
         print(f"== {name}, GPS {args.gps_hz:g} Hz, {args.rides} rides × {args.seconds:g} s")
-        print("jerk PSD  accel τ  speed σ  accel σ   RMS du   P95 |du|  RMS da   RMS du in bends")
+        print(
+            "jerk PSD  accel τ  speed σ  accel σ   RMS du   P95 |du|  RMS da   RMS du in bends   RMS roll rate"
+        )
         for setting, rides in per.items():
             q, tau = setting[:2]
             sigma = setting[2] if len(setting) > 2 else EstimatorOptions().speed_sigma_mps
             imu_sigma = setting[3] if len(setting) > 3 else 0.0
             du = np.concatenate([r["du"] for r in rides])
             da = np.concatenate([r["da"] for r in rides])
+            dp = np.concatenate([r["dp"] for r in rides])
             bend = np.abs(np.concatenate([r["kappa"] for r in rides])) > 1 / 50
             row = {
                 "jerk_psd": q, "accel_tau_s": tau, "speed_sigma_mps": sigma, "imu_sigma_mps2": imu_sigma,
@@ -154,11 +168,13 @@ def main() -> None:
                 "rms_accel_mps2": float(np.sqrt(np.mean(da**2))),
                 "rms_speed_bends_mps": float(np.sqrt(np.mean(du[bend] ** 2))) if bend.any() else math.nan,
                 "bend_frames": int(bend.sum()),
+                "rms_roll_rate_rps": float(np.sqrt(np.mean(dp**2))),
             }  # fmt: skip
             table.append(row)
             print(
                 f"{q:8g}  {tau:7g}  {sigma:7g}  {imu_sigma:7g}   {row['rms_speed_mps']:.3f}    {row['p95_speed_mps']:.3f}     "
-                f"{row['rms_accel_mps2']:.3f}    {row['rms_speed_bends_mps']:.3f} ({row['bend_frames']} frames)",
+                f"{row['rms_accel_mps2']:.3f}    {row['rms_speed_bends_mps']:.3f} ({row['bend_frames']} frames)   "
+                f"{row['rms_roll_rate_rps']:.3f}",
                 flush=True,
             )
         result["sets"][name] = table  # type: ignore[index]

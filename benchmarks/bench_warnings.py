@@ -18,7 +18,7 @@ offline from the logged plans with the default policy.
         [--plan-period 0.2] [--gps-hz 1] [--steady-lean] [--true-fixes] [--true-state] [--act-within-s 6]
         [--act-accel-for-s 0]
         [--late-brake-share 0.5] [--accel-change-s 0.3]   (the simulated rider)
-        [--no-imu] [--route-jitter-m 0.5] [--map-jitter-m 0.25]   (the sensors and the map)
+        [--no-imu] [--no-gyro] [--route-jitter-m 0.5] [--map-jitter-m 0.25]   (the sensors and the map)
 """
 
 from __future__ import annotations
@@ -99,6 +99,9 @@ class Variant:
     act_accel_for_s: float = StreamOptions().act_accel_for_s
     """How long an accelerating rider is taken to go on accelerating in the time to act, s (inf: as
     earlier versions did)."""
+    gyro: bool = True
+    """Start the plans from the ride's gyroscope roll rate (``imu.csv`` ``gx``) where it has one
+    (False: the rate of the filtered camera roll, as in earlier versions)."""
 
 
 def ride_options(seconds: float, v: Variant | None = None, video: bool = False) -> Any:
@@ -172,11 +175,7 @@ def oracle_results(
     fixes = (trace.time_s, trace.lat, trace.lon, trace.speed_mps)
     if v.true_fixes:
         fixes = tuple(np.asarray(truth[k], dtype=float) for k in ("time", "lat", "lon", "speed"))
-    accel: tuple[np.ndarray, ...] = ()
-    if v.imu and (ride / "imu.csv").is_file():
-        imu = read_imu_csv(ride / "imu.csv")
-        accel = window_means(imu.time_s, imu.forward_mps2, 0.1)
-    feed = SensorFeed(*fixes, *accel)
+    feed = SensorFeed(*fixes, *ride_imu_means(ride, v))
     out = []
     for i in np.arange(0, t_all.size, 3):  # 30 fps truth → 10 Hz
         t = float(t_all[i])
@@ -185,6 +184,20 @@ def oracle_results(
         feed.feed(stream, t)
         out.append(stream.push_observation(t, float(truth["offset_m"][i]), float(truth["roll"][i])))
     return out
+
+
+def ride_imu_means(ride: Path, v: Variant) -> tuple[np.ndarray, ...]:
+    """The ride's ``imu.csv`` as ``SensorFeed`` takes it, 0.1 s means (as ``analyze`` feeds it):
+    the accelerometer, and the gyroscope's roll rate unless the variant leaves it out; nothing
+    where the variant leaves the sensor out or the ride has none."""
+    if not (v.imu and (ride / "imu.csv").is_file()):
+        return ()
+    imu = read_imu_csv(ride / "imu.csv")
+    accel = window_means(imu.time_s, imu.forward_mps2, 0.1)
+    if not v.gyro or imu.roll_rate_rps is None:
+        return accel
+    gyro_t, gyro_mean, _ = window_means(imu.time_s, imu.roll_rate_rps, 0.1)
+    return (*accel, gyro_t, gyro_mean)
 
 
 class _TrueAlongTrack:
@@ -494,6 +507,7 @@ def main() -> None:
         "--act-accel-for-s", type=float, default=Variant().act_accel_for_s,
         help="How long an accelerating rider is taken to go on accelerating in the time to act, s (inf: earlier versions).",
     )  # fmt: skip
+    ap.add_argument("--no-gyro", action="store_true", help="The plans' roll rate from the camera alone.")
     ap.add_argument("--no-imu", action="store_true", help="GPS alone: the rides' accelerometer not fused.")
     ap.add_argument(
         "--route-jitter-m", type=float, default=None,
@@ -511,7 +525,7 @@ def main() -> None:
         args.late_brake_share, args.accel_change_s, args.true_fixes, args.act_within_s, args.true_state,
         not args.no_imu, args.route_jitter_m, args.map_jitter_m,
     )  # fmt: skip
-    variant = replace(variant, act_accel_for_s=args.act_accel_for_s)
+    variant = replace(variant, act_accel_for_s=args.act_accel_for_s, gyro=not args.no_gyro)
     options = StreamOptions(act_within_s=variant.act_within_s, act_accel_for_s=variant.act_accel_for_s)
     result: dict[str, object] = {
         "machine": machine(), "rides_per_set": args.rides, "seconds": args.seconds,

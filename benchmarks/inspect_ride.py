@@ -19,12 +19,11 @@ from pathlib import Path
 
 import numpy as np
 
-from bench_warnings import matched_route, ride_options, write_benchmark_ride
+from bench_warnings import Variant, matched_route, ride_imu_means, ride_options, write_benchmark_ride
 from curveguard.params import GRAVITY_MPS2
 from curveguard.pipeline.estimate import EstimatorOptions
 from curveguard.pipeline.stream import RideStream, SensorFeed, StreamOptions, live_planner
 from curveguard.planning import PlanProblem, RiderState
-from curveguard.sources.imu import read_imu_csv, window_means
 
 
 def main() -> None:
@@ -58,9 +57,8 @@ def main() -> None:
         net, trace, route = matched_route(Path(tmp), map_path, dem_path)
         truth = pq.read_table(Path(tmp) / "truth.parquet").to_pydict()
         curves = read_curves(tmp)
-        imu = read_imu_csv(Path(tmp) / "imu.csv")
-    accel = () if args.no_imu else window_means(imu.time_s, imu.forward_mps2, 0.1)
-    feed = SensorFeed(trace.time_s, trace.lat, trace.lon, trace.speed_mps, *accel)
+        means = ride_imu_means(Path(tmp), Variant(imu=not args.no_imu))
+    feed = SensorFeed(trace.time_s, trace.lat, trace.lon, trace.speed_mps, *means)
     for c in range(len(curves["entry_time"])):
         if args.at - 15.0 <= curves["entry_time"][c] <= args.at + 5.0:
             print(

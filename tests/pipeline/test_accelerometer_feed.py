@@ -1,6 +1,6 @@
-"""What ``analyze`` feeds the along-track filter from a ride's accelerometer: the folder's
-``imu.csv``, or a GoPro MP4's own ACCL in the camera's axes, its forward axis found against the GPS
-speed; and a clear note where neither serves."""
+"""What ``analyze`` feeds the live path from a ride's inertial sensor: the folder's ``imu.csv``
+(accelerometer, and the gyroscope's roll rate), or a GoPro MP4's own ACCL in the camera's axes,
+its forward axis found against the GPS speed; and a clear note where neither serves."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ import pyarrow.parquet as pq
 import pytest
 from scipy.spatial.transform import Rotation
 
-from curveguard.pipeline.analyze import accelerometer_feed
+from curveguard.pipeline.analyze import imu_feed
 from curveguard.sim.ride import RideOptions, write_ride
 from curveguard.sources.gps import clean, read_gps
 from curveguard.sources.imu import read_imu_csv, window_means
@@ -57,8 +57,9 @@ def test_a_gopro_accelerometer_is_calibrated_and_fed(ride: Path, tmp_path: Path)
     assert found.gps_in_video and found.imu is None
     trace, _ = clean(read_gps(found.gps))
     notes: list[str] = []
-    t, mean, n = accelerometer_feed(found, trace, 0.0, 0.1, notes)
+    t, mean, n, gyro_t, _ = imu_feed(found, trace, 0.0, 0.1, notes)
     assert notes[0].startswith("accelerometer: the camera's (GX010001.MP4)")
+    assert gyro_t.size == 0  # the camera's gyroscope is not used
     # against the bike's own forward axis, as imu.csv holds it: the same up to the sensor's mounting
     # pitch (the found axis is the level one, DESIGN §3's a_x = u̇ + g·grade), within 0.1 m/s²
     bike = read_imu_csv(ride / "imu.csv")
@@ -75,12 +76,18 @@ def test_the_folders_imu_csv_is_taken_as_it_is(ride: Path) -> None:
     folder = RideFolder(ride, ride / "video.mp4", ride / "ride.gpx", RideConfig(), ride / "imu.csv")
     trace, _ = clean(read_gps(folder.gps))
     notes: list[str] = []
-    _, mean, _ = accelerometer_feed(folder, trace, 0.0, 0.1, notes)
-    samples = read_imu_csv(ride / "imu.csv").time_s.size
-    assert notes == [f"accelerometer: imu.csv, {samples} samples at 100 Hz"]
+    _, mean, _, gyro_t, roll_rate = imu_feed(folder, trace, 0.0, 0.1, notes)
     bike = read_imu_csv(ride / "imu.csv")
-    expected = window_means(bike.time_s, bike.forward_mps2, 0.1)[1]
-    np.testing.assert_array_equal(mean, expected)
+    assert notes == [
+        f"accelerometer: imu.csv, {bike.time_s.size} samples at 100 Hz, with a gyroscope's roll rate"
+    ]
+    np.testing.assert_array_equal(mean, window_means(bike.time_s, bike.forward_mps2, 0.1)[1])
+    # the gyroscope's gx, 0.1 s means, against the simulated rider's roll rate
+    truth = pq.read_table(ride / "truth.parquet").to_pydict()
+    t_true, roll = np.asarray(truth["time"]), np.asarray(truth["roll"])
+    true_rate = np.interp(gyro_t - 0.05, t_true, np.gradient(roll, t_true))
+    assert np.abs(roll).max() > 0.2  # the minute leans
+    assert np.sqrt(np.mean((roll_rate - true_rate) ** 2)) < 0.02
 
 
 def test_a_clip_too_short_to_calibrate_is_said_and_left_out(tmp_path: Path) -> None:
@@ -92,7 +99,7 @@ def test_a_clip_too_short_to_calibrate_is_said_and_left_out(tmp_path: Path) -> N
     found = find_ride(folder)
     trace, _ = clean(read_gps(found.gps))
     notes: list[str] = []
-    t, mean, n = accelerometer_feed(found, trace, 0.0, 0.1, notes)
-    assert t.size == mean.size == n.size == 0
+    t, mean, n, gyro_t, _ = imu_feed(found, trace, 0.0, 0.1, notes)
+    assert t.size == mean.size == n.size == gyro_t.size == 0
     assert len(notes) == 1
     assert notes[0].startswith("camera accelerometer not used: the accelerometer and the GPS overlap")

@@ -175,6 +175,20 @@ def test_a_rider_accelerating_towards_a_curve_is_taken_to_hold_his_speed(road: S
         assert stream._must_act(ahead, 20.0, math.nan)  # an acceleration not known counts as 0
 
 
+def test_a_gyroscope_roll_rate_starts_the_plans_while_it_is_fresh(road: SimRoad) -> None:
+    from curveguard.pipeline.stream import GYRO_MAX_AGE_S
+
+    stream = _stream_on(road, Vehicle(), StreamOptions())
+    for t in np.arange(0.0, 1.0, 0.1):  # the camera's roll, rising at 0.2 rad/s
+        stream.roll(0.2 * t, float(t))
+    camera_rate = stream.roll.rate
+    stream.push_roll_rate(0.9, 0.35)
+    assert stream._roll_rate(0.95) == 0.35
+    assert stream._roll_rate(0.9 + GYRO_MAX_AGE_S + 0.01) == camera_rate  # stale: the camera's again
+    stream.push_roll_rate(1.0, math.nan)  # a missing sample leaves the last one
+    assert stream._roll_rate(1.0) == 0.35
+
+
 def test_an_accelerometer_brings_the_acceleration_estimate_near_the_riders(road: SimRoad) -> None:
     """The same ride's GPS at 1 Hz with and without its simulated accelerometer (10 Hz means, as
     ``analyze`` feeds it): the filter's acceleration at the frames, against the ride's."""

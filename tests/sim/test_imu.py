@@ -69,7 +69,31 @@ def test_mounting_pitch_and_noise_as_drawn() -> None:
     assert imu["time"].size == 2000
 
 
-@pytest.mark.parametrize("kw", [{"rate_hz": 5.0}, {"noise_mps2": -1.0}, {"dive_deg_per_mps2": math.nan}])
+def test_the_gyroscope_reads_the_roll_and_yaw_rates(tmp_path) -> None:
+    from curveguard.sim.imu import write_imu_csv
+    from curveguard.sources.imu import read_imu_csv
+
+    road = road_from_segments(
+        [Segment(200.0), Segment(120.0, 1 / 50.0), Segment(200.0)], speed_limit_mps=20.0
+    )
+    motion = ride_motion(road, Vehicle(), RiderStyle(), np.random.default_rng(2))
+    opts = ImuOptions(noise_mps2=0.0, mount_pitch_sigma_deg=0.0, dive_deg_per_mps2=0.0, gyro_noise_rps=0.0)
+    imu = imu_samples(motion, road, 1e9, opts, np.random.default_rng(0))
+    q = motion.at_time(imu["time"])
+    roll = q["roll_rad"]
+    assert np.abs(roll).max() > 0.3  # it leans into the curve and out again
+    assert imu["gx"] == pytest.approx(np.gradient(roll, imu["time"]), abs=1e-9)
+    assert imu["gz"] == pytest.approx(q["yaw_rate_rps"] * np.cos(roll), abs=1e-9)
+    assert imu["gy"] == pytest.approx(q["yaw_rate_rps"] * np.sin(roll), abs=1e-9)
+    write_imu_csv(tmp_path / "imu.csv", imu)
+    back = read_imu_csv(tmp_path / "imu.csv")
+    assert back.roll_rate_rps is not None
+    assert back.roll_rate_rps == pytest.approx(imu["gx"], abs=1e-4)
+
+
+@pytest.mark.parametrize(
+    "kw", [{"rate_hz": 5.0}, {"noise_mps2": -1.0}, {"dive_deg_per_mps2": math.nan}, {"gyro_noise_rps": -0.1}]
+)
 def test_options_out_of_range_are_refused(kw: dict) -> None:
     with pytest.raises(InputError):
         ImuOptions(**kw)

@@ -28,6 +28,18 @@ def test_reads_seconds_and_skips_samples_the_sensor_did_not_give(tmp_path: Path)
     assert track.rate_hz == pytest.approx(1 / 0.03)
 
 
+def test_a_gyroscope_column_gives_the_roll_rate(tmp_path: Path) -> None:
+    track = read_imu_csv(
+        _write(tmp_path, "time,ax,ay,az,gx,gy,gz\n0.0,0.5,0,-9.8,0.12,0,0\n0.1,0.4,0,-9.8,,0,0\n")
+    )
+    assert track.roll_rate_rps is not None
+    assert track.roll_rate_rps[0] == 0.12 and np.isnan(track.roll_rate_rps[1])
+    # a window without a gyroscope sample has no mean
+    t_end, mean, n = window_means(track.time_s, track.roll_rate_rps, 0.1)
+    assert t_end.tolist() == pytest.approx([0.1]) and mean.tolist() == [0.12] and n.tolist() == [1]
+    assert read_imu_csv(_write(tmp_path, "time,ax\n0,1\n1,1\n")).roll_rate_rps is None
+
+
 def test_utc_times_come_onto_the_video_clock_through_the_gps(tmp_path: Path) -> None:
     track = read_imu_csv(_write(tmp_path, "time,ax\n2025-06-21T08:00:10Z,1.0\n2025-06-21T08:00:10.5Z,2.0\n"))
     gps_utc0 = dt.datetime(2025, 6, 21, 8, 0, 0, tzinfo=dt.UTC)
@@ -50,6 +62,8 @@ def test_utc_times_come_onto_the_video_clock_through_the_gps(tmp_path: Path) -> 
         ("time,ax\n0,1\n2025-06-21T08:00:00Z,1\n", "mix"),
         ("time,ax\n2025-06-21T08:00:00,1\n2025-06-21T08:00:01,1\n", "time zone"),
         ("", "columns time and ax"),
+        ("time,ax,gx\n0,1,0.1\n0.1,1,spin\n", "line 3: gx 'spin' is not a number"),
+        ("time,ax,gx\n0,1,0.1\n0.1,1,99\n", "line 3: gx 99 rad/s"),
     ],
 )
 def test_bad_files_fail_in_one_line_naming_the_place(tmp_path: Path, text: str, message: str) -> None:

@@ -114,38 +114,53 @@ def warning_events(results: list[FrameResult], route: RouteProfile, vehicle: Veh
     return events
 
 
-def accelerometer_feed(
+ImuMeans = tuple[
+    NDArray[np.float64], NDArray[np.float64], NDArray[np.int64], NDArray[np.float64], NDArray[np.float64]
+]
+"""Accelerometer window ends (s), forward specific force means (m/s²) and sample counts; gyroscope
+window ends (s) and roll-rate means (rad/s): the tail of a :class:`SensorFeed`'s fields."""
+
+
+def imu_feed(
     ride: RideFolder, trace: GpsTrace, offset_s: float, period_s: float, notes: list[str]
-) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.int64]]:
-    """The ride's forward specific force as ``period_s`` means on the video's clock (window end
-    times s, means m/s², sample counts), for the along-track filter: the folder's ``imu.csv`` where
-    it has one, else the accelerometer of a GoPro's telemetry (``trace.imu``, camera axes) with its
-    forward axis found against the GPS speed (:mod:`curveguard.sources.mounting`); nothing where
-    neither can be had. What was used, or why not, goes to ``notes``. ``offset_s``: GPS time =
-    video time + offset."""
+) -> ImuMeans:
+    """The ride's inertial sensor as ``period_s`` means on the video's clock, for the along-track
+    filter and the plans' roll rate: the folder's ``imu.csv`` where it has one (its ``gx`` as the
+    roll rate where given), else the accelerometer of a GoPro's telemetry (``trace.imu``, camera
+    axes) with its forward axis found against the GPS speed (:mod:`curveguard.sources.mounting`);
+    nothing where neither can be had. What was used, or why not, goes to ``notes``. ``offset_s``:
+    GPS time = video time + offset."""
     from curveguard.errors import ImuError
     from curveguard.sources.imu import read_imu_csv, window_means
     from curveguard.sources.mounting import camera_accelerometer
 
+    none = np.zeros(0)
     if ride.imu is not None:
         imu = read_imu_csv(ride.imu).on_video_clock(trace.utc0, offset_s)
-        notes.append(f"accelerometer: {ride.imu.name}, {imu.time_s.size} samples at {imu.rate_hz:.0f} Hz")
-        return window_means(imu.time_s, imu.forward_mps2, period_s)
-    none = (np.zeros(0), np.zeros(0), np.zeros(0, np.int64))
+        gyro = ""
+        gyro_t, gyro_mean = none, none
+        if imu.roll_rate_rps is not None and np.isfinite(imu.roll_rate_rps).any():
+            gyro_t, gyro_mean, _ = window_means(imu.time_s, imu.roll_rate_rps, period_s)
+            gyro = ", with a gyroscope's roll rate"
+        notes.append(
+            f"accelerometer: {ride.imu.name}, {imu.time_s.size} samples at {imu.rate_hz:.0f} Hz{gyro}"
+        )
+        return (*window_means(imu.time_s, imu.forward_mps2, period_s), gyro_t, gyro_mean)
+    nothing: ImuMeans = (none, none, np.zeros(0, np.int64), none, none)
     if trace.imu is None or not trace.imu.accel.shape[0]:
-        return none
+        return nothing
     try:
         camera, mounting = camera_accelerometer(trace)
     except ImuError as exc:
         notes.append(f"camera accelerometer not used: {exc}")
-        return none
+        return nothing
     axis = ", ".join(f"{v:+.2f}" for v in mounting.forward)
     notes.append(
         f"accelerometer: the camera's ({trace.source}), {camera.time_s.size} samples at "
         f"{camera.rate_hz:.0f} Hz; forward axis ({axis}) in its axes, found against the GPS "
         f"speed (correlation {mounting.correlation:.2f}, gain {mounting.gain:.2f})"
     )
-    return window_means(camera.time_s - offset_s, camera.forward_mps2, period_s)
+    return (*window_means(camera.time_s - offset_s, camera.forward_mps2, period_s), none, none)
 
 
 def analyze_ride(
@@ -190,10 +205,10 @@ def analyze_ride(
     timings["profile"] += time.perf_counter() - t0
     offset, how = time_offset_s(ride, info.creation_utc, trace.utc0)
     notes.append(f"video–GPS offset {offset:+.2f} s ({how})")
-    imu_t, imu_mean, imu_n = (
-        accelerometer_feed(ride, trace, offset, 1.0 / options.rate_hz, notes)
+    means: ImuMeans = (
+        imu_feed(ride, trace, offset, 1.0 / options.rate_hz, notes)
         if options.use_imu
-        else (np.zeros(0), np.zeros(0), np.zeros(0, np.int64))
+        else (np.zeros(0), np.zeros(0), np.zeros(0, np.int64), np.zeros(0), np.zeros(0))
     )
     if perception is None:
         from curveguard.perception.infer import Perception
@@ -205,7 +220,7 @@ def analyze_ride(
     if ride.config.lane_width_m is not None:
         stream_opts = replace(stream_opts, lane_width_m=ride.config.lane_width_m)
     stream = RideStream(route, net.to_xy, planner, vehicle, options=stream_opts)
-    feed = SensorFeed(trace.time_s - offset, trace.lat, trace.lon, trace.speed_mps, imu_t, imu_mean, imu_n)
+    feed = SensorFeed(trace.time_s - offset, trace.lat, trace.lon, trace.speed_mps, *means)
     results: list[FrameResult] = []
     plans: dict[int, Any] = {}
     overlay = None
@@ -275,7 +290,7 @@ def analyze_ride(
         raise
     if overlay is not None:
         overlay.close()
-    if imu_t.size and math.isfinite(stream.track.bias_mps2):
+    if means[0].size and math.isfinite(stream.track.bias_mps2):
         bias = stream.track.bias_mps2
         pitch = math.degrees(math.asin(float(np.clip(bias / GRAVITY_MPS2, -1.0, 1.0))))
         notes.append(f"accelerometer bias at the end {bias:+.2f} m/s² (as a mounting pitch: {pitch:+.1f}°)")

@@ -14,7 +14,8 @@ and the filter's rate back into the bike's speed for planning.
 
 The yaw rate is taken as the steady-turn value g·tan φ / u of the estimated roll, which keeps the
 start state consistent with the model's roll dynamics (a noisy independent yaw rate would start the
-plan far from balance and ask for violent corrections that are not the rider's).
+plan far from balance and ask for violent corrections that are not the rider's). The roll rate is a
+gyroscope's where the ride has one (``push_roll_rate``), else the rate of the filtered roll.
 """
 
 from __future__ import annotations
@@ -132,10 +133,10 @@ class FrameResult:
 
 @dataclass(eq=False)
 class SensorFeed:
-    """A ride's recorded GPS fixes and accelerometer means (each window's mean at its end, with its
-    sample count), fed into a :class:`RideStream` up to each frame's time in time order — as a live
-    receiver and sensor would have delivered them (a fix before an accelerometer mean of the same
-    time). Times on the video's clock, s."""
+    """A ride's recorded GPS fixes, accelerometer means (each window's mean at its end, with its
+    sample count) and gyroscope roll-rate means, fed into a :class:`RideStream` up to each frame's
+    time in time order — as a live receiver and sensor would have delivered them (at equal times a
+    fix first, then the accelerometer, then the gyroscope). Times on the video's clock, s."""
 
     fix_time_s: NDArray[np.float64]
     lat: NDArray[np.float64]
@@ -144,26 +145,31 @@ class SensorFeed:
     accel_time_s: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
     accel_mps2: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
     accel_count: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, np.int64))
-    _fix: int = field(default=0, init=False, repr=False)
-    _accel: int = field(default=0, init=False, repr=False)
+    gyro_time_s: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
+    roll_rate_rps: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
+    _next: list[int] = field(default_factory=lambda: [0, 0, 0], init=False, repr=False)
 
     def feed(self, stream: RideStream, until_s: float) -> None:
-        """Push every fix and accelerometer mean not later than ``until_s`` not yet pushed."""
+        """Push every fix and sensor mean not later than ``until_s`` not yet pushed."""
+        times = (self.fix_time_s, self.accel_time_s, self.gyro_time_s)
         while True:
-            t_fix = self.fix_time_s[self._fix] if self._fix < self.fix_time_s.size else math.inf
-            t_acc = self.accel_time_s[self._accel] if self._accel < self.accel_time_s.size else math.inf
-            if min(t_fix, t_acc) > until_s:
+            heads = [t[k] if k < t.size else math.inf for t, k in zip(times, self._next, strict=True)]
+            which = int(np.argmin(heads))  # the first of equal times: fix, accelerometer, gyroscope
+            t = float(heads[which])
+            if t > until_s:
                 return
-            k = self._fix
-            if t_fix <= t_acc:
-                stream.push_fix(
-                    float(t_fix), float(self.lat[k]), float(self.lon[k]), float(self.speed_mps[k])
-                )
-                self._fix += 1
+            k = self._next[which]
+            if which == 0:
+                stream.push_fix(t, float(self.lat[k]), float(self.lon[k]), float(self.speed_mps[k]))
+            elif which == 1:
+                stream.push_accel(t, float(self.accel_mps2[k]), int(self.accel_count[k]))
             else:
-                j = self._accel
-                stream.push_accel(float(t_acc), float(self.accel_mps2[j]), int(self.accel_count[j]))
-                self._accel += 1
+                stream.push_roll_rate(t, float(self.roll_rate_rps[k]))
+            self._next[which] += 1
+
+
+GYRO_MAX_AGE_S = 0.25
+"""How long a gyroscope roll rate stands for the bike's, s."""
 
 
 def live_planner(max_cpu_s: float = 0.3, max_iter: int = 150, **options: Any) -> Planner:
@@ -203,6 +209,8 @@ class RideStream:
         self._last_jerk = math.nan
         self._planned_at = -math.inf
         self._cut_since: float | None = None
+        self._gyro: tuple[float, float] | None = None
+        """The last gyroscope roll rate: (time s, rate rad/s)."""
 
     def push_fix(self, time_s: float, lat: float, lon: float, speed_mps: float = math.nan) -> bool:
         """Feed one fix (time on the video's clock); False if it was too far from the route."""
@@ -253,6 +261,20 @@ class RideStream:
         sigma = self.options.estimator.imu_noise_mps2 / math.sqrt(n_samples)
         u_dot = forward_mps2 - GRAVITY_MPS2 * grade
         self.track.update_accel(time_s, u_dot / self._line_factor_at(s), sigma)
+
+    def push_roll_rate(self, time_s: float, roll_rate_rps: float) -> None:
+        """Feed the gyroscope: its mean rate about the forward axis up to ``time_s``, rad/s (``gx``
+        of ``imu.csv``). For :data:`GYRO_MAX_AGE_S` after it, plans start from it as the roll rate
+        instead of the rate of the filtered camera roll, which lags by the filter's time constant."""
+        if math.isfinite(roll_rate_rps):
+            self._gyro = (time_s, roll_rate_rps)
+
+    def _roll_rate(self, time_s: float) -> float:
+        """The roll rate the plan starts from, rad/s: the gyroscope's where recent, else the rate
+        of the filtered roll."""
+        if self._gyro is not None and 0.0 <= time_s - self._gyro[0] <= GYRO_MAX_AGE_S:
+            return self._gyro[1]
+        return self.roll.rate
 
     def push_observation(self, time_s: float, lane_offset_m: float, roll_rad: float) -> FrameResult:
         """One frame whose LNet/RNet outputs are known (NaN where there are none)."""
@@ -322,7 +344,7 @@ class RideStream:
             roll=float(np.clip(roll, -1.0, 1.0)),
             speed=float(u),
             yaw_rate=GRAVITY_MPS2 * math.tan(float(np.clip(roll, -1.0, 1.0))) / u,
-            roll_rate=float(np.clip(self.roll.rate, -1.0, 1.0)),
+            roll_rate=float(np.clip(self._roll_rate(time_s), -1.0, 1.0)),
             accel=float(np.clip(a_meas + GRAVITY_MPS2 * grade, -8.0, 6.0)),
         )
         road = prof.ahead(s_clip, self.options.horizon_m, self.options.ds_m, pad=True)

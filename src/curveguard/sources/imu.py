@@ -5,8 +5,10 @@ sample. ``ax, ay, az`` are the specific force (acceleration less gravity, what a
 reads) in m/s² along the bike's axes: x forward, y right, z down (SAE J670; a bike standing level
 reads ax = ay = 0, az = −9.81). ``time`` is seconds on the video's clock (the frames' time), or ISO
 8601 UTC, which is put on the video's clock through the GPS file's UTC and the ride's time offset.
-Empty or ``nan`` fields are samples the sensor did not give and are skipped. Only ``ax`` is used:
-the forward specific force is the planner's a_x = u̇ + g·grade (DESIGN §3).
+Empty or ``nan`` fields are samples the sensor did not give and are skipped. Of the accelerometer
+only ``ax`` is used: the forward specific force is the planner's a_x = u̇ + g·grade (DESIGN §3).
+Optional ``gx, gy, gz`` are a gyroscope's angular rate in rad/s about the same axes; ``gx``, the
+roll rate, starts the plans in place of the rate of the camera's filtered roll.
 
 Read with the standard library's csv rather than pandas: the format is four columns of numbers,
 and every bad line is reported with its number.
@@ -39,6 +41,9 @@ class ImuTrack:
     source: str
     utc0: dt.datetime | None = None
     """UTC of ``time_s = 0`` where the file gave UTC times (then not yet on the video's clock)."""
+    roll_rate_rps: FloatArray | None = None
+    """The gyroscope's rate about the forward axis, rad/s, per sample (NaN where not given); None
+    without a gyroscope."""
 
     @property
     def rate_hz(self) -> float:
@@ -53,7 +58,7 @@ class ImuTrack:
         if gps_utc0 is None:
             raise ImuError(f"{self.source}: times are UTC but the GPS file has none to align them with")
         shift = (self.utc0 - gps_utc0).total_seconds() - offset_s
-        return ImuTrack(self.time_s + shift, self.forward_mps2, self.source)
+        return ImuTrack(self.time_s + shift, self.forward_mps2, self.source, roll_rate_rps=self.roll_rate_rps)
 
 
 def read_imu_csv(path: str | Path) -> ImuTrack:
@@ -76,6 +81,8 @@ def read_imu_csv(path: str | Path) -> ImuTrack:
     times: list[float] = []
     stamps: list[dt.datetime] = []
     ax: list[float] = []
+    gx: list[float] = []
+    has_gyro = "gx" in fields
     for line, row in enumerate(rows, start=2):
         t_text, a_text = (row.get("time") or "").strip(), (row.get("ax") or "").strip()
         if not t_text:
@@ -98,6 +105,8 @@ def read_imu_csv(path: str | Path) -> ImuTrack:
                     f"{path.name}: line {line}: time {t_text!r} is neither seconds nor ISO 8601"
                 ) from None
         ax.append(a)
+        if has_gyro:
+            gx.append(_rate(row.get("gx"), path.name, line))
     if times and stamps:
         raise ImuError(f"{path.name}: times mix seconds and ISO 8601")
     utc0 = None
@@ -114,7 +123,22 @@ def read_imu_csv(path: str | Path) -> ImuTrack:
     back = np.nonzero(np.diff(t) <= 0)[0]
     if back.size:
         raise ImuError(f"{path.name}: times do not increase at line {int(back[0]) + 3}")
-    return ImuTrack(t, np.asarray(ax, dtype=np.float64), path.name, utc0)
+    gyro = np.asarray(gx, dtype=np.float64) if has_gyro else None
+    return ImuTrack(t, np.asarray(ax, dtype=np.float64), path.name, utc0, gyro)
+
+
+def _rate(text: str | None, name: str, line: int) -> float:
+    """A gyroscope field, rad/s; NaN where empty or ``nan``."""
+    text = (text or "").strip()
+    if not text or text.lower() == "nan":
+        return math.nan
+    try:
+        value = float(text)
+    except ValueError:
+        raise ImuError(f"{name}: line {line}: gx {text!r} is not a number") from None
+    if not math.isfinite(value) or abs(value) > 50.0:
+        raise ImuError(f"{name}: line {line}: gx {text} rad/s is not an angular rate")
+    return value
 
 
 def window_means(
@@ -122,7 +146,7 @@ def window_means(
 ) -> tuple[FloatArray, FloatArray, NDArray[np.int64]]:
     """Means of ``values`` over consecutive windows [k·T, (k+1)·T) of ``period_s`` T: each window's
     end time (when its mean is known, so that a causal filter may use it), mean and sample count;
-    windows without samples are left out.
+    windows without samples (NaN values count as none) are left out.
 
     >>> t_end, mean, n = window_means(np.array([0.0, 0.05, 0.1, 0.31]), np.array([1.0, 3.0, 5.0, 7.0]), 0.1)
     >>> t_end.round(2).tolist(), mean.tolist(), n.tolist()
@@ -130,6 +154,8 @@ def window_means(
     """
     if not period_s > 0:
         raise ValueError("period_s must be positive")
+    keep = np.isfinite(values)
+    time_s, values = time_s[keep], values[keep]
     k = np.floor(time_s / period_s + 1e-9).astype(np.int64)
     uniq, inverse, counts = np.unique(k, return_inverse=True, return_counts=True)
     sums = np.bincount(inverse, weights=values)

@@ -30,14 +30,18 @@ def ride(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return out
 
 
-def _gopro_folder(ride: Path, out: Path) -> Path:
+def _gopro_folder(ride: Path, out: Path, mirrored: bool = False) -> Path:
     """The ride as a GoPro would have written it: one MP4 with a GPMF track, GPS5 at 10 Hz from the
-    ride's truth and its accelerometer turned into the camera's axes."""
+    ride's truth and its accelerometer and gyroscope turned into the camera's axes (``mirrored``:
+    axes that are a mirror image of a right-handed frame, which turns the sign of every rate)."""
     truth = pq.read_table(ride / "truth.parquet").to_pydict()
     t_true = np.asarray(truth["time"])
     table = np.loadtxt(ride / "imu.csv", delimiter=",", skiprows=1)
     turn = Rotation.from_euler("zyx", [90.0, 20.0, -90.0], degrees=True)  # a camera facing forward, tilted
-    camera = turn.apply(table[:, 1:4])
+    camera, rates = turn.apply(table[:, 1:4]), turn.apply(table[:, 4:7])
+    if mirrored:
+        camera[:, 0], rates[:, 0] = -camera[:, 0], -rates[:, 0]
+        rates = -rates
     payloads = []
     for second in range(int(table[-1, 0])):
         tg = second + np.arange(10) / 10.0
@@ -45,21 +49,23 @@ def _gopro_folder(ride: Path, out: Path) -> Path:
         gps = np.c_[np.interp(tg, t_true, truth["lat"]), np.interp(tg, t_true, truth["lon"]),
                     np.full(10, 500.0), speed, speed]  # fmt: skip
         rows = (table[:, 0] >= second) & (table[:, 0] < second + 1)
-        payloads.append(payload(gps, camera[rows]))
+        payloads.append(payload(gps, camera[rows], rates[rows]))
     out.mkdir()
     (out / "GX010001.MP4").write_bytes(gpmf_mp4(payloads))
     return out
 
 
-def test_a_gopro_accelerometer_is_calibrated_and_fed(ride: Path, tmp_path: Path) -> None:
-    folder = _gopro_folder(ride, tmp_path / "gopro")
-    found = find_ride(folder)
+@pytest.mark.parametrize("mirrored", [False, True])
+def test_a_gopro_accelerometer_and_gyroscope_are_calibrated_and_fed(
+    ride: Path, tmp_path: Path, mirrored: bool
+) -> None:
+    found = find_ride(_gopro_folder(ride, tmp_path / "gopro", mirrored))
     assert found.gps_in_video and found.imu is None
     trace, _ = clean(read_gps(found.gps))
     notes: list[str] = []
-    t, mean, n, gyro_t, _ = imu_feed(found, trace, 0.0, 0.1, notes)
+    t, mean, n, gyro_t, roll_rate = imu_feed(found, trace, 0.0, 0.1, notes)
     assert notes[0].startswith("accelerometer: the camera's (GX010001.MP4)")
-    assert gyro_t.size == 0  # the camera's gyroscope is not used
+    assert notes[1].startswith("gyroscope: the camera's")
     # against the bike's own forward axis, as imu.csv holds it: the same up to the sensor's mounting
     # pitch (the found axis is the level one, DESIGN §3's a_x = u̇ + g·grade), within 0.1 m/s²
     bike = read_imu_csv(ride / "imu.csv")
@@ -69,6 +75,14 @@ def test_a_gopro_accelerometer_is_calibrated_and_fed(ride: Path, tmp_path: Path)
     b = mean_b[np.isin(np.round(t_b, 3), common)]
     assert common.size > 500 and n.min() >= 1
     assert np.std(a - b) < 0.1
+    # the roll rate, with its sign right however the camera's axes run
+    assert bike.roll_rate_rps is not None
+    gx_t, gx, _ = window_means(bike.time_s, bike.roll_rate_rps, 0.1)
+    both = np.intersect1d(np.round(gyro_t, 3), np.round(gx_t, 3))
+    ours = roll_rate[np.isin(np.round(gyro_t, 3), both)]
+    theirs = gx[np.isin(np.round(gx_t, 3), both)]
+    assert both.size > 500 and np.abs(theirs).max() > 0.1
+    assert np.sqrt(np.mean((ours - theirs) ** 2)) < 0.01
 
 
 def test_the_folders_imu_csv_is_taken_as_it_is(ride: Path) -> None:

@@ -20,9 +20,11 @@ def nested(key: str, *children: bytes) -> bytes:
     return klv(key, "\0", 1, len(body), body)
 
 
-def payload(gps: np.ndarray, accel: np.ndarray, accel_scale: float = 100.0) -> bytes:
-    """One second's ``DEVC``: ``gps`` rows (lat °, lon °, altitude m, 2D speed m/s, 3D speed m/s) and
-    ``accel`` rows (m/s², the camera's three axes)."""
+def payload(
+    gps: np.ndarray, accel: np.ndarray, gyro: np.ndarray | None = None, accel_scale: float = 100.0
+) -> bytes:
+    """One second's ``DEVC``: ``gps`` rows (lat °, lon °, altitude m, 2D speed m/s, 3D speed m/s),
+    ``accel`` rows (m/s², the camera's three axes) and ``gyro`` rows (rad/s, the same axes)."""
     gps_scale = np.array([1e7, 1e7, 1000.0, 1000.0, 100.0])
     gps_rows = np.round(gps * gps_scale).astype(">i4")
     gps_strm = nested(
@@ -38,4 +40,12 @@ def payload(gps: np.ndarray, accel: np.ndarray, accel_scale: float = 100.0) -> b
         klv("SCAL", "s", 2, 1, struct.pack(">h", int(accel_scale))),
         klv("ACCL", "s", 6, len(accel_rows), accel_rows.tobytes()),
     )
-    return nested("DEVC", gps_strm, accel_strm)
+    if gyro is None:
+        return nested("DEVC", gps_strm, accel_strm)
+    gyro_rows = np.round(gyro * 1000.0).astype(">i2")
+    gyro_strm = nested(
+        "STRM",
+        klv("SCAL", "s", 2, 1, struct.pack(">h", 1000)),
+        klv("GYRO", "s", 6, len(gyro_rows), gyro_rows.tobytes()),
+    )
+    return nested("DEVC", gps_strm, accel_strm, gyro_strm)

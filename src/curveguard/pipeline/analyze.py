@@ -127,12 +127,12 @@ def imu_feed(
     """The ride's inertial sensor as ``period_s`` means on the video's clock, for the along-track
     filter and the plans' roll rate: the folder's ``imu.csv`` where it has one (its ``gx`` as the
     roll rate where given), else the accelerometer of a GoPro's telemetry (``trace.imu``, camera
-    axes) with its forward axis found against the GPS speed (:mod:`curveguard.sources.mounting`);
-    nothing where neither can be had. What was used, or why not, goes to ``notes``. ``offset_s``:
-    GPS time = video time + offset."""
+    axes) with its forward axis found against the GPS speed, and its gyroscope's rate about that
+    axis (:mod:`curveguard.sources.mounting`); nothing where neither can be had. What was used, or
+    why not, goes to ``notes``. ``offset_s``: GPS time = video time + offset."""
     from curveguard.errors import ImuError
     from curveguard.sources.imu import read_imu_csv, window_means
-    from curveguard.sources.mounting import camera_accelerometer
+    from curveguard.sources.mounting import camera_accelerometer, camera_roll_rate
 
     none = np.zeros(0)
     if ride.imu is not None:
@@ -160,7 +160,16 @@ def imu_feed(
         f"{camera.rate_hz:.0f} Hz; forward axis ({axis}) in its axes, found against the GPS "
         f"speed (correlation {mounting.correlation:.2f}, gain {mounting.gain:.2f})"
     )
-    return (*window_means(camera.time_s - offset_s, camera.forward_mps2, period_s), none, none)
+    gyro_t, gyro_mean = none, none
+    if trace.imu.gyro.shape[0]:
+        try:
+            t_rate, rate = camera_roll_rate(trace, mounting)
+        except ImuError as exc:
+            notes.append(f"camera gyroscope not used: {exc}")
+        else:
+            gyro_t, gyro_mean, _ = window_means(t_rate - offset_s, rate, period_s)
+            notes.append("gyroscope: the camera's, its rate about that axis as the roll rate")
+    return (*window_means(camera.time_s - offset_s, camera.forward_mps2, period_s), gyro_t, gyro_mean)
 
 
 def analyze_ride(

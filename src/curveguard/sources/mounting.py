@@ -12,6 +12,9 @@ gain |β| (1 for a sensor in m/s², lowered by noise in u̇ and raised by the su
 axis found is the bike's forward axis as the ride holds it on average, at right angles to the mean
 specific force: a sensor pitched on its mount by δ reads no g·sin δ through it.
 
+The camera's gyroscope (``GYRO``, in the same axes) then gives the roll rate, its rate about that
+axis (:func:`camera_roll_rate`), once the sign of the axes is checked against the GPS track.
+
 Not a library routine: the few lines of least squares are numpy's; what is particular is which
 parts of the signal carry the axis.
 """
@@ -153,3 +156,55 @@ def camera_accelerometer(trace: GpsTrace) -> tuple[ImuTrack, Mounting]:
     mounting = calibrate_forward(imu.accel_time_s, imu.accel, trace.time_s, trace.speed_mps)
     t = np.asarray(imu.accel_time_s, dtype=np.float64)
     return ImuTrack(t, mounting.forward_mps2(imu.accel), trace.source), mounting
+
+
+MIN_YAW_CORRELATION = 0.5
+"""|correlation| of the gyroscope's yaw with the GPS track's turning needed to tell its sign."""
+
+
+def camera_roll_rate(
+    trace: GpsTrace, mounting: Mounting, window_s: float = 1.0
+) -> tuple[FloatArray, FloatArray]:
+    """The roll rate from the gyroscope a GPS trace carries in the camera's axes (``GYRO``, in the
+    accelerometer's axes): its rate about the found forward axis, rad/s, per sample (times on the
+    trace's clock). A camera's axes may be a mirror image of a right-handed frame, which turns the
+    sign of every rate, so the sign is checked against the GPS: the rate about the down axis (less
+    the mean specific force) is the yaw rate as the leaning bike sees it, ψ̇·cos φ (SAE: > 0 turning
+    right), and must follow the track's turning, −dθ/dt of its course θ (counter-clockwise from
+    east). Raises :class:`ImuError` where there is no gyroscope or the ride does not turn enough to
+    tell."""
+    imu = trace.imu
+    if imu is None or imu.gyro.shape[0] < 2:
+        raise ImuError(f"{trace.source}: no gyroscope in the telemetry")
+    tg, w = np.asarray(imu.gyro_time_s, dtype=np.float64), np.asarray(imu.gyro, dtype=np.float64)
+    lat0 = float(np.nanmedian(trace.lat))
+    metres_per_deg = 6_371_000.0 * np.pi / 180.0
+    x = (trace.lon - float(np.nanmedian(trace.lon))) * metres_per_deg * np.cos(np.radians(lat0))
+    y = (trace.lat - lat0) * metres_per_deg
+    edges = np.arange(max(tg[0], trace.time_s[0]), min(tg[-1], trace.time_s[-1]) + 1e-9, window_s)
+    n = edges.size - 1
+    if n < MIN_WINDOWS:
+        raise ImuError(
+            f"the gyroscope and the GPS overlap for {max(n, 0) * window_s:.0f} s: too short to check it"
+        )
+    kg, ks = (
+        np.searchsorted(edges, tg, side="right") - 1,
+        np.searchsorted(edges, trace.time_s, side="right") - 1,
+    )
+    ing, ins = (kg >= 0) & (kg < n), (ks >= 0) & (ks < n) & np.isfinite(x) & np.isfinite(y)
+    count_g, count_s = np.bincount(kg[ing], minlength=n), np.bincount(ks[ins], minlength=n)
+    yaw = np.bincount(kg[ing], w[ing] @ -mounting.up, minlength=n) / np.maximum(count_g, 1)
+    mx = np.bincount(ks[ins], x[ins], minlength=n) / np.maximum(count_s, 1)
+    my = np.bincount(ks[ins], y[ins], minlength=n) / np.maximum(count_s, 1)
+    course = np.unwrap(np.arctan2(my[2:] - my[:-2], mx[2:] - mx[:-2]))
+    moved = np.hypot(my[2:] - my[:-2], mx[2:] - mx[:-2]) > 5.0  # a course needs motion
+    turning = -np.gradient(course) / window_s
+    use = moved & (count_g[1:-1] > 0) & (count_s[2:] > 0) & (count_s[:-2] > 0)
+    if use.sum() < MIN_WINDOWS or np.std(turning[use]) < 1e-3:
+        raise ImuError("the ride does not turn enough to check the gyroscope's sign")
+    correlation = float(np.corrcoef(yaw[1:-1][use], turning[use])[0, 1])
+    if not abs(correlation) >= MIN_YAW_CORRELATION:
+        raise ImuError(
+            f"the gyroscope's yaw follows the GPS track's turning poorly (correlation {correlation:.2f})"
+        )
+    return tg, float(np.sign(correlation)) * (w @ mounting.forward)

@@ -1,6 +1,9 @@
 """Two runs of ``bench_warnings.py`` on the same rides, dangerous approach by approach: the lead of
 each (the first danger shown in the 15 s before its entry, as ``pipeline.quality`` scores it), so
 that one can see which approaches a change gained or lost, and read them with ``inspect_ride.py``.
+Beside each: its length, how long before the entry the comfortable point of no return lay
+(``comfort_return_s``: > 0, too fast by the entry), and the second run's route's peak curvature in
+the curve over the simulated road's (a short curve drawn flat shows a grip speed too high).
 
     python benchmarks/compare_leads.py warnings_large_noimu warnings_large_imu [--set procedural]
         [--seed-offset 100]   (prints the inspect_ride seed of each ride)
@@ -36,16 +39,21 @@ def main() -> None:
         not np.array_equal(c["entry_time"], d["entry_time"]) for c, d in zip(curves, curves_b, strict=True)
     ):
         raise SystemExit("the two runs are not of the same rides")
-    print(f"seed  entry s  peak g-g  too fast  lead {args.a}  lead {args.b}")
+    print(f"seed  entry s  length m  peak g-g  no return s  route κ / road κ  lead {args.a}  lead {args.b}")
     for i, (ra, rb, c) in enumerate(zip(recs_a, recs_b, curves, strict=True)):
         for k in np.nonzero(c["dangerous"].astype(bool))[0]:
             entry = float(c["entry_time"][k])
             scored = ra["time"][0] + 5.0 <= entry <= ra["time"][-1]
             back = float(c["comfort_return_s"][k])
+            inside = (rb["time"] >= entry) & (rb["time"] <= c["exit_time"][k])
+            ratio = (
+                float(np.abs(rb["curvature"][inside]).max() * c["radius_m"][k]) if inside.any() else math.nan
+            )
             print(
-                f"{args.seed_offset + i:4d}  {entry:7.1f}  {float(c['peak_grip'][k]):8.2f}  "
-                f"{'yes' if math.isfinite(back) and back > 0 else 'no':>8s}  "
-                f"{lead_s(ra, entry):9.1f}  {lead_s(rb, entry):9.1f}{'' if scored else '  (unscored)'}"
+                f"{args.seed_offset + i:4d}  {entry:7.1f}  {float(c['end_s'][k] - c['start_s'][k]):8.0f}  "
+                f"{float(c['peak_grip'][k]):8.2f}  {back:11.1f}  {ratio:16.2f}  "
+                f"{lead_s(ra, entry):{len(args.a) + 5}.1f}  {lead_s(rb, entry):{len(args.b) + 5}.1f}"
+                f"{'' if scored else '  (unscored)'}"
             )
 
 

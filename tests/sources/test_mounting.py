@@ -85,3 +85,23 @@ def test_a_trace_without_speed_or_accelerometer_is_refused() -> None:
         camera_accelerometer(replace(trace, imu=empty))
     with pytest.raises(ImuError, match="no GPS speed"):
         camera_accelerometer(replace(trace, speed_mps=np.full(trace.time_s.size, np.nan)))
+
+
+def test_a_gyroscope_that_reads_nothing_is_refused() -> None:
+    from dataclasses import replace
+
+    from curveguard.sources.mounting import Mounting, camera_roll_rate
+
+    t = np.arange(0.0, 120.0, 0.1)
+    lat = 45.0 + 1e-4 * np.sin(t / 10.0)  # a track that wanders: it turns
+    lon = 6.0 + 2e-4 * t
+    trace, _ = clean(read_gps(GPMF / "hero7.raw"))
+    trace = replace(
+        trace, time_s=t, lat=lat, lon=lon, speed_mps=np.full(t.size, 15.0),
+        imu=ImuSamples(t, np.zeros((t.size, 3)), t, np.zeros((t.size, 3))),
+    )  # fmt: skip
+    m = Mounting(np.array([1.0, 0.0, 0.0]), np.array([0.0, 0.0, -1.0]), 1.0, 0.9, 100)
+    with pytest.raises(ImuError, match="reads no turning"):
+        camera_roll_rate(trace, m)
+    with pytest.raises(ImuError, match="no gyroscope"):
+        camera_roll_rate(replace(trace, imu=None), m)

@@ -202,6 +202,8 @@ def camera_roll_rate(
     use = moved & (count_g[1:-1] > 0) & (count_s[2:] > 0) & (count_s[:-2] > 0)
     if use.sum() < MIN_WINDOWS or np.std(turning[use]) < 1e-3:
         raise ImuError("the ride does not turn enough to check the gyroscope's sign")
+    if np.std(yaw[1:-1][use]) < 1e-6:
+        raise ImuError("the gyroscope reads no turning at all: not used")
     correlation = float(np.corrcoef(yaw[1:-1][use], turning[use])[0, 1])
     if not abs(correlation) >= MIN_YAW_CORRELATION:
         raise ImuError(

@@ -105,13 +105,8 @@ def calibrate_forward(
             f"the accelerometer and the GPS overlap for {max(stop - start, 0):.0f} s: "
             f"{(MIN_WINDOWS + 2) * window_s:.0f} s needed to find its forward axis"
         )
-    ka, ks = np.searchsorted(edges, ta, side="right") - 1, np.searchsorted(edges, ts, side="right") - 1
-    ina, ins = (ka >= 0) & (ka < n), (ks >= 0) & (ks < n)
-    count_a = np.bincount(ka[ina], minlength=n)
-    count_s = np.bincount(ks[ins], minlength=n)
-    sums = np.stack([np.bincount(ka[ina], f[ina, j], minlength=n) for j in range(3)], axis=1)
-    mean_f = sums / np.maximum(count_a, 1)[:, None]
-    mean_u = np.bincount(ks[ins], u[ins], minlength=n) / np.maximum(count_s, 1)
+    mean_f, count_a = _binned(edges, ta, f)
+    mean_u, count_s = _binned(edges, ts, u)
     udot = (mean_u[2:] - mean_u[:-2]) / (2 * window_s)
     use = (count_a[1:-1] > 0) & (count_s[2:] > 0) & (count_s[:-2] > 0)
     fw, ud = mean_f[1:-1][use], udot[use]
@@ -158,6 +153,20 @@ def camera_accelerometer(trace: GpsTrace) -> tuple[ImuTrack, Mounting]:
     return ImuTrack(t, mounting.forward_mps2(imu.accel), trace.source), mounting
 
 
+def _binned(edges: FloatArray, t: FloatArray, values: FloatArray) -> tuple[FloatArray, NDArray[np.int64]]:
+    """Means of ``values`` (one row per time ``t``) over the windows between consecutive ``edges``
+    (0 where a window holds none), and the count in each."""
+    n = edges.size - 1
+    k = np.searchsorted(edges, t, side="right") - 1
+    inside = (k >= 0) & (k < n)
+    counts = np.bincount(k[inside], minlength=n)
+    v = np.asarray(values, dtype=np.float64)
+    rows = v.reshape(v.shape[0], -1)[inside]
+    sums = np.stack([np.bincount(k[inside], rows[:, j], minlength=n) for j in range(rows.shape[1])], axis=1)
+    means = sums / np.maximum(counts, 1)[:, None]
+    return (means[:, 0] if v.ndim == 1 else means), counts
+
+
 MIN_YAW_CORRELATION = 0.5
 """|correlation| of the gyroscope's yaw with the GPS track's turning needed to tell its sign."""
 
@@ -187,15 +196,10 @@ def camera_roll_rate(
         raise ImuError(
             f"the gyroscope and the GPS overlap for {max(n, 0) * window_s:.0f} s: too short to check it"
         )
-    kg, ks = (
-        np.searchsorted(edges, tg, side="right") - 1,
-        np.searchsorted(edges, trace.time_s, side="right") - 1,
-    )
-    ing, ins = (kg >= 0) & (kg < n), (ks >= 0) & (ks < n) & np.isfinite(x) & np.isfinite(y)
-    count_g, count_s = np.bincount(kg[ing], minlength=n), np.bincount(ks[ins], minlength=n)
-    yaw = np.bincount(kg[ing], w[ing] @ -mounting.up, minlength=n) / np.maximum(count_g, 1)
-    mx = np.bincount(ks[ins], x[ins], minlength=n) / np.maximum(count_s, 1)
-    my = np.bincount(ks[ins], y[ins], minlength=n) / np.maximum(count_s, 1)
+    yaw, count_g = _binned(edges, tg, w @ -mounting.up)
+    fixed = np.isfinite(x) & np.isfinite(y)
+    xy, count_s = _binned(edges, trace.time_s[fixed], np.c_[x[fixed], y[fixed]])
+    mx, my = xy[:, 0], xy[:, 1]
     course = np.unwrap(np.arctan2(my[2:] - my[:-2], mx[2:] - mx[:-2]))
     moved = np.hypot(my[2:] - my[:-2], mx[2:] - mx[:-2]) > 5.0  # a course needs motion
     turning = -np.gradient(course) / window_s

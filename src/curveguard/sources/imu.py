@@ -87,14 +87,9 @@ def read_imu_csv(path: str | Path) -> ImuTrack:
         t_text, a_text = (row.get("time") or "").strip(), (row.get("ax") or "").strip()
         if not t_text:
             raise ImuError(f"{path.name}: line {line}: no time")
-        if not a_text or a_text.lower() == "nan":
+        a = _field(a_text, path.name, line, "ax", 200.0, "m/s² is not a specific force")
+        if math.isnan(a):
             continue
-        try:
-            a = float(a_text)
-        except ValueError:
-            raise ImuError(f"{path.name}: line {line}: ax {a_text!r} is not a number") from None
-        if not math.isfinite(a) or abs(a) > 200.0:
-            raise ImuError(f"{path.name}: line {line}: ax {a_text} m/s² is not a specific force")
         try:
             times.append(float(t_text))
         except ValueError:
@@ -106,7 +101,7 @@ def read_imu_csv(path: str | Path) -> ImuTrack:
                 ) from None
         ax.append(a)
         if has_gyro:
-            gx.append(_rate(row.get("gx"), path.name, line))
+            gx.append(_field(row.get("gx"), path.name, line, "gx", 50.0, "rad/s is not an angular rate"))
     if times and stamps:
         raise ImuError(f"{path.name}: times mix seconds and ISO 8601")
     utc0 = None
@@ -127,17 +122,18 @@ def read_imu_csv(path: str | Path) -> ImuTrack:
     return ImuTrack(t, np.asarray(ax, dtype=np.float64), path.name, utc0, gyro)
 
 
-def _rate(text: str | None, name: str, line: int) -> float:
-    """A gyroscope field, rad/s; NaN where empty or ``nan``."""
+def _field(text: str | None, name: str, line: int, column: str, bound: float, meaning: str) -> float:
+    """One numeric field of ``column``; NaN where empty or ``nan``. Beyond ±``bound`` it is refused
+    as ``meaning`` says (unit first)."""
     text = (text or "").strip()
     if not text or text.lower() == "nan":
         return math.nan
     try:
         value = float(text)
     except ValueError:
-        raise ImuError(f"{name}: line {line}: gx {text!r} is not a number") from None
-    if not math.isfinite(value) or abs(value) > 50.0:
-        raise ImuError(f"{name}: line {line}: gx {text} rad/s is not an angular rate")
+        raise ImuError(f"{name}: line {line}: {column} {text!r} is not a number") from None
+    if not math.isfinite(value) or abs(value) > bound:
+        raise ImuError(f"{name}: line {line}: {column} {text} {meaning}")
     return value
 
 

@@ -109,8 +109,9 @@ def node_jitter_m(x: ArrayLike, y: ArrayLike) -> float | None:
     each scaled by its √(1 + Σcₖ²), over 0.6745 (the median absolute value of a unit normal): a
     median, so that the few nodes where the curvature jumps (a curve's ends) do not count. Nodes
     whose neighbours do not run in order along the chord (a sparse hairpin) are left out. On chains
-    drawn as a mapper draws them (``benchmarks/bench_roads.py``) it gives about 0.01–0.05 m for
-    exact nodes and σ within the sampling error of a median for σ from 0.1 to 1 m.
+    drawn as a mapper draws them (``benchmarks/bench_roads.py --node-noise``) it gives 0.01–0.05 m
+    for exact nodes, and for σ from 0.1 to 1 m its median over roads lies within 0.05 m of σ (the
+    simulator's mapper) or up to 0.08 m above it (the OSM-like one).
 
     >>> t = np.linspace(0.0, 3.0, 181)
     >>> x, y = 300.0 * np.cos(t), 300.0 * np.sin(t)  # an exact arc of radius 300 m, 5 m a node

@@ -50,7 +50,6 @@ from curveguard.pipeline.stream import (
 from curveguard.planning import PlannerOptions
 from curveguard.planning.warning import Level, WarningState, time_to_brake_s, time_to_overspeed_s
 from curveguard.sim.rider import RiderStyle
-from curveguard.sources.imu import read_imu_csv, window_means
 
 TAIL_S = 15.0
 FLOORS = (0.5, 1.0, 1.5, 2.0, 2.5)
@@ -175,7 +174,7 @@ def oracle_results(
     fixes = (trace.time_s, trace.lat, trace.lon, trace.speed_mps)
     if v.true_fixes:
         fixes = tuple(np.asarray(truth[k], dtype=float) for k in ("time", "lat", "lon", "speed"))
-    feed = SensorFeed(*fixes, *ride_imu_means(ride, v))
+    feed = SensorFeed(*fixes, *ride_imu_means(ride, trace, v))
     out = []
     for i in np.arange(0, t_all.size, 3):  # 30 fps truth → 10 Hz
         t = float(t_all[i])
@@ -186,18 +185,18 @@ def oracle_results(
     return out
 
 
-def ride_imu_means(ride: Path, v: Variant) -> tuple[np.ndarray, ...]:
-    """The ride's ``imu.csv`` as ``SensorFeed`` takes it, 0.1 s means (as ``analyze`` feeds it):
-    the accelerometer, and the gyroscope's roll rate unless the variant leaves it out; nothing
-    where the variant leaves the sensor out or the ride has none."""
+def ride_imu_means(ride: Path, trace: Any, v: Variant) -> tuple[np.ndarray, ...]:
+    """The ride's ``imu.csv`` as ``SensorFeed`` takes it, through ``analyze``'s own
+    ``imu_feed`` (0.1 s means): the accelerometer, and the gyroscope's roll rate unless the variant
+    leaves it out; nothing where the variant leaves the sensor out or the ride has none."""
+    from curveguard.pipeline.analyze import imu_feed
+    from curveguard.sources.ride import RideConfig, RideFolder
+
     if not (v.imu and (ride / "imu.csv").is_file()):
         return ()
-    imu = read_imu_csv(ride / "imu.csv")
-    accel = window_means(imu.time_s, imu.forward_mps2, 0.1)
-    if not v.gyro or imu.roll_rate_rps is None:
-        return accel
-    gyro_t, gyro_mean, _ = window_means(imu.time_s, imu.roll_rate_rps, 0.1)
-    return (*accel, gyro_t, gyro_mean)
+    folder = RideFolder(ride, ride / "video.mp4", ride / "ride.gpx", RideConfig(), ride / "imu.csv")
+    means = imu_feed(folder, trace, 0.0, 0.1, [])
+    return means if v.gyro else means[:3]
 
 
 class _TrueAlongTrack:

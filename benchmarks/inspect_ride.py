@@ -57,7 +57,7 @@ def main() -> None:
         net, trace, route = matched_route(Path(tmp), map_path, dem_path)
         truth = pq.read_table(Path(tmp) / "truth.parquet").to_pydict()
         curves = read_curves(tmp)
-        means = ride_imu_means(Path(tmp), Variant(imu=not args.no_imu))
+        means = ride_imu_means(Path(tmp), trace, Variant(imu=not args.no_imu))
     feed = SensorFeed(trace.time_s, trace.lat, trace.lon, trace.speed_mps, *means)
     for c in range(len(curves["entry_time"])):
         if args.at - 15.0 <= curves["entry_time"][c] <= args.at + 5.0:

@@ -15,7 +15,7 @@ from curveguard.pipeline.analyze import imu_feed
 from curveguard.sim.ride import RideOptions, write_ride
 from curveguard.sources.gps import clean, read_gps
 from curveguard.sources.imu import read_imu_csv, window_means
-from curveguard.sources.ride import RideConfig, RideFolder, find_ride
+from curveguard.sources.ride import RideConfig, RideFolder, find_ride, time_offset_s
 from tests.sources.gpmf_write import payload
 from tests.sources.mp4 import gpmf_mp4
 
@@ -30,10 +30,11 @@ def ride(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return out
 
 
-def _gopro_folder(ride: Path, out: Path, mirrored: bool = False) -> Path:
+def _gopro_folder(ride: Path, out: Path, mirrored: bool = False, gps_from_s: int = 0) -> Path:
     """The ride as a GoPro would have written it: one MP4 with a GPMF track, GPS5 at 10 Hz from the
     ride's truth and its accelerometer and gyroscope turned into the camera's axes (``mirrored``:
-    axes that are a mirror image of a right-handed frame, which turns the sign of every rate)."""
+    axes that are a mirror image of a right-handed frame, which turns the sign of every rate;
+    ``gps_from_s``: no GPS in the first seconds, a camera that found the satellites late)."""
     truth = pq.read_table(ride / "truth.parquet").to_pydict()
     t_true = np.asarray(truth["time"])
     table = np.loadtxt(ride / "imu.csv", delimiter=",", skiprows=1)
@@ -49,21 +50,25 @@ def _gopro_folder(ride: Path, out: Path, mirrored: bool = False) -> Path:
         gps = np.c_[np.interp(tg, t_true, truth["lat"]), np.interp(tg, t_true, truth["lon"]),
                     np.full(10, 500.0), speed, speed]  # fmt: skip
         rows = (table[:, 0] >= second) & (table[:, 0] < second + 1)
-        payloads.append(payload(gps, camera[rows], rates[rows]))
+        payloads.append(payload(gps if second >= gps_from_s else None, camera[rows], rates[rows]))
     out.mkdir()
     (out / "GX010001.MP4").write_bytes(gpmf_mp4(payloads))
     return out
 
 
-@pytest.mark.parametrize("mirrored", [False, True])
+@pytest.mark.parametrize(("mirrored", "gps_from_s"), [(False, 0), (True, 0), (False, 3)])
 def test_a_gopro_accelerometer_and_gyroscope_are_calibrated_and_fed(
-    ride: Path, tmp_path: Path, mirrored: bool
+    ride: Path, tmp_path: Path, mirrored: bool, gps_from_s: int
 ) -> None:
-    found = find_ride(_gopro_folder(ride, tmp_path / "gopro", mirrored))
+    found = find_ride(_gopro_folder(ride, tmp_path / "gopro", mirrored, gps_from_s))
     assert found.gps_in_video and found.imu is None
     trace, _ = clean(read_gps(found.gps))
+    # the video (timed from the container's 0, as the simulated ride is) and the GPS (from its first
+    # fix) are as far apart as the camera took to find the satellites
+    offset, how = time_offset_s(found, None, None, 0.0, trace.clock_s)
+    assert (offset, how) == (-gps_from_s, "GoPro container")
     notes: list[str] = []
-    t, mean, n, gyro_t, roll_rate = imu_feed(found, trace, 0.0, 0.1, notes)
+    t, mean, n, gyro_t, roll_rate = imu_feed(found, trace, offset, 0.1, notes)
     assert notes[0].startswith("accelerometer: the camera's (GX010001.MP4)")
     assert notes[1].startswith("gyroscope: the camera's")
     # against the bike's own forward axis, as imu.csv holds it: the same up to the sensor's mounting

@@ -1,7 +1,8 @@
-"""A minimal GPMF writer for tests: one ``DEVC`` payload a second holding a ``GPS5`` stream and an
-``ACCL`` stream, encoded as GoPro's gpmf-parser documents the KLV format (a four-character key, a
-type character, the size of one sample, the repeat count, the data padded to four bytes; nested
-items have type 0). Scaled integers with their ``SCAL``, as the cameras write them."""
+"""A minimal GPMF writer for tests: one ``DEVC`` payload a second holding a ``GPS5`` stream (or
+none), an ``ACCL`` stream and a ``GYRO`` stream (or none), encoded as GoPro's gpmf-parser documents
+the KLV format (a four-character key, a type character, the size of one sample, the repeat count,
+the data padded to four bytes; nested items have type 0). Scaled integers with their ``SCAL``, as
+the cameras write them."""
 
 from __future__ import annotations
 
@@ -21,31 +22,39 @@ def nested(key: str, *children: bytes) -> bytes:
 
 
 def payload(
-    gps: np.ndarray, accel: np.ndarray, gyro: np.ndarray | None = None, accel_scale: float = 100.0
+    gps: np.ndarray | None, accel: np.ndarray, gyro: np.ndarray | None = None, accel_scale: float = 100.0
 ) -> bytes:
-    """One second's ``DEVC``: ``gps`` rows (lat °, lon °, altitude m, 2D speed m/s, 3D speed m/s),
-    ``accel`` rows (m/s², the camera's three axes) and ``gyro`` rows (rad/s, the same axes)."""
-    gps_scale = np.array([1e7, 1e7, 1000.0, 1000.0, 100.0])
-    gps_rows = np.round(gps * gps_scale).astype(">i4")
-    gps_strm = nested(
-        "STRM",
-        klv("GPSF", "L", 4, 1, struct.pack(">I", 3)),
-        klv("GPSP", "S", 2, 1, struct.pack(">H", 150)),
-        klv("SCAL", "l", 4, 5, gps_scale.astype(">i4").tobytes()),
-        klv("GPS5", "l", 20, len(gps_rows), gps_rows.tobytes()),
-    )
+    """One second's ``DEVC``: ``gps`` rows (lat °, lon °, altitude m, 2D speed m/s, 3D speed m/s;
+    None: no GPS stream, as before the camera has found the satellites), ``accel`` rows (m/s², the
+    camera's three axes) and ``gyro`` rows (rad/s, the same axes)."""
+    streams = []
+    if gps is not None:
+        gps_scale = np.array([1e7, 1e7, 1000.0, 1000.0, 100.0])
+        gps_rows = np.round(gps * gps_scale).astype(">i4")
+        streams.append(
+            nested(
+                "STRM",
+                klv("GPSF", "L", 4, 1, struct.pack(">I", 3)),
+                klv("GPSP", "S", 2, 1, struct.pack(">H", 150)),
+                klv("SCAL", "l", 4, 5, gps_scale.astype(">i4").tobytes()),
+                klv("GPS5", "l", 20, len(gps_rows), gps_rows.tobytes()),
+            )
+        )
     accel_rows = np.round(accel * accel_scale).astype(">i2")
-    accel_strm = nested(
-        "STRM",
-        klv("SCAL", "s", 2, 1, struct.pack(">h", int(accel_scale))),
-        klv("ACCL", "s", 6, len(accel_rows), accel_rows.tobytes()),
+    streams.append(
+        nested(
+            "STRM",
+            klv("SCAL", "s", 2, 1, struct.pack(">h", int(accel_scale))),
+            klv("ACCL", "s", 6, len(accel_rows), accel_rows.tobytes()),
+        )
     )
-    if gyro is None:
-        return nested("DEVC", gps_strm, accel_strm)
-    gyro_rows = np.round(gyro * 1000.0).astype(">i2")
-    gyro_strm = nested(
-        "STRM",
-        klv("SCAL", "s", 2, 1, struct.pack(">h", 1000)),
-        klv("GYRO", "s", 6, len(gyro_rows), gyro_rows.tobytes()),
-    )
-    return nested("DEVC", gps_strm, accel_strm, gyro_strm)
+    if gyro is not None:
+        gyro_rows = np.round(gyro * 1000.0).astype(">i2")
+        streams.append(
+            nested(
+                "STRM",
+                klv("SCAL", "s", 2, 1, struct.pack(">h", 1000)),
+                klv("GYRO", "s", 6, len(gyro_rows), gyro_rows.tobytes()),
+            )
+        )
+    return nested("DEVC", *streams)

@@ -213,3 +213,36 @@ def test_gopro_mp4_telemetry_track(tmp_path):
     fake.write_bytes(b"\x00\x00\x00\x18ftypisom" + b"\x00" * 40)
     with pytest.raises(GpsError, match=r"not a readable video|no GoPro telemetry"):
         read_gps(fake)
+
+
+@pytest.mark.parametrize("name", ["hero7", "hero11"])
+def test_a_gopro_that_finds_the_satellites_late_keeps_its_clock(tmp_path, name):
+    # the real clip's payloads after 3 s of filming without GPS (accelerometer only), as a camera
+    # writes them before its first fix: the trace starts at its first fix, 3 s into the container's
+    # clock, and the IMU samples stay on the trace's clock (GPS5 by its payloads, GPS9 by its stamps)
+    from tests.sources.gpmf_write import payload
+    from tests.sources.mp4 import gpmf_mp4
+
+    raw = (GPMF / f"{name}.raw").read_bytes()
+    before = [payload(None, np.tile([0.0, 0.0, 9.8], (200, 1))) for _ in range(3)]
+    late_mp4, on_time_mp4 = tmp_path / "late.mp4", tmp_path / "on_time.mp4"
+    late_mp4.write_bytes(gpmf_mp4(before + _payloads(raw)))
+    on_time_mp4.write_bytes(gpmf_mp4(_payloads(raw)))
+    late, on_time = read_gps(late_mp4), read_gps(on_time_mp4)
+    # GPS5 is timed by its payloads; GPS9 by its own stamps, which on the HERO11 clip run up to
+    # 0.4 s from its payloads' one-second starts (the median difference places them)
+    tol = 1e-9 if name == "hero7" else 0.3
+    assert on_time.clock_s == pytest.approx(0.0, abs=tol)
+    assert late.clock_s == pytest.approx(on_time.clock_s + 3.0)
+    np.testing.assert_allclose(late.time_s, on_time.time_s, atol=1e-9)
+    assert late.imu is not None and on_time.imu is not None
+    assert late.imu.accel_time_s[0] == pytest.approx(-late.clock_s)
+    n = on_time.imu.accel_time_s.size
+    np.testing.assert_allclose(late.imu.accel_time_s[-n:], on_time.imu.accel_time_s, atol=1e-9)
+    # a raw stream has no container: its payloads are timed a second each, the GPS still 3 s late
+    late_raw = tmp_path / "late.raw"
+    late_raw.write_bytes(b"".join(before) + raw)
+    from_raw = read_gps(late_raw)
+    assert from_raw.clock_s is None
+    assert from_raw.imu is not None and from_raw.imu.accel_time_s[0] == pytest.approx(-late.clock_s)
+    np.testing.assert_allclose(from_raw.time_s, on_time.time_s, atol=0.1)

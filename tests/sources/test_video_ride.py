@@ -9,19 +9,25 @@ import numpy as np
 import pytest
 
 from curveguard.errors import RideError, VideoError
-from curveguard.sources.ride import find_ride, read_config, time_offset_s
+from curveguard.sources.ride import RideConfig, RideFolder, find_ride, read_config, time_offset_s
 from curveguard.sources.video import iter_frames, video_info
 
 
-def _write_video(path: Path, n: int, fps: int = 30) -> None:
+def _write_video(path: Path, n: int, fps: int = 30, first_frame: int = 0) -> None:
+    """``n`` frames at ``fps``, the first at frame number ``first_frame`` of the container's clock."""
+    import fractions
+
     import av
 
     with av.open(str(path), mode="w", format="mp4") as c:
         st = c.add_stream("libx264", rate=fps)
         st.width, st.height, st.pix_fmt = 64, 48, "yuv420p"
+        st.codec_context.time_base = fractions.Fraction(1, fps)
         for k in range(n):
             img = np.full((48, 64, 3), (k * 7) % 256, np.uint8)
-            for p in st.encode(av.VideoFrame.from_ndarray(img, format="rgb24")):
+            frame = av.VideoFrame.from_ndarray(img, format="rgb24")
+            frame.pts, frame.time_base = first_frame + k, fractions.Fraction(1, fps)
+            for p in st.encode(frame):
                 c.mux(p)
         for p in st.encode(None):
             c.mux(p)
@@ -32,6 +38,7 @@ def test_frames_at_10_hz_from_30_fps(tmp_path: Path) -> None:
     _write_video(video, 90)
     info = video_info(video)
     assert (info.width_px, info.height_px, info.fps, info.frames) == (64, 48, 30.0, 90)
+    assert info.start_s == 0.0
     times = [t for t, _ in iter_frames(video, 10.0)]
     assert len(times) == 30
     assert times == pytest.approx(np.arange(30) / 10.0, abs=1e-9)
@@ -85,3 +92,17 @@ def test_bad_ride_toml_is_refused(tmp_path: Path, text: str, message: str) -> No
     (tmp_path / "ride.toml").write_text(text)
     with pytest.raises(RideError, match=message):
         read_config(tmp_path / "ride.toml")
+
+
+def test_a_gopro_clip_is_aligned_by_its_container_clock(tmp_path: Path) -> None:
+    # frames from 0.5 s of the container's clock, the first fix at 2.0 s: GPS time (from its first
+    # fix) = video time (from its first frame) − 1.5 s; ride.toml's offset still wins
+    video = tmp_path / "GX010001.MP4"
+    _write_video(video, 30, first_frame=15)
+    info = video_info(video)
+    assert info.start_s == pytest.approx(0.5)
+    assert [t for t, _ in iter_frames(video, 10.0)][:2] == pytest.approx([0.0, 0.1])
+    gopro = RideFolder(tmp_path, video, video, RideConfig())
+    assert time_offset_s(gopro, None, None, info.start_s, 2.0) == (pytest.approx(-1.5), "GoPro container")
+    configured = RideFolder(tmp_path, video, video, RideConfig(offset_s=0.25))
+    assert time_offset_s(configured, None, None, info.start_s, 2.0) == (0.25, "ride.toml")

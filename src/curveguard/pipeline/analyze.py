@@ -212,7 +212,7 @@ def analyze_ride(
         notes.append(note)
     notes.append(f"map: curvature smoothed for {route.node_jitter_m:.2f} m of node noise")
     timings["profile"] += time.perf_counter() - t0
-    offset, how = time_offset_s(ride, info.creation_utc, trace.utc0)
+    offset, how = time_offset_s(ride, info.creation_utc, trace.utc0, info.start_s, trace.clock_s)
     notes.append(f"video–GPS offset {offset:+.2f} s ({how})")
     means: ImuMeans = (
         imu_feed(ride, trace, offset, 1.0 / options.rate_hz, notes)

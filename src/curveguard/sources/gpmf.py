@@ -123,7 +123,9 @@ def gpsu_time(item: Klv) -> dt.datetime:
 
 @dataclass(frozen=True)
 class GpmfStreams:
-    """GPS and IMU samples of a GPMF stream, one row per sample, times in s since the first payload."""
+    """GPS and IMU samples of a GPMF stream, one row per sample, times in s on the payloads' clock:
+    the MP4 container's (where the video's frames are timed) when the payloads' times are given,
+    else from the first payload."""
 
     gps_time_s: np.ndarray
     gps: np.ndarray
@@ -160,6 +162,7 @@ def read_gpmf(buf: bytes, payload_times_s: list[tuple[float, float]] | None = No
     imu: dict[str, tuple[list[np.ndarray], list[np.ndarray]]] = {"ACCL": ([], []), "GYRO": ([], [])}
     utc0: dt.datetime | None = None
     utc9: dt.datetime | None = None
+    anchors: list[tuple[float, float]] = []
     gpsu_first: list[dt.datetime | None] = []
     for p_index, devc in enumerate(payloads):
         start, duration = payload_times_s[p_index] if payload_times_s else (float(p_index), 1.0)
@@ -183,7 +186,10 @@ def read_gpmf(buf: bytes, payload_times_s: list[tuple[float, float]] | None = No
                             for d, s in zip(days, secs, strict=True)
                         ]
                         utc9 = utc9 or stamps[0]
-                        gps_t.append(np.array([(x - utc9).total_seconds() for x in stamps]))
+                        since = np.array([(x - utc9).total_seconds() for x in stamps])
+                        gps_t.append(since)
+                        if np.any(rows[:, 8] >= 2):  # a payload's start against its first fix's stamp
+                            anchors.append((start, float(since[np.argmax(rows[:, 8] >= 2)])))
                         dops.append(rows[:, 7])
                         fixes.append(rows[:, 8])
                     else:
@@ -205,6 +211,8 @@ def read_gpmf(buf: bytes, payload_times_s: list[tuple[float, float]] | None = No
     gps_rows, gps_t, fixes, dops = kinds[kind]
     if kind == "GPS9":
         utc0 = utc9
+        a, b = _stamps_to_payloads(anchors)
+        gps_t = [a + b * since for since in gps_t]
     gps = np.vstack(gps_rows) if gps_rows else np.zeros((0, 5))
     t_gps = np.concatenate(gps_t) if gps_t else np.zeros(0)
     if gps_rows and payload_times_s is None and utc0 is None:
@@ -233,6 +241,25 @@ def read_gpmf(buf: bytes, payload_times_s: list[tuple[float, float]] | None = No
         gyro_time_s=np.concatenate(imu["GYRO"][0]) if imu["GYRO"][0] else np.zeros(0),
         gyro=np.vstack(imu["GYRO"][1]) if imu["GYRO"][1] else np.zeros((0, 3)),
     )
+
+
+def _stamps_to_payloads(anchors: list[tuple[float, float]]) -> tuple[float, float]:
+    """The map t = a + b·u from GPS9's own stamps u (s since its first sample) to the payloads'
+    clock (the container's, which also times the ACCL, the GYRO and the video), from each payload's
+    start against its first fix's stamp: a straight-line fit over a long recording (the camera's
+    clock and the satellites' drifting apart by up to 0.1 %), else their median difference. A
+    camera that finds the satellites late so starts its GPS late on that clock too, and the samples
+    keep the spacing of their stamps (each payload's fixes are not those of exactly its second: on
+    the bundled HERO11 clip the stamps run up to 0.4 s from its payloads' starts over 11 s, so the
+    GPS is placed on the container's clock to about 0.2 s)."""
+    if not anchors:
+        return 0.0, 1.0
+    start, stamp = np.array(anchors).T
+    if np.ptp(stamp) >= 30.0:
+        b, a = np.polyfit(stamp, start, 1)
+        if abs(b - 1.0) <= 1e-3:
+            return float(a), float(b)
+    return float(np.median(start - stamp)), 1.0
 
 
 def _scales(sticky: dict[str, Klv], columns: int) -> np.ndarray:

@@ -59,6 +59,10 @@ class GpsTrace:
     """UTC of the first fix, where the file gives absolute times."""
     source: str = ""
     imu: ImuSamples | None = field(default=None, repr=False)
+    clock_s: float | None = None
+    """Time of the first fix on the recording's own clock, s: a GoPro MP4's container, which also
+    times its video frames (None where the file has no such clock). The video–GPS offset follows
+    from it (:func:`curveguard.sources.ride.time_offset_s`)."""
 
     def __len__(self) -> int:
         return int(self.time_s.size)
@@ -91,6 +95,7 @@ def _trace(
     fix: list[int] | NDArray[np.int8] | None = None,
     utc0: dt.datetime | None = None,
     imu: ImuSamples | None = None,
+    on_clock: bool = False,
 ) -> GpsTrace:
     n = len(times)
     if n == 0:
@@ -112,6 +117,7 @@ def _trace(
         utc0=(utc0 + dt.timedelta(seconds=float(t[0]))) if utc0 is not None else None,
         source=source,
         imu=_shifted(imu, float(t[0])),
+        clock_s=float(t[0]) if on_clock else None,
     )
 
 
@@ -300,7 +306,7 @@ def read_csv(path: Path) -> GpsTrace:
     )
 
 
-def _from_gpmf(streams: GpmfStreams, source: str) -> GpsTrace:
+def _from_gpmf(streams: GpmfStreams, source: str, on_clock: bool = False) -> GpsTrace:
     if streams.gps.shape[0] == 0:
         raise GpsError(f"{source}: the GoPro telemetry holds no GPS samples")
     imu = ImuSamples(streams.accl_time_s, streams.accl, streams.gyro_time_s, streams.gyro)
@@ -316,6 +322,7 @@ def _from_gpmf(streams: GpmfStreams, source: str) -> GpsTrace:
         fix=streams.gps_fix.astype(np.int8),
         utc0=streams.utc0,
         imu=imu,
+        on_clock=on_clock,
     )
 
 
@@ -349,7 +356,7 @@ def read_gopro_mp4(path: Path) -> GpsTrace:
     for chunk, (start, duration) in zip(chunks, times, strict=True):
         m = max(sum(1 for item in parse_klv(chunk) if item.key == "DEVC"), 1)
         payload_times += [(start + k * duration / m, duration / m) for k in range(m)]
-    return _from_gpmf(read_gpmf(b"".join(chunks), payload_times_s=payload_times), path.name)
+    return _from_gpmf(read_gpmf(b"".join(chunks), payload_times_s=payload_times), path.name, on_clock=True)
 
 
 def _is_gpmf(stream: object) -> bool:

@@ -30,7 +30,8 @@ GPS_SUFFIXES = (".gpx", ".fit", ".nmea", ".csv")
 class RideConfig:
     camera: Camera = field(default_factory=Camera)
     offset_s: float | None = None
-    """GPS time = video time + offset, s; None: from the files (GoPro: 0; else creation times)."""
+    """GPS time = video time + offset, s; None: from the files (a GoPro MP4: its container's clock;
+    else creation times)."""
     lane_width_m: float | None = None
     vehicle: Vehicle = field(default_factory=Vehicle)
 
@@ -117,13 +118,20 @@ def find_ride(root: str | Path) -> RideFolder:
 
 
 def time_offset_s(
-    ride: RideFolder, video_utc: dt.datetime | None, gps_utc: dt.datetime | None
+    ride: RideFolder,
+    video_utc: dt.datetime | None,
+    gps_utc: dt.datetime | None,
+    video_start_s: float = 0.0,
+    gps_clock_s: float | None = None,
 ) -> tuple[float, str]:
-    """GPS time = video time + offset; and how it was found."""
+    """GPS time = video time + offset; and how it was found: ride.toml's, else a GoPro container's
+    (the first frame at ``video_start_s`` and the first fix at ``gps_clock_s`` on its clock: the
+    offset is their difference, the time the camera took to find the satellites after it began
+    filming), else the two files' creation times."""
     if ride.config.offset_s is not None:
         return ride.config.offset_s, "ride.toml"
     if ride.gps_in_video:
-        return 0.0, "GoPro container"
+        return video_start_s - (gps_clock_s or 0.0), "GoPro container"
     if video_utc is not None and gps_utc is not None:
         offset = (video_utc - gps_utc).total_seconds()
         if abs(offset) < 6 * 3600:

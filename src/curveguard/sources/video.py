@@ -27,6 +27,8 @@ class VideoInfo:
     frames: int
     """Frame count from the container (0 where it does not say)."""
     creation_utc: dt.datetime | None
+    start_s: float = 0.0
+    """Container time of the first frame, s: the frames' times (:func:`iter_frames`) count from it."""
 
 
 def _open(path: Path):  # type: ignore[no-untyped-def]
@@ -64,9 +66,13 @@ def video_info(path: str | Path) -> VideoInfo:
                 utc = dt.datetime.fromisoformat(created.replace("Z", "+00:00"))
             except ValueError:
                 utc = None
-        return VideoInfo(
-            path, stream.codec_context.width, stream.codec_context.height, fps, duration, stream.frames, utc
+        start = (
+            float(stream.start_time * stream.time_base)
+            if stream.start_time is not None and stream.time_base is not None
+            else 0.0
         )
+        width, height = stream.codec_context.width, stream.codec_context.height
+        return VideoInfo(path, width, height, fps, duration, stream.frames, utc, start)
 
 
 def iter_frames(

@@ -66,7 +66,7 @@ def test_profile_writes_the_contract_csv(tmp_path):
     assert {round(float(r[6]) * 3.6) for r in rows} == {50}
     said = " ".join(res.stdout.split())  # as printed, wrapped to the terminal
     assert "grade from flat" in said
-    assert "node noise 0." in said  # OpenStreetMap's Monaco: read from the route's nodes
+    assert "smoothed for 0." in said and "m of node noise;" in said  # Monaco: read from the route
     assert png.stat().st_size > 10_000
 
 

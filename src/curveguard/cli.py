@@ -222,7 +222,7 @@ def profile(
     radius = 1 / max(float(np.abs(p.curvature).max()), 1e-9)
     out.print(
         f"{p.length_m:.0f} m, {p.n_samples} stations every {ds:g} m; tightest radius {radius:.0f} m; "
-        f"node noise {route.node_jitter_m:.2f} m; grade from {route.grade_source}"
+        f"smoothed for {route.jitter_note}; grade from {route.grade_source}"
         f"{' (no elevation data: flat)' if route.grade_source == 'flat' else ''}"
         f"{'; left-hand traffic, mirrored' if route.mirrored else ''}{'; ' + note if note else ''}"
         f" → {out_csv}"

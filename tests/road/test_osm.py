@@ -150,3 +150,29 @@ def test_known_curves_through_an_osm_file(tmp_path, name, segments, ramp):
     # a hairpin of 15 m radius drawn with 0.5 m jitter at 2 m spacing: noise of several per cent
     assert np.sqrt(np.mean(err**2)) < (0.02 if "hairpin" in name else 0.002)
     assert route.profile.length_m == pytest.approx(truth.length_m, rel=0.01)
+
+
+def test_a_route_too_short_to_tell_its_node_noise_takes_that_of_the_ways_around(synthetic_map, tmp_path):
+    # the three-node side street takes the main road's noise as read from its nodes; alone on its map,
+    # with nothing around it long enough to tell, it keeps the default
+    from curveguard.road.geometry import DEFAULT_JITTER_M, node_jitter_m
+
+    path, _, _, (lon, _) = synthetic_map
+    net = read_osm(path, country="CH")
+    junction = len(lon) // 2 + 1  # the main road's node ids run from 1
+    side = np.searchsorted(net.node_id, [junction, 1001, 1002])
+    main = next(i for i, w in enumerate(net.ways) if w.name == "Main road")
+    segs = np.nonzero((net.seg_way == main) & net.seg_forward)[0]
+    chain = np.r_[net.seg_from[segs], net.seg_to[segs[-1:]]]
+    short = profile_along(net, side)
+    assert short.node_jitter_source == "around"
+    assert short.node_jitter_m == pytest.approx(node_jitter_m(net.x_m[chain], net.y_m[chain]))
+    assert short.node_jitter_m != DEFAULT_JITTER_M  # 24 nodes tell σ to a factor of two: 0.25 m here
+    assert "read from the ways around the route" in short.jitter_note
+    own = profile_along(net, chain)
+    assert own.node_jitter_source == "route" and own.node_jitter_m == pytest.approx(short.node_jitter_m)
+    assert profile_along(net, chain, jitter_m=0.2).node_jitter_source == "given"
+    nodes = {k: (7.0 + 0.0004 * k, 45.0 + 0.0001 * k * k) for k in range(1, 5)}
+    alone = read_osm(write_osm_xml(tmp_path / "alone.osm", [({"highway": "secondary"}, [1, 2, 3, 4])], nodes))
+    lonely = profile_along(alone, np.arange(4))
+    assert (lonely.node_jitter_source, lonely.node_jitter_m) == ("default", DEFAULT_JITTER_M)

@@ -210,7 +210,7 @@ def analyze_ride(
     route, note = profile_along_trace(net, trace, ds_m=1.0, dem=dem)
     if note:
         notes.append(note)
-    notes.append(f"map: curvature smoothed for {route.node_jitter_m:.2f} m of node noise")
+    notes.append(f"map: curvature smoothed for {route.jitter_note}")
     timings["profile"] += time.perf_counter() - t0
     offset, how = time_offset_s(ride, info.creation_utc, trace.utc0, info.start_s, trace.clock_s)
     notes.append(f"video–GPS offset {offset:+.2f} s ({how})")

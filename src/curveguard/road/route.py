@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 
 from curveguard.errors import InputError, NoRouteError
 from curveguard.road.elevation import Dem, grade_from_dem, smoothed_grade
-from curveguard.road.geometry import DEFAULT_JITTER_M, smooth_centreline
+from curveguard.road.geometry import DEFAULT_JITTER_M, JITTER_RANGE_M, node_jitter_m, smooth_centreline
 from curveguard.road.lanes import LEFT_HAND_TRAFFIC
 from curveguard.road.network import RoadNetwork
 from curveguard.road.profile import RoadProfile
@@ -55,6 +55,20 @@ class RouteProfile:
     node_jitter_m: float = DEFAULT_JITTER_M
     """The map nodes' position noise the curvature was smoothed for, m (read from the route's own
     nodes unless given: :func:`curveguard.road.geometry.node_jitter_m`)."""
+    node_jitter_source: str = "route"
+    """Where :attr:`node_jitter_m` came from: ``given``, ``route`` (its own nodes), ``around`` (the
+    ways around a route too short to tell, :func:`surrounding_jitter_m`) or ``default``."""
+
+    @property
+    def jitter_note(self) -> str:
+        """The node noise smoothed for, and where it came from, in words."""
+        why = {
+            "given": " (given)",
+            "route": "",
+            "around": " (read from the ways around the route, too short to tell its own)",
+            "default": " (assumed: the route and the ways around it are too short to tell)",
+        }[self.node_jitter_source]
+        return f"{self.node_jitter_m:.2f} m of node noise{why}"
 
     def table(self) -> dict[str, np.ndarray]:
         """Columns of the ``curveguard profile`` CSV (DESIGN §5), SI units."""
@@ -118,6 +132,11 @@ def profile_along(
     from them, smoothed over :data:`GPS_ELEVATION_SMOOTHING_M`, where there is no DEM.
     """
     segs = net.path_segments(nodes)
+    source_jitter = "given" if jitter_m is not None else "route"
+    if jitter_m is None and node_jitter_m(net.x_m[nodes], net.y_m[nodes]) is None:
+        around = surrounding_jitter_m(net, nodes)
+        source_jitter = "default" if around is None else "around"
+        jitter_m = DEFAULT_JITTER_M if around is None else float(np.clip(around, *JITTER_RANGE_M))
     line = smooth_centreline(net.x_m[nodes], net.y_m[nodes], ds_m=ds_m, jitter_m=jitter_m)
     s = line.s_m
     # the segment each station lies on: between the stations of its end nodes
@@ -178,4 +197,31 @@ def profile_along(
         mirrored=mirrored,
         nodes=np.asarray(nodes, dtype=np.int64),
         node_jitter_m=line.jitter_m,
+        node_jitter_source=source_jitter,
     )
+
+
+def surrounding_jitter_m(
+    net: RoadNetwork, nodes: NDArray[np.int64], radius_m: float = 2000.0, max_ways: int = 200
+) -> float | None:
+    """The node noise of the ways around a route, m: the median of
+    :func:`~curveguard.road.geometry.node_jitter_m` over the ways within ``radius_m`` of its nodes
+    that have enough nodes to tell (at most ``max_ways`` of them, those with the most segments
+    nearby); None where none has. For a route too short to read its own: the ways of one map were
+    mostly drawn by the same hands and from the same imagery.
+    """
+    _, near = net.segments_near(net.x_m[nodes], net.y_m[nodes], radius_m)
+    way_idx, count = np.unique(net.seg_way[near], return_counts=True)
+    way_idx = way_idx[np.argsort(-count, kind="stable")][:max_ways]
+    forward = np.nonzero(net.seg_forward & np.isin(net.seg_way, way_idx))[0]
+    by_way = forward[np.argsort(net.seg_way[forward], kind="stable")]
+    cuts = np.nonzero(np.diff(net.seg_way[by_way]))[0] + 1
+    estimates = []
+    for segs in np.split(by_way, cuts):
+        if segs.size < 2 or not np.all(net.seg_from[segs[1:]] == net.seg_to[segs[:-1]]):
+            continue  # not one chain in node order
+        chain = np.r_[net.seg_from[segs], net.seg_to[segs[-1:]]]
+        e = node_jitter_m(net.x_m[chain], net.y_m[chain])
+        if e is not None:
+            estimates.append(e)
+    return float(np.median(estimates)) if estimates else None

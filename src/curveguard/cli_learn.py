@@ -151,6 +151,14 @@ def analyze_cmd(
     no_imu: Annotated[
         bool, typer.Option("--no-imu", help="Leave the ride's accelerometer (imu.csv) out: GPS alone.")
     ] = False,
+    no_align: Annotated[
+        bool,
+        typer.Option(
+            "--no-align",
+            help="Where ride.toml and the container give no video–GPS offset, take the creation times' "
+            "(or 0) instead of reading it from the camera's roll against the GPS track's lean.",
+        ),
+    ] = False,
     refractory_s: Annotated[
         float, typer.Option(help="Show a danger within this long of the last as caution (0: off).")
     ] = 0.0,
@@ -182,7 +190,7 @@ def analyze_cmd(
         policy=WarningPolicy(refractory_s=refractory_s),
         act_within_s=math.inf if act_within_s == 0 else act_within_s,
     )
-    opts = AnalyzeOptions(stream=stream, use_imu=not no_imu)
+    opts = AnalyzeOptions(stream=stream, use_imu=not no_imu, align_by_roll=not no_align)
     overlay = None if no_overlay else out_dir / "overlay.mp4"
     analysis = analyze_ride(ride_dir, map_path, dem, options=opts, overlay_path=overlay)
     paths = write_outputs(analysis, out_dir)

@@ -45,7 +45,12 @@ def test_analyze_writes_the_timeline_and_report(ride: Path) -> None:
     assert (out / "report.html").stat().st_size > 20_000
     html = (out / "report.html").read_text()
     assert "accelerometer: imu.csv" in html  # the simulated ride has one
-    assert "curvature smoothed for 0.50 m" in html  # 6 nodes on its route: too few to read their own
+    # 6 nodes on its route, too few to read their noise: that of the map's longer ways (drawn with
+    # 0.25 m) instead of the 0.5 m assumed
+    said = html.split("curvature smoothed for ")[1]
+    assert 0.1 <= float(said.split()[0]) <= 0.4
+    assert said.split(")")[0].endswith("(read from the ways around the route, too short to tell its own")
+    assert "video–GPS offset +0.00 s (ride.toml)" in html
     assert (out / "overlay.mp4").stat().st_size > 10_000
     assert (out / "timeline.csv").read_text().startswith('"time"')
 

@@ -147,6 +147,12 @@ class Perception:
             return np.zeros(0), np.zeros(0)
         return np.concatenate(offsets), np.concatenate(rolls)
 
+    def predict_roll(self, frames: Sequence[NDArray[np.uint8]], batch_size: int = 32) -> NDArray[np.float64]:
+        """RNet alone: the roll (rad, positive leaning right) of each frame."""
+        steps = range(0, len(frames), batch_size)
+        rolls = [self._run("rnet", self.rnet, frames[i : i + batch_size]) for i in steps]
+        return np.concatenate(rolls) if rolls else np.zeros(0)
+
     def predict_smoothed(
         self,
         frames: Sequence[NDArray[np.uint8]],

@@ -48,6 +48,9 @@ class AnalyzeOptions:
     """Plans kept for the report: at every level change and at least this often, s."""
     use_imu: bool = True
     """Fuse the ride's accelerometer (``imu.csv``) where it has one."""
+    align_by_roll: bool = True
+    """Where neither ``ride.toml`` nor a GoPro container gives the video–GPS offset, read it from
+    the camera's roll against the GPS track's lean (:mod:`curveguard.pipeline.align`)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -172,6 +175,27 @@ def imu_feed(
     return (*window_means(camera.time_s - offset_s, camera.forward_mps2, period_s), gyro_t, gyro_mean)
 
 
+def _offset_by_roll(
+    video: Path, perception: Any, trace: GpsTrace, offset_s: float, how: str
+) -> tuple[float, str]:
+    """The offset read from the camera's roll against the GPS track's lean, searched around the
+    creation times' offset where there is one; the files' own (``offset_s``, ``how``), with why,
+    where the roll cannot tell."""
+    from curveguard.pipeline.align import offset_from_roll
+
+    try:
+        around = offset_s if how == "creation times" else None
+        est = offset_from_roll(video, perception, trace, around_s=around)
+    except InputError as exc:
+        return offset_s, f"{how}; the roll could not tell it: {exc}"
+    if not est.trusted:
+        return offset_s, f"{how}; the roll could not tell it: {est.why_not}"
+    return est.offset_s, (
+        f"read from the camera's roll against the GPS track's lean, correlation {est.correlation:.2f}"
+        + (f"; the creation times said {offset_s:+.2f} s" if how == "creation times" else "")
+    )
+
+
 def analyze_ride(
     ride_dir: str | Path,
     map_path: str | Path,
@@ -213,16 +237,20 @@ def analyze_ride(
     notes.append(f"map: curvature smoothed for {route.jitter_note}")
     timings["profile"] += time.perf_counter() - t0
     offset, how = time_offset_s(ride, info.creation_utc, trace.utc0, info.start_s, trace.clock_s)
+    if perception is None:
+        from curveguard.perception.infer import Perception
+
+        perception = Perception.from_files()
+    if options.align_by_roll and how not in ("ride.toml", "GoPro container"):
+        t0 = time.perf_counter()
+        offset, how = _offset_by_roll(ride.video, perception, trace, offset, how)
+        timings["alignment"] = time.perf_counter() - t0
     notes.append(f"video–GPS offset {offset:+.2f} s ({how})")
     means: ImuMeans = (
         imu_feed(ride, trace, offset, 1.0 / options.rate_hz, notes)
         if options.use_imu
         else (np.zeros(0), np.zeros(0), np.zeros(0, np.int64), np.zeros(0), np.zeros(0))
     )
-    if perception is None:
-        from curveguard.perception.infer import Perception
-
-        perception = Perception.from_files()
     planner = planner or live_planner()
     vehicle = ride.config.vehicle
     stream_opts = options.stream

@@ -87,28 +87,22 @@ def motion_energy(
 def lag_by_correlation(
     ref: NDArray[np.float64], other: NDArray[np.float64], max_lag: int
 ) -> tuple[int, float]:
-    """Lag L (frames) maximising the normalised correlation of ref[t] with other[t + L], and that
-    correlation. Both signals are standardised first.
+    """Lag L (frames) maximising the correlation of ref[t] with other[t + L] over their overlap (at
+    least 20 frames; :func:`curveguard.pipeline.align.correlation_by_lag`), and that correlation
+    (0 where neither moves).
 
     >>> x = np.sin(np.arange(300) / 7.0) + np.cos(np.arange(300) / 3.1)
     >>> lag_by_correlation(x[20:220], x[25:225], 15)[0]
     -5
     """
-    a = (ref - ref.mean()) / (ref.std() + 1e-12)
-    b = (other - other.mean()) / (other.std() + 1e-12)
-    best, best_c = 0, -np.inf
-    for lag in range(-max_lag, max_lag + 1):
-        if lag >= 0:
-            x, y = a[: a.size - lag] if lag else a, b[lag:]
-        else:
-            x, y = a[-lag:], b[: b.size + lag]
-        n = min(x.size, y.size)
-        if n < 20:
-            continue
-        c = float(np.dot(x[:n], y[:n]) / n)
-        if c > best_c:
-            best, best_c = lag, c
-    return best, best_c
+    from curveguard.pipeline.align import correlation_by_lag
+
+    lags = np.arange(-max_lag, max_lag + 1, dtype=np.int64)
+    c = correlation_by_lag(np.asarray(ref, np.float64), np.asarray(other, np.float64), lags, 20)
+    if not np.isfinite(c).any():
+        return 0, 0.0
+    j = int(np.nanargmax(c))
+    return int(lags[j]), float(c[j])
 
 
 def _gpmf_clock(path: Path) -> float | None:

@@ -19,9 +19,11 @@ is trusted only where the peak is high and stands clear of every other offset mo
 :data:`PEAK_APART_S` away (a road of evenly spaced curves correlates at several offsets), and the
 ride turns enough to tell.
 
-The lean leads the turning a little (the rider leans before the bike's heading follows), so the
-offset found carries that lead, about 0.1 s on the simulator's rider
-(``benchmarks/bench_alignment.py``).
+The lean leads the turning a little (the rider leans before the bike's heading follows), and the
+offset found carries that lead: on simulated rides (``benchmarks/bench_alignment.py``, the rider's
+roll with 2.5° of noise, 90 s clips of 180 s of 1 Hz GPS) the median error is under 0.1 s and 90 %
+lie within 0.3 s; none trusted was more than 1 s off; the shipped RNet on rendered frames, within
+0.9 s on three rides.
 """
 
 from __future__ import annotations
@@ -158,7 +160,7 @@ def on_grid(
     return out
 
 
-def _correlations(a: FloatArray, b: FloatArray, lags: NDArray[np.int64], min_n: int) -> FloatArray:
+def correlation_by_lag(a: FloatArray, b: FloatArray, lags: NDArray[np.int64], min_n: int) -> FloatArray:
     """Pearson correlation of a[i] with b[i + k] over the samples both have, per lag k (NaN where
     fewer than ``min_n`` pairs)."""
     out = np.full(lags.size, np.nan)
@@ -213,12 +215,12 @@ def best_offset(
         )
     coarse = max(round(0.5 / step_s), 1)
     lags = np.arange(lo, hi + 1, coarse, dtype=np.int64)
-    c = _correlations(a, b, lags, min_n)
+    c = correlation_by_lag(a, b, lags, min_n)
     if not np.isfinite(c).any():
         raise InputError("the video's roll and the GPS's lean have no overlap to compare")
     k0 = int(lags[np.nanargmax(c)])
     fine = np.arange(max(lo, k0 - 2 * coarse), min(hi, k0 + 2 * coarse) + 1, dtype=np.int64)
-    cf = _correlations(a, b, fine, min_n)
+    cf = correlation_by_lag(a, b, fine, min_n)
     j = int(np.nanargmax(cf))
     k, peak = float(fine[j]), float(cf[j])
     if 0 < j < fine.size - 1 and np.isfinite(cf[j - 1]) and np.isfinite(cf[j + 1]):

@@ -13,3 +13,23 @@ def test_plan_figure_has_the_four_panels(case80, tmp_path):
     path = save_figure(fig, tmp_path / "plan.png")
     assert path.stat().st_size > 10_000
     plt.close("all")
+
+
+def test_ride_figure_sets_the_roll_against_the_lean_the_road_asks_for():
+    import numpy as np
+
+    from curveguard.report.plots import ride_figure
+
+    # 20 m/s through a right-hand arc of radius 80 m: the road asks for atan(400/(80·9.81)) = 27.0°
+    n = 50
+    timeline = {
+        "time": np.arange(n) * 0.1, "speed": np.full(n, 20.0), "speed_limit": np.full(n, 25.0),
+        "roll": np.full(n, np.radians(26.0)), "lane_offset": np.zeros(n), "jerk_now": np.zeros(n),
+        "curvature": np.full(n, 1 / 80), "level": np.array(["safe"] * n),
+    }  # fmt: skip
+    fig = ride_figure(timeline)
+    roll_axis = next(ax for ax in fig.axes if ax.get_ylabel() == "roll (deg)")
+    rnet, road = roll_axis.get_lines()[:2]
+    assert np.allclose(rnet.get_ydata(), 26.0)
+    assert np.allclose(road.get_ydata(), np.degrees(np.arctan(400 / (80 * 9.81))))
+    plt.close("all")

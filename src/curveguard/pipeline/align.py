@@ -36,6 +36,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import make_smoothing_spline
 
 from curveguard.errors import InputError, VideoError
+from curveguard.params import GRAVITY_MPS2
 
 if TYPE_CHECKING:
     from pathlib import Path
@@ -45,7 +46,6 @@ if TYPE_CHECKING:
 
 FloatArray = NDArray[np.float64]
 
-G_MPS2 = 9.81
 STEP_S = 0.1
 """The common grid both series are compared on, s."""
 MIN_CORRELATION = 0.6
@@ -129,7 +129,7 @@ def track_lean_rad(
     vx, vy, ax, ay = fx(grid, 1), fy(grid, 1), fx(grid, 2), fy(grid, 2)
     v = np.hypot(vx, vy)
     lateral_ccw = (vx * ay - vy * ax) / np.maximum(v, 1e-9)
-    lean = np.arctan(-lateral_ccw / G_MPS2)
+    lean = np.arctan(-lateral_ccw / GRAVITY_MPS2)
     after = np.clip(np.searchsorted(t, grid, side="right"), 1, t.size - 1)
     gap = (t[after] - t[after - 1]) > max_gap_s
     lean[gap | (v < min_speed_mps)] = np.nan

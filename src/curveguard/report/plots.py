@@ -13,7 +13,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from curveguard._io import atomic_path
-from curveguard.params import WarningThresholds
+from curveguard.params import GRAVITY_MPS2, WarningThresholds
 from curveguard.planning.solver import PlanSolution
 from curveguard.road.route import RouteProfile
 
@@ -156,6 +156,10 @@ def ride_figure(
     axes[0].plot(t, timeline["speed_limit"] * 3.6, "k--", lw=1, label="speed limit")
     axes[0].set_ylabel("km/h")
     axes[1].plot(t, np.degrees(timeline["roll"]), label="roll (RNet, filtered)")
+    # the steady-turn lean at the estimated speed on the matched road: off in time from RNet's roll
+    # where the video and the GPS are not on one clock
+    steady = np.arctan(timeline["speed"] ** 2 * timeline["curvature"] / GRAVITY_MPS2)
+    axes[1].plot(t, np.degrees(steady), lw=1, alpha=0.8, label="lean the road asks for, atan(v²κ/g)")
     axes[1].set_ylabel("roll (deg)")
     axes[2].plot(t, timeline["lane_offset"], label="camera offset from lane centre (LNet)")
     axes[2].set_ylabel("offset (m)")

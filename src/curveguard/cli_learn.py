@@ -201,8 +201,38 @@ def analyze_cmd(
     )
 
 
+def align_cmd(
+    ride_dir: Annotated[Path, typer.Argument(help="Ride folder: video and one GPS file (DESIGN §5).")],
+) -> None:
+    """Read the video–GPS offset from the ride: the camera's roll (RNet) against the lean the GPS
+    track asks for. Prints it beside what ride.toml, a GoPro container or the creation times say, and
+    the line that puts it in ride.toml."""
+    from curveguard.perception.infer import Perception
+    from curveguard.pipeline.align import offset_from_roll
+    from curveguard.sources.gps import clean, read_gps
+    from curveguard.sources.ride import find_ride, time_offset_s
+    from curveguard.sources.video import video_info
+
+    ride = find_ride(ride_dir)
+    info = video_info(ride.video)
+    trace, _ = clean(read_gps(ride.gps))
+    given, how = time_offset_s(ride, info.creation_utc, trace.utc0, info.start_s, trace.clock_s)
+    around = given if how == "creation times" else None
+    est = offset_from_roll(ride.video, Perception.from_files(), trace, around_s=around)
+    out.print(f"the files: GPS time = video time {given:+.2f} s ({how})")
+    out.print(
+        f"the roll: GPS time = video time {est.offset_s:+.2f} s (correlation {est.correlation:.2f}, "
+        f"next best {est.runner_up:.2f} more than 5 s away, over {est.overlap_s:.0f} s)"
+    )
+    if not est.trusted:
+        out.print(f"not trusted: {est.why_not}")
+        raise typer.Exit(1)
+    out.print(f"to keep it, put in {ride.root / 'ride.toml'}:  [time]  offset_s = {est.offset_s:.2f}")
+
+
 def register(app: typer.Typer) -> None:
     app.command("train")(train_cmd)
     app.command("eval")(eval_cmd)
     app.command("export")(export_cmd)
     app.command("analyze")(analyze_cmd)
+    app.command("align")(align_cmd)

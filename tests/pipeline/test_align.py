@@ -11,6 +11,7 @@ import pyarrow.parquet as pq
 import pytest
 
 from curveguard.errors import InputError
+from curveguard.params import Camera
 from curveguard.pipeline.align import (
     best_offset,
     offset_from_roll,
@@ -68,12 +69,16 @@ def test_the_riders_roll_gives_the_offset_of_the_clocks(gps_ride: Path, shift_s:
     assert est.correlation > 0.8 and est.overlap_s > 90.0
 
 
+def video_camera() -> Camera:
+    """The simulator's ride camera at 320×180."""
+    return replace(default_ride_camera(), width_px=320, height_px=180)
+
+
 @pytest.fixture(scope="module")
 def video_ride(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """40 simulated seconds with a small video (320×180, 4 frames a second)."""
     ride = tmp_path_factory.mktemp("align_video")
-    camera = replace(default_ride_camera(), width_px=320, height_px=180)
-    write_ride(ride, RideOptions(seconds=40.0, fps=4.0, camera=camera), 3, progress=False)
+    write_ride(ride, RideOptions(seconds=40.0, fps=4.0, camera=video_camera()), 3, progress=False)
     return ride
 
 
@@ -121,3 +126,23 @@ def test_analyze_reads_the_offset_from_the_roll_where_the_files_do_not_say(
     assert "read from the camera's roll against the GPS track's lean" in said
     assert abs(float(said.split()[2])) < 0.5
     assert analysis.timings_s["alignment"] > 0
+
+
+def test_the_align_command_says_both_offsets(video_ride: Path, tmp_path: Path) -> None:
+    from tests.planning.test_scenario import run_cli
+
+    res = run_cli("align", str(video_ride))
+    assert res.returncode == 0, res.stderr
+    said = " ".join(res.stdout.split())
+    assert "the files: GPS time = video time +0.00 s (ride.toml)" in said
+    offset = float(said.split("the roll: GPS time = video time ")[1].split()[0])
+    assert abs(offset) < 0.5
+    assert f"offset_s = {offset:.2f}" in said
+    # a clip too short to compare: one line, non-zero
+    short = tmp_path / "short"
+    short.mkdir()
+    write_ride(short, RideOptions(seconds=8.0, fps=4.0, camera=video_camera()), 3, progress=False)
+    res = run_cli("align", str(short))
+    assert res.returncode == 2
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1 and "cannot overlap by 30 s" in lines[0]

@@ -21,7 +21,7 @@ policy and is scored against the same curve truth, so the rows differ by the rul
 - ``needs ≥ X m/s² now``: the jerk rule where meeting every grip speed ahead needs a deceleration of
   at least X now;
 - a refractory time of 5 s and combinations; the default rule with a longer confirmation time
-  (0.6 and 1 s instead of 0.3 s).
+  (0.6 and 1 s instead of 0.3 s), and with no warning below 20 or 30 km/h (instead of 3 m/s).
 
 Plans that break a limit or find no optimum are danger under every rule. Besides the dangerous
 approaches warned ≥ 3 s ahead, the median lead and the false dangers, each row gives the safe
@@ -270,14 +270,20 @@ def main() -> None:
                 if (length >= 60).any() else None,
             })  # fmt: skip
             default = f"act within {options.act_within_s:.0f} s" + act_label(options.act_accel_for_s)
-            confirm = {f"{default}, confirm {c:.1f} s": c for c in (0.6, 1.0)}
+            policies = {
+                f"{default}, confirm {c:.1f} s": replace(options.policy, confirm_s=c) for c in (0.6, 1.0)
+            }
+            policies.update({
+                f"{default}, none below {kmh} km/h": replace(options.policy, min_speed_mps=kmh / 3.6)
+                for kmh in (20, 30)
+            })  # fmt: skip
             table = rules(options, "t_over_coast" in recs[0], "t_brake2" in recs[0], recs[0])
-            table.update({label: (lambda r: (options.brake_floor_mps2, None, None)) for label in confirm})
+            table.update({label: (lambda r: (options.brake_floor_mps2, None, None)) for label in policies})
             for label, rule in table.items():
                 levels = []
                 opts = options
-                if label in confirm:
-                    opts = replace(options, policy=replace(options.policy, confirm_s=confirm[label]))
+                if label in policies:
+                    opts = replace(options, policy=policies[label])
                 for r in recs:
                     floor, refractory, gate = rule(r)
                     levels.append(relevel(r, floor, opts, refractory, gate))

@@ -178,8 +178,13 @@ class WarningPolicy:
     """Against alarm fatigue: after a danger warning clears, a new one within this many seconds is
     shown as caution (0: off, every danger is shown; e.g. 8 s warns only for the first of a tight
     series of curves)."""
-    min_speed_mps: float = 3.0
-    """Below this speed no warning is raised (the bike is stopped or walking)."""
+    min_speed_mps: float = 20.0 / 3.6
+    """Below this speed no warning is raised, m/s (>= 0; 20 km/h). That slowly a bike stops within
+    a few metres, and in the tight junction turns taken at such speeds a 2–3 m GPS error spans the
+    whole turn, so its place on the route, and the plan, are at their least sure. On the simulated
+    Écrins rides it removes 13 of 45 false dangers (training) and 2 of 24 (check), with no warning
+    lost, and changes nothing on the country roads (``benchmarks/study_warning_rules.py``, "none
+    below 20 km/h"; 3 m/s before 2026-12-14)."""
 
     def __post_init__(self) -> None:
         for name in ("confirm_s", "clear_after_s", "refractory_s", "min_speed_mps"):

@@ -4,10 +4,11 @@ track asks for.
 Where neither ``ride.toml`` nor a GoPro container says how the video's clock and the GPS's relate,
 the files' creation times are all there is, and a camera's clock is often seconds off (minutes, or
 hours where a time zone was taken for UTC); at 25 m/s each second puts the rider 25 m from where the
-plans think he is. But the ride carries its own clock mark: a bike leans into each turn, by the
-steady-state lean φ = atan(v·ψ̇/g) (DESIGN §3, the balance of a turn at speed v and yaw rate ψ̇),
-which the GPS track gives, and RNet reads the same lean from the frames. The offset at which the two
-series correlate best is the offset of the clocks.
+plans think he is. But the ride carries its own clock mark: a bike leans into each turn, by about
+φ = atan(v·ψ̇/g) at speed v and yaw rate ψ̇ (the balance of a steady turn on thin tyres; the model's
+round tyres lean a little more, :func:`curveguard.sim.rider.steady_roll`, and only the timing
+matters here), which the GPS track gives, and RNet reads the same lean from the frames. The offset
+at which the two series correlate best is the offset of the clocks.
 
 :func:`track_lean_rad` is the GPS side: the fixes, in local metres, fitted by smoothing splines in
 time (Reinsch's, as :mod:`curveguard.road.geometry` fits node chains), so that the lateral

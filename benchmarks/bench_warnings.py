@@ -353,9 +353,9 @@ def relevel(
     thresholds: Any = None,
 ) -> np.ndarray:
     """Shown levels for another brake floor (m/s²) and, if given, another refractory time (s), from
-    the logged plans, with the default jerk thresholds and policy otherwise; frames not judged stay
-    unknown. Where ``gate`` (per frame) is false, a plan's danger by the jerk rule counts as caution
-    (plans forced to danger stay danger); without one, the live path's time to act
+    the logged plans, with the default jerk thresholds and policy otherwise; frames without a
+    position stay unknown, those too slow to plan are safe (as live). Where ``gate`` (per frame) is
+    false, a plan's danger by the jerk rule counts as caution (plans forced to danger stay danger); without one, the live path's time to act
     (``options.act_within_s`` against the logged feature of ``options.act_accel_for_s``:
     ``t_over_coast`` for 0, ``t_over`` for inf, ``t_over_a1``/``a2`` for 1 and 2 s). ``thresholds`` (``WarningThresholds``)
     replaces the default jerk thresholds."""
@@ -366,13 +366,17 @@ def relevel(
     state = WarningState(policy)
     shown, last = [], Level.SAFE
     gates = act_feature(rec, options.act_accel_for_s) <= options.act_within_s if gate is None else gate
-    for t, u, raw0, j, forced, cut, held, a, ok in zip(
-        rec["time"], rec["speed"], rec["raw"], rec["jerk"], rec["forced"], rec["cut"], rec["held"],
-        rec["min_accel"], gates,
+    for t, u, raw0, live, j, forced, cut, held, a, ok in zip(
+        rec["time"], rec["speed"], rec["raw"], rec["level"], rec["jerk"], rec["forced"], rec["cut"],
+        rec["held"], rec["min_accel"], gates,
         strict=True,
     ):  # fmt: skip
         if raw0 == UNKNOWN:
-            shown.append(UNKNOWN)
+            if live == UNKNOWN:  # no position
+                shown.append(UNKNOWN)
+            else:  # too slow to plan: the live path tells the policy it is safe, at a standstill
+                last = Level.SAFE
+                shown.append(str(state.update(float(t), Level.SAFE, 0.0)))
             continue
         if cut or held:  # a solve cut short, or a frame between plans, holds the last level
             raw = last

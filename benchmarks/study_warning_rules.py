@@ -21,7 +21,8 @@ policy and is scored against the same curve truth, so the rows differ by the rul
 - ``needs ≥ X m/s² now``: the jerk rule where meeting every grip speed ahead needs a deceleration of
   at least X now;
 - a refractory time of 5 s and combinations; the default rule with a longer confirmation time
-  (0.6 and 1 s instead of 0.3 s), and with no warning below 20 or 30 km/h (instead of 3 m/s).
+  (0.6 and 1 s instead of 0.3 s), and with no warning below 10.8 km/h (3 m/s, the earlier limit),
+  20 or 30 km/h where that is not the policy's own.
 
 Plans that break a limit or find no optimum are danger under every rule. Besides the dangerous
 approaches warned ≥ 3 s ahead, the median lead and the false dangers, each row gives the safe
@@ -274,8 +275,9 @@ def main() -> None:
                 f"{default}, confirm {c:.1f} s": replace(options.policy, confirm_s=c) for c in (0.6, 1.0)
             }
             policies.update({
-                f"{default}, none below {kmh} km/h": replace(options.policy, min_speed_mps=kmh / 3.6)
-                for kmh in (20, 30)
+                f"{default}, none below {kmh:g} km/h": replace(options.policy, min_speed_mps=kmh / 3.6)
+                for kmh in (10.8, 20.0, 30.0)  # 3 m/s: the limit before 2026-12-14
+                if not math.isclose(kmh / 3.6, options.policy.min_speed_mps)
             })  # fmt: skip
             table = rules(options, "t_over_coast" in recs[0], "t_brake2" in recs[0], recs[0])
             table.update({label: (lambda r: (options.brake_floor_mps2, None, None)) for label in policies})

@@ -182,9 +182,9 @@ class WarningPolicy:
     """Below this speed no warning is raised, m/s (>= 0; 20 km/h). That slowly a bike stops within
     a few metres, and in the tight junction turns taken at such speeds a 2–3 m GPS error spans the
     whole turn, so its place on the route, and the plan, are at their least sure. On the simulated
-    Écrins rides it removes 13 of 45 false dangers (training) and 2 of 24 (check), with no warning
-    lost, and changes nothing on the country roads (``benchmarks/study_warning_rules.py``, "none
-    below 20 km/h"; 3 m/s before 2026-12-14)."""
+    Écrins rides it removes 12 of 44 false dangers (training) and 2 of 24 (check), with no warning
+    lost, and changes nothing on the country roads (``benchmarks/study_warning_rules.py``, against
+    "none below 10.8 km/h", the 3 m/s of earlier versions)."""
 
     def __post_init__(self) -> None:
         for name in ("confirm_s", "clear_after_s", "refractory_s", "min_speed_mps"):

@@ -150,6 +150,16 @@ def node_jitter_m(x: ArrayLike, y: ArrayLike) -> float | None:
     return float(np.median(miss) / 0.6745)
 
 
+def jitter_to_smooth_for(estimate: float | None) -> float:
+    """The node jitter to smooth for, m, from an estimate (None: :data:`DEFAULT_JITTER_M`), kept
+    within :data:`JITTER_RANGE_M`.
+
+    >>> jitter_to_smooth_for(None), jitter_to_smooth_for(0.01), jitter_to_smooth_for(0.3)
+    (0.5, 0.1, 0.3)
+    """
+    return DEFAULT_JITTER_M if estimate is None else float(np.clip(estimate, *JITTER_RANGE_M))
+
+
 def _local_spacing(t: FloatArray) -> FloatArray:
     """Each node's mean distance to its neighbours along the chord length ``t``, m."""
     gaps = np.diff(t)
@@ -220,7 +230,7 @@ def smooth_centreline(
     spacing = float(np.median(np.diff(t)))
     if jitter_m is None:
         estimate = node_jitter_m(xk, yk)
-        jitter_m = DEFAULT_JITTER_M if estimate is None else float(np.clip(estimate, *JITTER_RANGE_M))
+        jitter_m = jitter_to_smooth_for(estimate)
     h0 = smoothing_length_m(spacing, jitter_m) if smoothing_m is None else float(smoothing_m)
     if xk.size >= 5:
         # local node spacing as weight: the smoothing length is h0 wherever the nodes lie

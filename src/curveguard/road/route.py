@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 
 from curveguard.errors import InputError, NoRouteError
 from curveguard.road.elevation import Dem, grade_from_dem, smoothed_grade
-from curveguard.road.geometry import DEFAULT_JITTER_M, JITTER_RANGE_M, node_jitter_m, smooth_centreline
+from curveguard.road.geometry import DEFAULT_JITTER_M, jitter_to_smooth_for, node_jitter_m, smooth_centreline
 from curveguard.road.lanes import LEFT_HAND_TRAFFIC
 from curveguard.road.network import RoadNetwork
 from curveguard.road.profile import RoadProfile
@@ -132,11 +132,13 @@ def profile_along(
     from them, smoothed over :data:`GPS_ELEVATION_SMOOTHING_M`, where there is no DEM.
     """
     segs = net.path_segments(nodes)
-    source_jitter = "given" if jitter_m is not None else "route"
-    if jitter_m is None and node_jitter_m(net.x_m[nodes], net.y_m[nodes]) is None:
-        around = surrounding_jitter_m(net, nodes)
-        source_jitter = "default" if around is None else "around"
-        jitter_m = DEFAULT_JITTER_M if around is None else float(np.clip(around, *JITTER_RANGE_M))
+    source_jitter = "given"
+    if jitter_m is None:
+        estimate, source_jitter = node_jitter_m(net.x_m[nodes], net.y_m[nodes]), "route"
+        if estimate is None:
+            estimate = surrounding_jitter_m(net, nodes)
+            source_jitter = "default" if estimate is None else "around"
+        jitter_m = jitter_to_smooth_for(estimate)
     line = smooth_centreline(net.x_m[nodes], net.y_m[nodes], ds_m=ds_m, jitter_m=jitter_m)
     s = line.s_m
     # the segment each station lies on: between the stations of its end nodes

@@ -229,6 +229,7 @@ def test_a_gopro_that_finds_the_satellites_late_keeps_its_clock(tmp_path, name):
     late_mp4.write_bytes(gpmf_mp4(before + _payloads(raw)))
     on_time_mp4.write_bytes(gpmf_mp4(_payloads(raw)))
     late, on_time = read_gps(late_mp4), read_gps(on_time_mp4)
+    assert late.utc0 == on_time.utc0 is not None  # the first fix's UTC, however late it came
     # GPS5 is timed by its payloads; GPS9 by its own stamps, which on the HERO11 clip run up to
     # 0.4 s from its payloads' one-second starts (the median difference places them)
     tol = 1e-9 if name == "hero7" else 0.3
@@ -246,3 +247,32 @@ def test_a_gopro_that_finds_the_satellites_late_keeps_its_clock(tmp_path, name):
     assert from_raw.clock_s is None
     assert from_raw.imu is not None and from_raw.imu.accel_time_s[0] == pytest.approx(-late.clock_s)
     np.testing.assert_allclose(from_raw.time_s, on_time.time_s, atol=0.1)
+
+
+def test_gps9_samples_before_the_first_fix_carry_no_time(tmp_path):
+    # the real HERO11 clip with its first payload's GPS9 samples as a camera writes them before
+    # its first fix: no fix, and no time (days and seconds 0, year 2000): they are timed by their
+    # payload, and the fixes after them keep their own times and UTC
+    from curveguard.sources.gps import clean
+    from tests.sources.mp4 import gpmf_mp4
+
+    raw = bytearray((GPMF / "hero11.raw").read_bytes())
+    pos = raw.index(b"GPS9")
+    size, repeat = raw[pos + 5], struct.unpack(">H", raw[pos + 6 : pos + 8])[0]
+    for k in range(repeat):
+        sample = pos + 8 + size * k
+        raw[sample + 20 : sample + 28] = bytes(8)  # days since 2000, seconds of the day
+        raw[sample + 30 : sample + 32] = bytes(2)  # fix
+    patched, original = tmp_path / "patched.mp4", tmp_path / "original.mp4"
+    patched.write_bytes(gpmf_mp4(_payloads(bytes(raw))))
+    original.write_bytes(gpmf_mp4(_payloads((GPMF / "hero11.raw").read_bytes())))
+    before, whole = read_gps(patched), read_gps(original)
+    assert before.time_s.max() < 12.0  # no fix timed from the year 2000
+    kept, _ = clean(before)
+    assert np.all(np.diff(kept.time_s) > 0)
+    assert kept.time_s.size == whole.time_s.size - repeat
+    # on the container's clock (the trace's own starts at its first sample, here one without a fix)
+    np.testing.assert_allclose(kept.time_s + kept.clock_s, whole.time_s[repeat:] + whole.clock_s, atol=0.15)
+    # the UTC of the container's 0 (the first sample's, less its time on that clock)
+    utc_at_zero = [t.utc0 - dt.timedelta(seconds=t.clock_s) for t in (before, whole)]
+    assert abs((utc_at_zero[0] - utc_at_zero[1]).total_seconds()) < 0.15

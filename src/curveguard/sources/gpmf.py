@@ -135,7 +135,8 @@ class GpmfStreams:
     gps_dop: np.ndarray
     """Dilution of precision per sample (GPSP/100 or GPS9's DOP)."""
     utc0: dt.datetime | None
-    """UTC of the first GPS sample, where the stream gives it."""
+    """UTC of the first GPS sample, where the stream gives it (for GPS9, from the first fix's own
+    stamp: a sample before the first fix may carry none)."""
     accl_time_s: np.ndarray
     accl: np.ndarray
     """(n, 3) accelerometer, m/s², camera axes as GoPro writes them."""
@@ -163,6 +164,7 @@ def read_gpmf(buf: bytes, payload_times_s: list[tuple[float, float]] | None = No
     utc0: dt.datetime | None = None
     utc9: dt.datetime | None = None
     anchors: list[tuple[float, float]] = []
+    spans9: list[tuple[float, float, np.ndarray]] = []
     gpsu_first: list[dt.datetime | None] = []
     for p_index, devc in enumerate(payloads):
         start, duration = payload_times_s[p_index] if payload_times_s else (float(p_index), 1.0)
@@ -188,6 +190,7 @@ def read_gpmf(buf: bytes, payload_times_s: list[tuple[float, float]] | None = No
                         utc9 = utc9 or stamps[0]
                         since = np.array([(x - utc9).total_seconds() for x in stamps])
                         gps_t.append(since)
+                        spans9.append((start, duration, rows[:, 8] >= 2))
                         if np.any(rows[:, 8] >= 2):  # a payload's start against its first fix's stamp
                             anchors.append((start, float(since[np.argmax(rows[:, 8] >= 2)])))
                         dops.append(rows[:, 7])
@@ -210,9 +213,19 @@ def read_gpmf(buf: bytes, payload_times_s: list[tuple[float, float]] | None = No
     kind = "GPS9" if kinds["GPS9"][0] else "GPS5"
     gps_rows, gps_t, fixes, dops = kinds[kind]
     if kind == "GPS9":
-        utc0 = utc9
         a, b = _stamps_to_payloads(anchors)
-        gps_t = [a + b * since for since in gps_t]
+        since_all = np.concatenate(gps_t)
+        # a sample without a fix may carry no time (the receiver's clock not set): its payload's
+        gps_t = [
+            np.where(fixed, a + b * since, start + duration * np.arange(since.size) / since.size)
+            for since, (start, duration, fixed) in zip(gps_t, spans9, strict=True)
+        ]
+        fixed_all = np.concatenate([f for _, _, f in spans9])
+        if utc9 is not None and fixed_all.any():  # the first sample's UTC, from the first fix's
+            f, t_all = int(np.argmax(fixed_all)), np.concatenate(gps_t)
+            utc0 = utc9 + dt.timedelta(seconds=float(since_all[f] - (t_all[f] - t_all[0])))
+        else:
+            utc0 = utc9
     gps = np.vstack(gps_rows) if gps_rows else np.zeros((0, 5))
     t_gps = np.concatenate(gps_t) if gps_t else np.zeros(0)
     if gps_rows and payload_times_s is None and utc0 is None:

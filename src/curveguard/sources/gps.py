@@ -320,7 +320,8 @@ def _from_gpmf(streams: GpmfStreams, source: str, on_clock: bool = False) -> Gps
         speed=g[:, 3],
         hdop=streams.gps_dop,
         fix=streams.gps_fix.astype(np.int8),
-        utc0=streams.utc0,
+        # _trace counts utc0 at the times' 0; the streams give it at the first sample
+        utc0=streams.utc0 - dt.timedelta(seconds=float(streams.gps_time_s[0])) if streams.utc0 else None,
         imu=imu,
         on_clock=on_clock,
     )

@@ -18,6 +18,7 @@ from curveguard.pipeline.align import (
     on_grid,
     trace_lean_rad,
     track_lean_rad,
+    video_roll_rad,
 )
 from curveguard.sim.ride import RideOptions, default_ride_camera, write_ride
 from curveguard.sources.gps import clean, read_gps
@@ -93,6 +94,9 @@ def test_the_shipped_rnet_on_rendered_frames_gives_the_offset(video_ride: Path) 
     # searched around the creation times' offset: none within reach of 2 minutes … 5 min away
     with pytest.raises(InputError, match="cannot overlap"):
         offset_from_roll(ride / "video.mp4", Perception.from_files(), trace, around_s=300.0)
+    # a long video is read for its first minutes only
+    first = video_roll_rad(ride / "video.mp4", Perception.from_files(), max_s=10.0)
+    assert 90 <= first.size <= 101
 
 
 def test_a_straight_ride_or_evenly_spaced_curves_cannot_tell() -> None:

@@ -54,6 +54,9 @@ MIN_CORRELATION = 0.6
 PEAK_MARGIN = 0.15
 """How much the peak must exceed every correlation more than :data:`PEAK_APART_S` from it."""
 PEAK_APART_S = 5.0
+MAX_VIDEO_S = 600.0
+"""The video's first ten minutes are read for its roll: enough curves to place it, and every frame
+of the video must be decoded to read them."""
 MIN_LEAN_STD_RAD = 0.04
 """The GPS lean must vary this much (about 2.3°) over the overlap: a ride that turns."""
 
@@ -248,15 +251,21 @@ def trace_lean_rad(trace: GpsTrace, step_s: float = STEP_S) -> FloatArray:
 
 
 def video_roll_rad(
-    video: str | Path, perception: Perception, rate_hz: float = 2.0, step_s: float = STEP_S
+    video: str | Path,
+    perception: Perception,
+    rate_hz: float = 2.0,
+    step_s: float = STEP_S,
+    max_s: float = MAX_VIDEO_S,
 ) -> FloatArray:
-    """RNet's roll of the video's frames at ``rate_hz``, on a grid every ``step_s`` from the first
-    frame (an undecodable tail ends it where it breaks)."""
+    """RNet's roll of the video's frames at ``rate_hz`` over its first ``max_s`` seconds, on a grid
+    every ``step_s`` from the first frame (an undecodable tail ends it where it breaks)."""
     from curveguard.sources.video import iter_frames
 
     times, rolls, batch = [], [], []
     try:
         for t, frame in iter_frames(video, rate_hz):
+            if t > max_s:
+                break
             times.append(t)
             batch.append(frame)
             if len(batch) == 32:

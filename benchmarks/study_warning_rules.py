@@ -111,11 +111,12 @@ def false_anatomy(
     """What the false dangers shown have in common: how many begin (the plan level's rise before
     the shown onset) at a plan on the frame of a GPS fix (the simulated fixes come every
     ``fix_period_s`` from 0; at 5 Hz plans and 1 Hz fixes one plan in five is on such a frame), how
-    many are shown inside a curve, and the largest peak g-g usage as ridden of the curves they are
-    in or precede (how near the grip limit the rider came where the warning was false)."""
+    many are shown inside a curve, how many within 3 s of a dangerous curve's exit (what a grace
+    period after one would leave out), and the largest peak g-g usage as ridden of the curves they
+    are in or precede (how near the grip limit the rider came where the warning was false)."""
     from curveguard.pipeline.quality import false_onsets
 
-    total = at_fix = inside = 0
+    total = at_fix = inside = after_danger = 0
     usage: list[float] = []
     for c, r in zip(curves, recs, strict=True):
         t, raw = r["time"], r["raw"]
@@ -124,6 +125,8 @@ def false_anatomy(
             while k > 0 and raw[k - 1] == "danger":
                 k -= 1
             total += 1
+            bad_exits = c["exit_time"][c["dangerous"].astype(bool)] if c["curve"].size else np.zeros(0)
+            after_danger += bool(np.any((bad_exits <= onset) & (onset - bad_exits < 3.0)))
             phase = float(t[k]) % fix_period_s
             at_fix += min(phase, fix_period_s - phase) < 0.05
             ahead = np.nonzero(c["exit_time"] >= onset)[0] if c["curve"].size else np.zeros(0, int)
@@ -131,7 +134,7 @@ def false_anatomy(
                 inside += bool(c["entry_time"][ahead[0]] <= onset)
                 usage.append(float(c["peak_grip"][ahead[0]]))
     return {
-        "false": total, "at_fix": at_fix, "inside_curve": inside,
+        "false": total, "at_fix": at_fix, "inside_curve": inside, "after_dangerous_exit": after_danger,
         "max_usage": max(usage) if usage else float("nan"),
     }  # fmt: skip
 
@@ -254,7 +257,8 @@ def main() -> None:
             anatomy = false_anatomy(curves, recs)
             print(
                 f"{name} {set_name}: of {anatomy['false']} false dangers shown, {anatomy['at_fix']} begin at a plan on "
-                f"a GPS fix's frame (1 plan in 5 is), {anatomy['inside_curve']} are inside a curve; the curves they "
+                f"a GPS fix's frame (1 plan in 5 is), {anatomy['inside_curve']} are inside a curve, "
+                f"{anatomy['after_dangerous_exit']} within 3 s of a dangerous curve's exit; the curves they "
                 f"are in or precede were ridden at a peak g-g usage of {anatomy['max_usage']:.2f} at most"
             )
             for kind, (room, warned, short, shown_any) in proper.items():

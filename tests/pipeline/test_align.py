@@ -116,20 +116,40 @@ def test_a_straight_ride_or_evenly_spaced_curves_cannot_tell() -> None:
 def test_analyze_reads_the_offset_from_the_roll_where_the_files_do_not_say(
     video_ride: Path, tmp_path: Path
 ) -> None:
+    import gpxpy
+
     from curveguard.pipeline.analyze import AnalyzeOptions, analyze_ride
 
+    # the GPS logger's first fix 5 s after the camera began filming, and no offset in ride.toml:
+    # GPS time (from its first fix) = video time − 5 s
     folder = tmp_path / "no_offset"
     folder.mkdir()
-    for name in ("video.mp4", "ride.gpx", "imu.csv", "map.osm"):
+    for name in ("video.mp4", "imu.csv", "map.osm"):
         (folder / name).write_bytes((video_ride / name).read_bytes())
+    gpx = gpxpy.parse((video_ride / "ride.gpx").read_text())
+    points = gpx.tracks[0].segments[0].points
+    start = points[0].time
+    gpx.tracks[0].segments[0].points = [q for q in points if (q.time - start).total_seconds() >= 5.0]
+    (folder / "ride.gpx").write_text(gpx.to_xml(version="1.0"))
     toml = (video_ride / "ride.toml").read_text()
     (folder / "ride.toml").write_text(toml.replace("offset_s = 0.0", ""))
-    opts = AnalyzeOptions(overlay=False)
-    analysis = analyze_ride(folder, folder / "map.osm", options=opts, progress=False)
+    analysis = analyze_ride(folder, folder / "map.osm", options=AnalyzeOptions(overlay=False), progress=False)
     said = next(n for n in analysis.notes if n.startswith("video–GPS offset"))
     assert "read from the camera's roll against the GPS track's lean" in said
-    assert abs(float(said.split()[2])) < 0.5
+    assert float(said.split()[2]) == pytest.approx(-5.0, abs=0.5)
     assert analysis.timings_s["alignment"] > 0
+    # so the frames are placed where the bike was: within metres of the truth, not 5 s (100 m) off
+    truth = pq.read_table(video_ride / "truth.parquet").to_pydict()
+    tl = analysis.timeline()
+    ok = tl["gps_valid"].astype(bool)
+    lat = np.interp(tl["time"][ok], truth["time"], truth["lat"])
+    lon = np.interp(tl["time"][ok], truth["time"], truth["lon"])
+    north, east = (
+        (tl["lat"][ok] - lat) * 111_195.0,
+        (tl["lon"][ok] - lon) * 111_195.0 * np.cos(np.radians(lat)),
+    )
+    metres = np.hypot(north, east)
+    assert ok.sum() > 100 and np.median(metres) < 10.0
 
 
 def test_the_align_command_says_both_offsets(video_ride: Path, tmp_path: Path) -> None:

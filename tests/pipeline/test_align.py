@@ -170,3 +170,19 @@ def test_the_align_command_says_both_offsets(video_ride: Path, tmp_path: Path) -
     assert res.returncode == 2
     lines = res.stderr.strip().splitlines()
     assert len(lines) == 1 and "cannot overlap by 30 s" in lines[0]
+
+
+def test_a_real_drive_asks_for_a_lean_that_places_a_clip_of_it() -> None:
+    # the real car drive in Istria (gpxpy's test file; fixes a second apart, with 34 gaps of 3 to
+    # 49 s): the lean its track asks for stays within what a car's turns need, and a video of the
+    # drive from 20 s on (its roll that lean with 2° of noise) is placed in time
+    trace, _ = clean(
+        read_gps(Path(__file__).resolve().parents[1] / "data" / "gps" / "around-visnjan-with-car.gpx")
+    )
+    lean = trace_lean_rad(trace)
+    assert np.nanmax(np.abs(np.degrees(lean))) < 30.0 and np.nanstd(lean) > np.radians(2.3)
+    rng = np.random.default_rng(3)
+    clip = lean[200:] + rng.normal(0.0, np.radians(2.0), lean.size - 200)
+    est = best_offset(clip, lean)
+    assert est.trusted, est.why_not
+    assert est.offset_s == pytest.approx(20.0, abs=0.2)

@@ -221,7 +221,10 @@ def best_offset(
     lags = np.arange(lo, hi + 1, coarse, dtype=np.int64)
     c = correlation_by_lag(a, b, lags, min_n)
     if not np.isfinite(c).any():
-        raise InputError("the video's roll and the GPS's lean have no overlap to compare")
+        raise InputError(
+            f"the video's roll and the GPS's lean share no {min_overlap_s:.0f} s at any offset "
+            "(GPS gaps of more than 3 s, or the bike nearly stopped, where the video runs)"
+        )
     k0 = int(lags[np.nanargmax(c)])
     fine = np.arange(max(lo, k0 - 2 * coarse), min(hi, k0 + 2 * coarse) + 1, dtype=np.int64)
     cf = correlation_by_lag(a, b, fine, min_n)

@@ -1,4 +1,5 @@
-"""Shared fixtures: planners (built once per session), small synthetic roads, the case study."""
+"""Shared fixtures: planners (built once per session), small synthetic roads, the case study, a
+short simulated ride with video."""
 
 from __future__ import annotations
 
@@ -8,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from curveguard.params import Camera
 from curveguard.planning import Planner, PlannerOptions, PlanProblem, RiderState
 from curveguard.road import RoadProfile
 from curveguard.sim.roads import case_study
@@ -90,3 +92,23 @@ def tiny_dataset(tmp_path_factory: pytest.TempPathFactory) -> Path:
     )
     write_sim_dataset(out, opts, seed=3, progress=False)
     return out
+
+
+def video_camera() -> Camera:
+    """The simulator's ride camera at 320×180."""
+    from dataclasses import replace
+
+    from curveguard.sim.ride import default_ride_camera
+
+    return replace(default_ride_camera(), width_px=320, height_px=180)
+
+
+@pytest.fixture(scope="session")
+def video_ride(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """40 simulated seconds on a country road with a small video (320×180, 4 frames a second), GPS
+    and ``imu.csv``: for the video–GPS alignment and the GoPro clip built from it."""
+    from curveguard.sim.ride import RideOptions, write_ride
+
+    ride = tmp_path_factory.mktemp("video_ride")
+    write_ride(ride, RideOptions(seconds=40.0, fps=4.0, camera=video_camera()), 3, progress=False)
+    return ride

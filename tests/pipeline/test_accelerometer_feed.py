@@ -9,14 +9,13 @@ from pathlib import Path
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
-from scipy.spatial.transform import Rotation
 
 from curveguard.pipeline.analyze import imu_feed
 from curveguard.sim.ride import RideOptions, write_ride
 from curveguard.sources.gps import clean, read_gps
 from curveguard.sources.imu import read_imu_csv, window_means
 from curveguard.sources.ride import RideConfig, RideFolder, find_ride, time_offset_s
-from tests.sources.gpmf_write import payload
+from tests.sources.gpmf_write import ride_payloads
 from tests.sources.mp4 import gpmf_mp4
 
 GPMF = Path(__file__).resolve().parents[1] / "data" / "gpmf"
@@ -31,28 +30,10 @@ def ride(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def _gopro_folder(ride: Path, out: Path, mirrored: bool = False, gps_from_s: int = 0) -> Path:
-    """The ride as a GoPro would have written it: one MP4 with a GPMF track, GPS5 at 10 Hz from the
-    ride's truth and its accelerometer and gyroscope turned into the camera's axes (``mirrored``:
-    axes that are a mirror image of a right-handed frame, which turns the sign of every rate;
-    ``gps_from_s``: no GPS in the first seconds, a camera that found the satellites late)."""
-    truth = pq.read_table(ride / "truth.parquet").to_pydict()
-    t_true = np.asarray(truth["time"])
-    table = np.loadtxt(ride / "imu.csv", delimiter=",", skiprows=1)
-    turn = Rotation.from_euler("zyx", [90.0, 20.0, -90.0], degrees=True)  # a camera facing forward, tilted
-    camera, rates = turn.apply(table[:, 1:4]), turn.apply(table[:, 4:7])
-    if mirrored:
-        camera[:, 0], rates[:, 0] = -camera[:, 0], -rates[:, 0]
-        rates = -rates
-    payloads = []
-    for second in range(int(table[-1, 0])):
-        tg = second + np.arange(10) / 10.0
-        speed = np.interp(tg, t_true, truth["speed"])
-        gps = np.c_[np.interp(tg, t_true, truth["lat"]), np.interp(tg, t_true, truth["lon"]),
-                    np.full(10, 500.0), speed, speed]  # fmt: skip
-        rows = (table[:, 0] >= second) & (table[:, 0] < second + 1)
-        payloads.append(payload(gps if second >= gps_from_s else None, camera[rows], rates[rows]))
+    """The ride as a GoPro would have written it: one MP4 with a GPMF track
+    (:func:`tests.sources.gpmf_write.ride_payloads`)."""
     out.mkdir()
-    (out / "GX010001.MP4").write_bytes(gpmf_mp4(payloads))
+    (out / "GX010001.MP4").write_bytes(gpmf_mp4(ride_payloads(ride, mirrored, gps_from_s)))
     return out
 
 

@@ -11,7 +11,6 @@ import pyarrow.parquet as pq
 import pytest
 
 from curveguard.errors import InputError
-from curveguard.params import Camera
 from curveguard.pipeline.align import (
     best_offset,
     offset_from_roll,
@@ -20,8 +19,9 @@ from curveguard.pipeline.align import (
     track_lean_rad,
     video_roll_rad,
 )
-from curveguard.sim.ride import RideOptions, default_ride_camera, write_ride
+from curveguard.sim.ride import RideOptions, write_ride
 from curveguard.sources.gps import clean, read_gps
+from tests.conftest import video_camera
 
 
 @pytest.fixture(scope="module")
@@ -68,19 +68,6 @@ def test_the_riders_roll_gives_the_offset_of_the_clocks(gps_ride: Path, shift_s:
     assert est.trusted, est.why_not
     assert est.offset_s == pytest.approx(shift_s, abs=0.4)
     assert est.correlation > 0.8 and est.overlap_s > 90.0
-
-
-def video_camera() -> Camera:
-    """The simulator's ride camera at 320×180."""
-    return replace(default_ride_camera(), width_px=320, height_px=180)
-
-
-@pytest.fixture(scope="module")
-def video_ride(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """40 simulated seconds with a small video (320×180, 4 frames a second)."""
-    ride = tmp_path_factory.mktemp("align_video")
-    write_ride(ride, RideOptions(seconds=40.0, fps=4.0, camera=video_camera()), 3, progress=False)
-    return ride
 
 
 def test_the_shipped_rnet_on_rendered_frames_gives_the_offset(video_ride: Path) -> None:

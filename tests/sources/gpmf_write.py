@@ -7,6 +7,7 @@ the cameras write them."""
 from __future__ import annotations
 
 import struct
+from pathlib import Path
 
 import numpy as np
 
@@ -58,3 +59,31 @@ def payload(
             )
         )
     return nested("DEVC", *streams)
+
+
+def ride_payloads(ride: Path, mirrored: bool = False, gps_from_s: int = 0) -> list[bytes]:
+    """A simulated ride's telemetry as a GoPro would write it, a payload a second: GPS5 at 10 Hz
+    from the ride's truth, and its accelerometer and gyroscope (``imu.csv``) turned into the
+    camera's axes (``mirrored``: axes that are a mirror image of a right-handed frame, which turns
+    the sign of every rate; ``gps_from_s``: no GPS in the first seconds, a camera that found the
+    satellites late)."""
+    import pyarrow.parquet as pq
+    from scipy.spatial.transform import Rotation
+
+    truth = pq.read_table(ride / "truth.parquet").to_pydict()
+    t_true = np.asarray(truth["time"])
+    table = np.loadtxt(ride / "imu.csv", delimiter=",", skiprows=1)
+    turn = Rotation.from_euler("zyx", [90.0, 20.0, -90.0], degrees=True)  # a camera facing forward, tilted
+    camera, rates = turn.apply(table[:, 1:4]), turn.apply(table[:, 4:7])
+    if mirrored:
+        camera[:, 0], rates[:, 0] = -camera[:, 0], -rates[:, 0]
+        rates = -rates
+    payloads = []
+    for second in range(int(table[-1, 0])):
+        tg = second + np.arange(10) / 10.0
+        speed = np.interp(tg, t_true, truth["speed"])
+        gps = np.c_[np.interp(tg, t_true, truth["lat"]), np.interp(tg, t_true, truth["lon"]),
+                    np.full(10, 500.0), speed, speed]  # fmt: skip
+        rows = (table[:, 0] >= second) & (table[:, 0] < second + 1)
+        payloads.append(payload(gps if second >= gps_from_s else None, camera[rows], rates[rows]))
+    return payloads

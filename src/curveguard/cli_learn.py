@@ -227,7 +227,8 @@ def align_cmd(
     if not est.trusted:
         out.print(f"not trusted: {est.why_not}")
         raise typer.Exit(1)
-    out.print(f"to keep it, put in {ride.root / 'ride.toml'}:  [time]  offset_s = {est.offset_s:.2f}")
+    keep = f"to keep it, put in {ride.root / 'ride.toml'}:  [time]  offset_s = {est.offset_s:.2f}"
+    out.print(keep, markup=False)  # "[time]" is no rich markup
 
 
 def register(app: typer.Typer) -> None:

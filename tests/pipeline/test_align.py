@@ -148,7 +148,7 @@ def test_the_align_command_says_both_offsets(video_ride: Path, tmp_path: Path) -
     assert "the files: GPS time = video time +0.00 s (ride.toml)" in said
     offset = float(said.split("the roll: GPS time = video time ")[1].split()[0])
     assert abs(offset) < 0.5
-    assert f"offset_s = {offset:.2f}" in said
+    assert f"[time] offset_s = {offset:.2f}" in said
     # a clip too short to compare: one line, non-zero
     short = tmp_path / "short"
     short.mkdir()

@@ -41,7 +41,7 @@ def test_unknown_solver_is_one_line():
 def test_profile_writes_the_contract_csv(tmp_path):
     from tests.conftest import DATA
 
-    out, png = tmp_path / "route.csv", tmp_path / "route.png"
+    out, png = tmp_path / "route[night].csv", tmp_path / "route.png"  # brackets: no rich markup
     res = run_cli(
         "profile",
         "--map",
@@ -67,6 +67,7 @@ def test_profile_writes_the_contract_csv(tmp_path):
     said = " ".join(res.stdout.split())  # as printed, wrapped to the terminal
     assert "grade from flat" in said
     assert "smoothed for 0." in said and "m of node noise;" in said  # Monaco: read from the route
+    assert said.endswith("route[night].csv")
     assert png.stat().st_size > 10_000
 
 

@@ -15,6 +15,7 @@ from typing import Annotated, Any
 import numpy as np
 import typer
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from curveguard._io import atomic_open
@@ -103,7 +104,7 @@ def plan(
     else:
         out.print(_summary(sol, f"plan: {scenario}"))
         if plot is not None:
-            out.print(f"figure written to {plot}")
+            out.print(f"figure written to {plot}", markup=False)
 
 
 @app.command()
@@ -140,7 +141,8 @@ def demo(
     table.add_row("false dangers", f"{q.false_dangers} over {q.safe_km:.2f} km of safe riding")
     table.add_row("time per stage", ", ".join(f"{k} {v:.1f} s" for k, v in analysis.timings_s.items()))
     out.print(table)
-    out.print(f"report: [bold]{result['paths']['report']}[/]  (ride folder: {result['ride']})")
+    report, ride = escape(str(result["paths"]["report"])), escape(str(result["ride"]))
+    out.print(f"report: [bold]{report}[/]  (ride folder: {ride})")
 
 
 def _parse_via(text: str) -> tuple[float, float]:
@@ -225,7 +227,8 @@ def profile(
         f"smoothed for {route.jitter_note}; grade from {route.grade_source}"
         f"{' (no elevation data: flat)' if route.grade_source == 'flat' else ''}"
         f"{'; left-hand traffic, mirrored' if route.mirrored else ''}{'; ' + note if note else ''}"
-        f" → {out_csv}"
+        f" → {out_csv}",
+        markup=False,
     )
 
 
@@ -257,7 +260,8 @@ def match_cmd(
         try:
             fixes, matched, note = write_match(net, path, out_dir, params)
             summary.append((path.name, "ok", str(fixes), str(matched), note))
-            out.print(f"{path.name}: {matched} of {fixes} fixes matched; {note} → {out_dir / path.stem}.csv")
+            said = f"{path.name}: {matched} of {fixes} fixes matched; {note} → {out_dir / path.stem}.csv"
+            out.print(said, markup=False)
         except CurveguardError as exc:
             failures += 1
             summary.append((path.name, "failed", "", "", str(exc)))

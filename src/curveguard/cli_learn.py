@@ -13,7 +13,7 @@ from rich.table import Table
 
 from curveguard.errors import InputError
 
-out = Console()
+out = Console(markup=False)  # user paths may hold brackets
 TASK_HELP = "lnet (lane offset) or rnet (roll)."
 
 
@@ -227,8 +227,7 @@ def align_cmd(
     if not est.trusted:
         out.print(f"not trusted: {est.why_not}")
         raise typer.Exit(1)
-    keep = f"to keep it, put in {ride.root / 'ride.toml'}:  [time]  offset_s = {est.offset_s:.2f}"
-    out.print(keep, markup=False)  # "[time]" is no rich markup
+    out.print(f"to keep it, put in {ride.root / 'ride.toml'}:  [time]  offset_s = {est.offset_s:.2f}")
 
 
 def register(app: typer.Typer) -> None:

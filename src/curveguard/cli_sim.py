@@ -12,7 +12,7 @@ from rich.console import Console
 sim_app = typer.Typer(
     help="Simulated world: 7-camera learning datasets and rides with ground truth.", no_args_is_help=True
 )
-out = Console()
+out = Console(markup=False)  # user paths may hold brackets
 
 
 @sim_app.command("dataset")

@@ -351,6 +351,7 @@ def relevel(
     refractory_s: float | None = None,
     gate: np.ndarray | None = None,
     thresholds: Any = None,
+    extra_danger: np.ndarray | None = None,
 ) -> np.ndarray:
     """Shown levels for another brake floor (m/s²) and, if given, another refractory time (s), from
     the logged plans, with the default jerk thresholds and policy otherwise; frames without a
@@ -358,7 +359,8 @@ def relevel(
     false, a plan's danger by the jerk rule counts as caution (plans forced to danger stay danger); without one, the live path's time to act
     (``options.act_within_s`` against the logged feature of ``options.act_accel_for_s``:
     ``t_over_coast`` for 0, ``t_over`` for inf, ``t_over_a1``/``a2`` for 1 and 2 s). ``thresholds`` (``WarningThresholds``)
-    replaces the default jerk thresholds."""
+    replaces the default jerk thresholds; ``extra_danger`` (per frame) raises a planned frame to
+    danger whatever its plan says (another rule's trigger)."""
     from curveguard.params import WarningThresholds
 
     thr = WarningThresholds() if thresholds is None else thresholds
@@ -366,9 +368,10 @@ def relevel(
     state = WarningState(policy)
     shown, last = [], Level.SAFE
     gates = act_feature(rec, options.act_accel_for_s) <= options.act_within_s if gate is None else gate
-    for t, u, raw0, live, j, forced, cut, held, a, ok in zip(
+    extra = np.zeros(rec["time"].size, bool) if extra_danger is None else extra_danger
+    for t, u, raw0, live, j, forced, cut, held, a, ok, more in zip(
         rec["time"], rec["speed"], rec["raw"], rec["level"], rec["jerk"], rec["forced"], rec["cut"],
-        rec["held"], rec["min_accel"], gates,
+        rec["held"], rec["min_accel"], gates, extra,
         strict=True,
     ):  # fmt: skip
         if raw0 == UNKNOWN:
@@ -392,6 +395,8 @@ def relevel(
                 if j < thr.caution_mps3
                 else Level.SAFE
             )
+            if more:
+                raw = Level.DANGER
         last = raw
         shown.append(str(state.update(float(t), raw, float(u) if np.isfinite(u) else 0.0)))
     return np.asarray(shown)

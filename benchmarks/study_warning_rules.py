@@ -22,7 +22,10 @@ policy and is scored against the same curve truth, so the rows differ by the rul
   at least X now;
 - a refractory time of 5 s and combinations; the default rule with a longer confirmation time
   (0.6 and 1 s instead of 0.3 s), and with no warning below 10.8 km/h (3 m/s, the earlier limit),
-  20 or 30 km/h where that is not the policy's own.
+  20 or 30 km/h where that is not the policy's own;
+- ``or overspeed ≥ r within T s (proxy)``: the default rule, and danger besides wherever the speed
+  is r times a grip speed of the route the bike rode in the next T seconds (a kinematic rule read
+  from the ride's future, :func:`ridden_overspeed`: not one the live path can run as it stands).
 
 Plans that break a limit or find no optimum are danger under every rule. Besides the dangerous
 approaches warned ≥ 3 s ahead, the median lead and the false dangers, each row gives the safe
@@ -137,6 +140,20 @@ def false_anatomy(
         "false": total, "at_fix": at_fix, "inside_curve": inside, "after_dangerous_exit": after_danger,
         "max_usage": max(usage) if usage else float("nan"),
     }  # fmt: skip
+
+
+def ridden_overspeed(rec: dict[str, np.ndarray], within_s: float) -> np.ndarray:
+    """Per frame, the estimated speed over the lowest grip speed √(a_y,max/|κ|) of the route where
+    the bike was in the next ``within_s`` seconds (the logged curvature at its later positions). A
+    proxy for a kinematic rule, "danger where holding his speed would take the rider this far over
+    a grip speed within T s": it reads the ride's future, so its look-ahead in metres is what the
+    rider then covered, not what his present speed would."""
+    from curveguard.params import Vehicle
+
+    t, u = rec["time"], rec["speed"]
+    grip = np.sqrt(Vehicle().ay_max / np.maximum(np.abs(rec["curvature"]), 1e-9))
+    ends = np.searchsorted(t, t + within_s, side="right")
+    return np.asarray([u[i] / np.min(grip[i:e]) for i, e in enumerate(ends)])
 
 
 def curvature_ratios(
@@ -295,17 +312,35 @@ def main() -> None:
                     levels.append(relevel(r, floor, opts, refractory, gate))
                 row = score(recs, curves, levels)
                 rows.append({"name": name, "set": set_name, "rule": label, **row})
-                lead = row["median_lead_s"]
-                print(
-                    f"{name + ' ' + set_name:26s} {label:44s} {row['warned_3s']:>4d} of {row['dangerous']:<2d} "
-                    f"{lead if lead is None else round(lead, 1)!s:>7s} {row['false_dangers']:>6d} "
-                    f"{row['false_per_100km']:>8.0f} {row['safe_warned_3s']:>5d} of {row['safe_approaches']:<3d} "
-                    f"{row['danger_share']:>7.0%} {row.get('too_fast_warned_3s', 0):>7d} of {row.get('too_fast', 0):<3d}",
-                    flush=True,
-                )
+                _print_row(name, set_name, label, row)
+            for ratio, within in ((1.0, 8.0), (1.1, 8.0), (1.1, 4.0)):  # the kinematic rule, by proxy
+                label = f"{default} or overspeed ≥ {ratio:g} within {within:g} s (proxy)"
+                levels = [
+                    relevel(
+                        r,
+                        options.brake_floor_mps2,
+                        options,
+                        extra_danger=ridden_overspeed(r, within) >= ratio,
+                    )
+                    for r in recs
+                ]
+                row = score(recs, curves, levels)
+                rows.append({"name": name, "set": set_name, "rule": label, **row})
+                _print_row(name, set_name, label, row)
     print(
         "wrote",
         write_result(args.out, {"machine": machine(), "names": args.names, "sets": sets, "rows": rows}),
+    )
+
+
+def _print_row(name: str, set_name: str, label: str, row: dict) -> None:
+    lead = row["median_lead_s"]
+    print(
+        f"{name + ' ' + set_name:26s} {label:44s} {row['warned_3s']:>4d} of {row['dangerous']:<2d} "
+        f"{lead if lead is None else round(lead, 1)!s:>7s} {row['false_dangers']:>6d} "
+        f"{row['false_per_100km']:>8.0f} {row['safe_warned_3s']:>5d} of {row['safe_approaches']:<3d} "
+        f"{row['danger_share']:>7.0%} {row.get('too_fast_warned_3s', 0):>7d} of {row.get('too_fast', 0):<3d}",
+        flush=True,
     )
 
 

@@ -33,7 +33,7 @@ from curveguard.road.elevation import bilinear, smoothed_grade
 from curveguard.road.geometry import curvature_three_point, node_jitter_m, smooth_centreline
 from curveguard.road.maps import load_map
 from curveguard.road.osm import read_osm
-from curveguard.road.route import profile_along
+from curveguard.road.route import profile_along, way_chains
 from curveguard.sim.mapfile import mapper_picks
 from curveguard.sim.rider import find_curves
 from curveguard.sim.roads import Segment, centreline_xy, osm_like_nodes, random_road, road_from_segments
@@ -272,11 +272,9 @@ def real_map_noise(path: Path) -> dict:
     """The noise read from each way of a real map with enough nodes to tell (quartiles)."""
     net = load_map(path)
     est = []
-    for wi in range(len(net.ways)):
-        segs = np.nonzero((net.seg_way == wi) & net.seg_forward)[0]
-        if segs.size < 12 or not np.all(net.seg_from[segs[1:]] == net.seg_to[segs[:-1]]):
-            continue  # too short, or not one chain in node order
-        chain = np.r_[net.seg_from[segs], net.seg_to[segs[-1:]]]
+    for chain in way_chains(net):
+        if chain.size - 1 < 12:
+            continue  # too short
         e = node_jitter_m(net.x_m[chain], net.y_m[chain])
         if e is not None:
             est.append(e)

@@ -215,15 +215,20 @@ def surrounding_jitter_m(
     _, near = net.segments_near(net.x_m[nodes], net.y_m[nodes], radius_m)
     way_idx, count = np.unique(net.seg_way[near], return_counts=True)
     way_idx = way_idx[np.argsort(-count, kind="stable")][:max_ways]
-    forward = np.nonzero(net.seg_forward & np.isin(net.seg_way, way_idx))[0]
+    estimates = [node_jitter_m(net.x_m[chain], net.y_m[chain]) for chain in way_chains(net, way_idx)]
+    told = [e for e in estimates if e is not None]
+    return float(np.median(told)) if told else None
+
+
+def way_chains(net: RoadNetwork, way_idx: NDArray[np.int64] | None = None) -> list[NDArray[np.int64]]:
+    """The node chain (indices) of each way (``way_idx``; None: all), in the way's own node order;
+    a way whose forward segments do not run as one chain is left out."""
+    chosen = net.seg_forward if way_idx is None else net.seg_forward & np.isin(net.seg_way, way_idx)
+    forward = np.nonzero(chosen)[0]
     by_way = forward[np.argsort(net.seg_way[forward], kind="stable")]
     cuts = np.nonzero(np.diff(net.seg_way[by_way]))[0] + 1
-    estimates = []
-    for segs in np.split(by_way, cuts):
-        if segs.size < 2 or not np.all(net.seg_from[segs[1:]] == net.seg_to[segs[:-1]]):
-            continue  # not one chain in node order
-        chain = np.r_[net.seg_from[segs], net.seg_to[segs[-1:]]]
-        e = node_jitter_m(net.x_m[chain], net.y_m[chain])
-        if e is not None:
-            estimates.append(e)
-    return float(np.median(estimates)) if estimates else None
+    chains = []
+    for segs in np.split(by_way, cuts) if by_way.size else []:
+        if np.all(net.seg_from[segs[1:]] == net.seg_to[segs[:-1]]):
+            chains.append(np.r_[net.seg_from[segs], net.seg_to[segs[-1:]]])
+    return chains

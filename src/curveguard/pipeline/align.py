@@ -23,8 +23,8 @@ ride turns enough to tell.
 The lean leads the turning a little (the rider leans before the bike's heading follows), and the
 offset found carries that lead: on simulated rides (``benchmarks/bench_alignment.py``, the rider's
 roll with 2.5° of noise, 90 s clips of 180 s of 1 Hz GPS) the median error is under 0.1 s and 90 %
-lie within 0.3 s; none trusted was more than 1 s off; the shipped RNet on rendered frames, within
-0.9 s on three rides.
+lie within 0.3 s; none trusted was more than 1 s off; the shipped RNet on rendered frames, 8 of
+10 rides trusted, median error +0.08 s, all within 0.9 s.
 """
 
 from __future__ import annotations

@@ -173,6 +173,30 @@ def curvature_ratios(
     return np.asarray(ratio), np.asarray(length)
 
 
+def speed_margin(
+    curves: list[dict[str, np.ndarray]], recs: list[dict[str, np.ndarray]], lead_s: float = 3.0
+) -> tuple[np.ndarray, np.ndarray, float]:
+    """The estimated speed ``lead_s`` before each scored curve's entry over the curve's grip speed
+    (``allowed_speed`` of the truth), for the dangerous and the safe approaches, and the AUC with
+    which it tells them apart (the chance that a dangerous approach is the faster of a pair): how
+    much a rule on the state alone could know ``lead_s`` ahead."""
+    bad, good = [], []
+    for c, r in zip(curves, recs, strict=True):
+        for j in range(c["curve"].size):
+            at = c["entry_time"][j] - lead_s
+            if at < r["time"][0] + 5.0 or c["entry_time"][j] > r["time"][-1]:
+                continue
+            k = int(np.searchsorted(r["time"], at))
+            (bad if c["dangerous"][j] else good).append(float(r["speed"][k] / c["allowed_speed"][j]))
+    b, g = np.asarray(bad), np.asarray(good)
+    auc = (
+        float(np.mean(b[:, None] > g[None, :]) + 0.5 * np.mean(b[:, None] == g[None, :]))
+        if b.size and g.size
+        else math.nan
+    )
+    return b, g, auc
+
+
 def act_label(accel_for_s: float) -> str:
     """How a rule's label names the time an acceleration is kept in its time to act."""
     return (
@@ -278,6 +302,14 @@ def main() -> None:
                 f"{anatomy['after_dangerous_exit']} within 3 s of a dangerous curve's exit; the curves they "
                 f"are in or precede were ridden at a peak g-g usage of {anatomy['max_usage']:.2f} at most"
             )
+            bad, good, auc = speed_margin(curves, recs)
+            if bad.size and good.size:
+                print(
+                    f"{name} {set_name}: 3 s before the entry, speed over the curve's grip speed: dangerous "
+                    f"{np.median(bad):.2f} ({bad.min():.2f}–{bad.max():.2f}, {bad.size}), safe {np.median(good):.2f} "
+                    f"(quartiles {np.percentile(good, 25):.2f}–{np.percentile(good, 75):.2f}, {good.size}); "
+                    f"AUC {auc:.2f}"
+                )
             for kind, (room, warned, short, shown_any) in proper.items():
                 print(
                     f"{name} {set_name}: {kind} approaches, each from the previous exit: {warned} of {room} with "

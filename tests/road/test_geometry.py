@@ -5,6 +5,7 @@ import pytest
 from scipy.spatial import cKDTree
 
 from curveguard.errors import RoadProfileError
+from curveguard.params import Vehicle
 from curveguard.road.geometry import (
     JITTER_RANGE_M,
     curvature_three_point,
@@ -12,6 +13,8 @@ from curveguard.road.geometry import (
     node_jitter_m,
     smooth_centreline,
 )
+from curveguard.sim.mapfile import mapper_picks
+from curveguard.sim.rider import find_curves
 from curveguard.sim.roads import Segment, centreline_xy, osm_like_nodes, random_road, road_from_segments
 
 
@@ -113,16 +116,48 @@ def test_exact_nodes_show_next_to_no_jitter():
 
 
 def test_a_short_curve_on_a_precise_map_keeps_its_curvature():
-    # a 45 m curve of radius 75 m: smoothed for 0.5 m of noise that its nodes do not have, it comes
-    # out at three quarters of its curvature; smoothed for the chain's own, within 15 %
+    # a 45 m curve of radius 75 m, nodes 10 m apart in it: one smoothing length for the chain spreads
+    # it to three quarters of its curvature; smoothed over a fifth of its bump's width (the default),
+    # it keeps it, whether smoothed for the nodes' own noise or for 0.5 m they do not have. On nodes
+    # this sparse, a smoothing shorter than their spacing overshoots between them: up to 30 % over.
     road = road_from_segments([Segment(200), Segment(45, 1 / 75), Segment(200)], ds_m=0.5, ramp_m=10)
-    own, assumed = [], []
+    own, assumed, one_length = [], [], []
     for seed in range(3):
         xn, yn, _ = osm_like_nodes(road, np.random.default_rng(seed), jitter_m=0.05)
         own.append(np.abs(smooth_centreline(xn, yn).curvature).max() * 75)
         assumed.append(np.abs(smooth_centreline(xn, yn, jitter_m=0.5).curvature).max() * 75)
-    assert max(assumed) < 0.8
-    assert np.mean(own) == pytest.approx(1.0, abs=0.15)
+        flat = smooth_centreline(xn, yn, jitter_m=0.5, bump_fraction=np.inf)
+        one_length.append(np.abs(flat.curvature).max() * 75)
+    assert max(one_length) < 0.8
+    assert min(own) > 0.9 and max(own) < 1.3
+    assert min(assumed) > 0.9 and max(assumed) < 1.3
+
+
+def test_short_tight_curves_are_not_drawn_flat_by_node_noise():
+    # sixteen country-road curves of 10–45 m (40–70 m with their 30 m transitions), radius 30–150 m,
+    # their nodes drawn as a mapper draws them (one every 6° of turning) with 0.25 m of noise: the
+    # peak curvature read in each against the road's
+    rng = np.random.default_rng(8)
+    segments = [Segment(150)]
+    for _ in range(16):
+        kappa = float(rng.choice([-1, 1])) / float(rng.uniform(30, 150))
+        segments += [Segment(float(rng.uniform(10, 45)), kappa), Segment(float(rng.uniform(80, 200)))]
+    road = road_from_segments(segments, ds_m=1.0, ramp_m=30)
+    x, y, _ = centreline_xy(road.curvature, 1.0)
+    picks = mapper_picks(road.s_m, road.curvature)
+    noise = np.random.default_rng(9).normal(0.0, 0.25, (2, len(picks)))
+    curves = find_curves(road, Vehicle())
+    assert len(curves) == 16
+    ratios = {}
+    for name, fraction in (("bumps", 0.2), ("one length", np.inf)):
+        fit = smooth_centreline(x[picks] + noise[0], y[picks] + noise[1], bump_fraction=fraction)
+        fit_at = np.interp(road.s_m, fit.s_m, np.abs(fit.curvature))  # both start at the first node
+        ratios[name] = np.array(
+            [fit_at[(road.s_m >= c.start_m - 5) & (road.s_m <= c.end_m + 5)].max() for c in curves]
+        ) / np.abs([c.peak_curvature for c in curves])
+    assert np.median(ratios["one length"]) < 0.72
+    assert 0.85 < np.median(ratios["bumps"]) < 1.15
+    assert np.percentile(ratios["bumps"], 75) < 1.25
 
 
 def test_a_chain_too_short_to_judge_is_smoothed_as_before():

@@ -17,6 +17,24 @@ the noise of a second derivative smoothed over h scales as σ·√(Δ/h⁵). Cur
 κ = (x′y″ − y′x″)/(x′² + y′²)^{3/2} of the fitted curve, sampled every ds of its own arc length,
 and its sign turned to DESIGN §2 (right-hand curve > 0, in x east / y north coordinates).
 
+One smoothing length for the whole chain is wrong in curves, two ways. A tight curve smoothed over
+more than a fraction of its radius is pulled inwards (a circle smoothed over h shrinks by about
+h²/2R). And a short curve smoothed over a length near its own is spread along the road: its
+curvature's peak comes out low, the grip speed it allows high, which is the one error a curve
+warning must not make (a 45 m curve of radius 76 m read at 0.60 of its curvature, in a simulated
+ride, hid an approach at 1.2 × its grip speed). The smoothing penalty is a linear filter of the
+curvature, so a bump of width W filtered over h keeps nearly its peak only while h ≪ W. After a
+first fit at h, :func:`smooth_centreline` therefore shortens the smoothing in each curve to the
+smaller of ``curve_fraction`` × its radius and ``bump_fraction`` × the width at half height of its
+curvature bump (both read from the fit before), and fits again, twice: the second pass reads the
+bumps narrower than the first, which the first had spread. The shorter smoothing lets more of the
+nodes' noise into the curve; it is applied only to bumps whose peak is above
+:data:`BUMP_MIN_CURVATURE` (radius 250 m), where a curve starts to limit a motorcycle's speed and
+stands well clear of the ~1e-3 1/m of noise the smoothing is set for. On simulated country roads
+of short tight curves (``benchmarks/bench_roads.py --node-noise``) this raises their read peak from
+0.79 to 0.98 of the road's (nodes with 0.25 m of noise) and leaves long curves and straights as
+they were.
+
 The jitter σ is the chain's own unless given: :func:`node_jitter_m` reads it from the nodes'
 scatter about a light fit. Maps differ by a factor of ten (the bundled IGN Écrins ways about
 0.5 m, OpenStreetMap's Monaco about 0.25 m, a surveyed or simulated map a few centimetres), and a
@@ -95,6 +113,11 @@ DEFAULT_JITTER_M = 0.5
 JITTER_RANGE_M = (0.1, 2.0)
 """Bounds on an estimated node jitter, m: no map is trusted to better than 0.1 m between nodes."""
 _JITTER_MIN_NODES = 8
+BUMP_MIN_CURVATURE = 1.0 / 250.0
+"""A curvature bump whose peak (after a first fit) is above this, 1/m, is smoothed over at most
+``bump_fraction`` of its width (see the module docstring)."""
+CURVE_MIN_CURVATURE = 1.0 / 400.0
+"""Where |κ| is above this (radius 400 m) the road is in a curve, for :func:`curve_smoothing_m`."""
 
 
 def node_jitter_m(x: ArrayLike, y: ArrayLike) -> float | None:
@@ -207,6 +230,7 @@ def smooth_centreline(
     smoothing_m: float | None = None,
     adaptive: bool = True,
     curve_fraction: float = 0.4,
+    bump_fraction: float = 0.2,
 ) -> Centreline:
     """Fit the node chain (x, y), m, with smoothing splines and sample it every ``ds_m``.
 
@@ -214,8 +238,9 @@ def smooth_centreline(
     (:func:`node_jitter_m`, within :data:`JITTER_RANGE_M`; :data:`DEFAULT_JITTER_M` for a chain too
     short to tell). ``smoothing_m`` overrides the smoothing length h that would follow from it (see
     :func:`smoothing_length_m`).
-    With ``adaptive`` (and no override), a second pass shortens the smoothing length in curves to
-    ``curve_fraction`` times their radius, estimated by the first pass.
+    With ``adaptive`` (and no override), two more passes shorten the smoothing length in curves to
+    ``curve_fraction`` times their radius and ``bump_fraction`` times the width of their curvature
+    bump, each read from the pass before (:func:`curve_smoothing_m`; module docstring).
     """
     x, y = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
     if x.shape != y.shape or x.ndim != 1:
@@ -237,12 +262,9 @@ def smooth_centreline(
         local = _local_spacing(t)
         fx, fy = _fit(t, xk, yk, local, h0)
         if adaptive and smoothing_m is None:
-            # second pass: in a curve of radius R smooth over at most curve_fraction·R, so that
-            # smoothing does not pull a tight curve inwards (a circle smoothed over h shrinks by
-            # about h²/2R)
-            kappa = np.abs(_kappa(fx, fy, t))
-            h_local = np.clip(curve_fraction / np.maximum(kappa, 1e-9), min(h0, 3.0), h0)
-            fx, fy = _fit(t, xk, yk, local * (h0 / h_local) ** 4, h0)
+            for _ in range(2):  # the second reads the bumps the first has narrowed
+                h_local = curve_smoothing_m(fx, fy, t, h0, curve_fraction, bump_fraction)
+                fx, fy = _fit(t, xk, yk, local * (h0 / h_local) ** 4, h0)
     else:  # too few nodes to smooth: a straight or gently curved interpolant
         from scipy.interpolate import make_interp_spline
 
@@ -268,6 +290,40 @@ def smooth_centreline(
         node_s_m=np.asarray(node_s, dtype=np.float64),
         jitter_m=float(jitter_m),
     )
+
+
+def curve_smoothing_m(
+    fx: Any, fy: Any, t: FloatArray, h0_m: float, curve_fraction: float = 0.4, bump_fraction: float = 0.2
+) -> FloatArray:
+    """The smoothing length at each node (chord length ``t``, m) for the next fit of a chain whose
+    last fit is (fx, fy): at most ``h0_m``; in a curve of radius R at most ``curve_fraction``·R; and
+    in a curvature bump peaking above :data:`BUMP_MIN_CURVATURE`, at most ``bump_fraction`` × its
+    width at half height W, over the bump and W/2 either side of it. Never below 3 m.
+
+    >>> from scipy.interpolate import make_interp_spline
+    >>> t = np.linspace(0.0, 300.0, 301)
+    >>> turn = np.clip((t - 130.0) / 40.0, 0.0, 1.0) * 0.5  # a 40 m curve turning 0.5 rad
+    >>> x = np.concatenate([[0.0], np.cumsum(np.cos(turn[:-1]))])
+    >>> y = np.concatenate([[0.0], np.cumsum(np.sin(turn[:-1]))])
+    >>> h = curve_smoothing_m(make_interp_spline(t, x), make_interp_spline(t, y), t, 15.0)
+    >>> float(h[0]), float(h[150])  # a straight keeps h0; the curve 0.2 × 40 m
+    (15.0, 8.0)
+    """
+    kappa = np.abs(_kappa(fx, fy, t))
+    h = np.clip(curve_fraction / np.maximum(kappa, 1e-9), min(h0_m, 3.0), h0_m)
+    grid = np.arange(0.0, float(t[-1]), 1.0)
+    if grid.size < 2:
+        return np.asarray(h, dtype=np.float64)
+    k_grid = np.abs(_kappa(fx, fy, grid))
+    edges = np.flatnonzero(np.diff(np.r_[0, (k_grid > CURVE_MIN_CURVATURE).astype(int), 0]))
+    for a, b in zip(edges[::2], edges[1::2], strict=True):
+        bump = k_grid[a:b]
+        if bump.max() < BUMP_MIN_CURVATURE:
+            continue
+        width = float(np.sum(bump >= 0.5 * bump.max()))  # m: the grid is 1 m of t
+        near = (t >= grid[a] - 0.5 * width) & (t <= grid[b - 1] + 0.5 * width)
+        h[near] = np.minimum(h[near], max(bump_fraction * width, 3.0))
+    return np.asarray(h, dtype=np.float64)
 
 
 def _fit(t: FloatArray, x: FloatArray, y: FloatArray, weights: FloatArray, h_m: float) -> tuple[Any, Any]:

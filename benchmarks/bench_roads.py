@@ -9,7 +9,10 @@ big the network build is.
 country roads drawn with known noise, by the simulator's mapper (a node every 6° of turning, 2–30 m
 apart) and by the tests' OSM-like one (8°, 2–40 m, ± 30 %); what the smoothing it sets does to short
 curves (< 60 m) and long ones, against the fixed 0.5 m of earlier versions; and what it reads on the
-bundled real maps (IGN's Écrins, OpenStreetMap's Monaco), way by way.
+bundled real maps (IGN's Écrins, OpenStreetMap's Monaco), way by way; and on roads of tight curves
+(radius 30–150 m), each curve smoothed over at most a fifth of its curvature bump's width (the
+default) against one smoothing length per curve (as before 2026-12-14). The default run's curvature
+table has the latter beside it too.
 
 Writes benchmarks/results/roads.json and prints Markdown tables (copied into BENCHMARKS.md).
 """
@@ -23,8 +26,10 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
+from scipy.ndimage import maximum_filter1d
 from scipy.spatial import cKDTree
 
 from _common import machine, write_result
@@ -50,9 +55,9 @@ CASES = {
 }
 
 
-def curvature_case(road, seed: int, jitter: float) -> dict:
+def curvature_case(road, seed: int, jitter: float, bump_fraction: float = 0.2) -> dict:
     xn, yn, sn = osm_like_nodes(road, np.random.default_rng(seed), jitter_m=jitter)
-    fit = smooth_centreline(xn, yn, ds_m=1.0, jitter_m=0.5)
+    fit = smooth_centreline(xn, yn, ds_m=1.0, jitter_m=0.5, bump_fraction=bump_fraction)
     x, y, _ = centreline_xy(road.curvature, float(road.s_m[1] - road.s_m[0]))
     _, j = cKDTree(np.c_[x, y]).query(np.c_[fit.x_m, fit.y_m])
     truth = road.curvature[j]
@@ -75,11 +80,14 @@ def curvature_case(road, seed: int, jitter: float) -> dict:
 def curvature_table(seeds: int, jitter: float) -> list[dict]:
     rows = []
     roads = {name: road_from_segments(segs, ds_m=0.5, ramp_m=ramp) for name, (segs, ramp) in CASES.items()}
+    roads["country road 3 km (random_road)"] = [random_road(3000, seed=s, ds_m=0.5) for s in range(seeds)]
     for name, road in roads.items():
-        res = [curvature_case(road, s, jitter) for s in range(seeds)]
-        rows.append(_summary(name, res, road.length_m))
-    res = [curvature_case(random_road(3000, seed=s, ds_m=0.5), s, jitter) for s in range(seeds)]
-    rows.append(_summary("country road 3 km (random_road)", res, 3000.0))
+        each = road if isinstance(road, list) else [road] * seeds
+        row = _summary(name, [curvature_case(each[s], s, jitter) for s in range(seeds)], each[0].length_m)
+        before = _summary(
+            name, [curvature_case(each[s], s, jitter, np.inf) for s in range(seeds)], each[0].length_m
+        )
+        rows.append({**row, "rmse_one_length": before["rmse"], "radius_err_one_length": before["radius_err"]})
     return rows
 
 
@@ -268,6 +276,58 @@ def node_noise_case(mapper: str, jitter: float, seeds: int) -> dict:
     return row
 
 
+def tight_road(seed: int) -> Any:
+    """A road of fourteen curves of radius 30–150 m and 20–90 m (before their 30 m transitions),
+    between straights of 80–200 m: the curves that limit a motorcycle's speed most."""
+    rng = np.random.default_rng(seed)
+    segments = [Segment(150.0)]
+    for _ in range(14):
+        kappa = float(rng.choice([-1, 1])) / float(rng.uniform(30, 150))
+        segments += [Segment(float(rng.uniform(20, 90)), kappa), Segment(float(rng.uniform(80, 200)))]
+    return road_from_segments(segments, ds_m=1.0, width_m=3.5, ramp_m=30.0)
+
+
+def tight_curves_case(mapper: str, jitter: float, seeds: int) -> dict:
+    """Per setting, over ``seeds`` roads of :func:`tight_road`, each curve (short: < 70 m with its
+    transitions) smoothed over at most a fifth of its bump's width (``bumps``, the default) and over
+    one length per curve (``one``, as before 2026-12-14), read with 10 m of tolerance on where: its
+    *peak* is the largest curvature of the fit within 10 m of the road's peak over that peak; its
+    *over-read* the largest ratio, anywhere in the curve, of the fit's curvature to the road's
+    largest within 10 m. Also the shares of peaks read flat (< 0.8) and sharp (> 1.25)."""
+    keys = ("bumps", "one")
+    peak: dict[str, dict[str, list[float]]] = {k: {"short": [], "long": []} for k in keys}
+    over: dict[str, dict[str, list[float]]] = {k: {"short": [], "long": []} for k in keys}
+    for seed in range(seeds):
+        road = tight_road(seed)
+        xn, yn = drawn_nodes(road, mapper, jitter, np.random.default_rng(seed + 1000))
+        x, y, _ = centreline_xy(road.curvature, 1.0)
+        tree = cKDTree(np.c_[x, y])
+        envelope = maximum_filter1d(np.abs(road.curvature), size=21)  # the road's, ± 10 m
+        curves = find_curves(road, Vehicle())
+        for key, fraction in (("bumps", 0.2), ("one", np.inf)):
+            fit = smooth_centreline(xn, yn, ds_m=1.0, bump_fraction=fraction)
+            _, j = tree.query(np.c_[fit.x_m, fit.y_m])
+            along = np.zeros(road.s_m.size)
+            np.maximum.at(along, j, np.abs(fit.curvature))
+            near = maximum_filter1d(along, size=21)
+            for c in curves:
+                inside = np.flatnonzero((road.s_m >= c.start_m) & (road.s_m <= c.end_m))
+                kind = "short" if c.end_m - c.start_m < 70 else "long"
+                top = inside[np.argmax(np.abs(road.curvature[inside]))]
+                peak[key][kind].append(float(near[top] / abs(road.curvature[top])))
+                over[key][kind].append(float(np.max(along[inside] / envelope[inside])))
+    row: dict = {"mapper": mapper, "jitter_m": jitter}
+    for key in keys:
+        for kind in ("short", "long"):
+            v = np.asarray(peak[key][kind])
+            row[f"{kind}_{key}"] = [float(q) for q in np.percentile(v, [10, 50, 90])]
+            row[f"{kind}_{key}_over"] = [float(q) for q in np.percentile(over[key][kind], [10, 50, 90])]
+            row[f"{kind}_{key}_flat"] = float(np.mean(v < 0.8))
+            row[f"{kind}_{key}_sharp"] = float(np.mean(v > 1.25))
+            row[f"{kind}_curves"] = int(v.size)
+    return row
+
+
 def real_map_noise(path: Path) -> dict:
     """The noise read from each way of a real map with enough nodes to tell (quartiles)."""
     net = load_map(path)
@@ -287,9 +347,11 @@ def real_map_noise(path: Path) -> dict:
 
 def node_noise(seeds: int) -> None:
     rows = [node_noise_case(m, j, seeds) for m in ("sim", "osm") for j in (0.0, 0.1, 0.25, 0.5, 1.0)]
+    tight = [tight_curves_case(m, j, seeds) for m in ("sim", "osm") for j in (0.1, 0.25, 0.5)]
     maps = [real_map_noise(ECRINS), real_map_noise(MONACO)]
     path = write_result(
-        "roads_node_noise", {"machine": machine(), "seeds": seeds, "rows": rows, "maps": maps}
+        "roads_node_noise",
+        {"machine": machine(), "seeds": seeds, "rows": rows, "tight": tight, "maps": maps},
     )
     print(f"machine: {machine()}\n")
     print("| mapper | node noise | read from the nodes (median, range) | short curves' peak, own · 0.5 m | "
@@ -309,6 +371,24 @@ def node_noise(seeds: int) -> None:
     print(
         f"\n({rows[0]['short_curves']} short and {rows[0]['long_curves']} long curves; peaks: median (10th–90th percentile))"
     )
+    print(
+        "\nTight curves (radius 30–150 m), each smoothed over at most a fifth of its bump's width · over "
+        "one length (10 m of tolerance on where):\n"
+    )
+    print(
+        "| mapper | node noise | short curves' peak | read < 0.8 | read > 1.25 | short curves' over-read | "
+        "long curves' peak | long curves' over-read |"
+    )
+    print("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
+    for r in tight:
+        print(
+            f"| {r['mapper']} | {r['jitter_m']:.2f} m | {q(r['short_bumps'])} · {q(r['short_one'])} | "
+            f"{r['short_bumps_flat']:.0%} · {r['short_one_flat']:.0%} | "
+            f"{r['short_bumps_sharp']:.0%} · {r['short_one_sharp']:.0%} | "
+            f"{q(r['short_bumps_over'])} · {q(r['short_one_over'])} | "
+            f"{q(r['long_bumps'])} · {q(r['long_one'])} | {q(r['long_bumps_over'])} · {q(r['long_one_over'])} |"
+        )
+    print(f"\n({tight[0]['short_curves']} short and {tight[0]['long_curves']} long tight curves)")
     for m in maps:
         a, b, c = m["quartiles_m"]
         print(f"{m['map']}: {m['ways']} ways, node noise read {b:.2f} m (quartiles {a:.2f}–{c:.2f})")
@@ -337,13 +417,14 @@ def main() -> None:
     path = write_result("roads", result)
     print(f"machine: {result['machine']}\n")
     print(
-        "| case | nodes | curvature RMSE, spline (1/m) | RMSE, three-point (1/m) | radius error, spline | radius error, three-point | length error |"
+        "| case | nodes | curvature RMSE, spline (1/m) | RMSE, three-point (1/m) | radius error, spline | radius error, three-point | length error | RMSE · radius error, one smoothing length per curve |"
     )
-    print("| --- | ---: | ---: | ---: | ---: | ---: | ---: |")
+    print("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
     for r in rows:
         print(
             f"| {r['case']} | {r['nodes']:.0f} | {r['rmse']:.4f} | {r['rmse_naive']:.4f} | "
-            f"{r['radius_err']:+.1%} | {r['radius_err_naive']:+.1%} | {r['length_err']:+.2%} |"
+            f"{r['radius_err']:+.1%} | {r['radius_err_naive']:+.1%} | {r['length_err']:+.2%} | "
+            f"{r['rmse_one_length']:.4f} · {r['radius_err_one_length']:+.1%} |"
         )
     print(
         f"\ngrade RMSE: smoothed {grade['grade_rmse']:.4f}, unsmoothed {grade['grade_rmse_unsmoothed']:.4f}"

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from scipy.ndimage import maximum_filter1d
 from scipy.spatial import cKDTree
 
 from curveguard.errors import RoadProfileError
@@ -136,7 +137,9 @@ def test_a_short_curve_on_a_precise_map_keeps_its_curvature():
 def test_short_tight_curves_are_not_drawn_flat_by_node_noise():
     # sixteen country-road curves of 10–45 m (40–70 m with their 30 m transitions), radius 30–150 m,
     # their nodes drawn as a mapper draws them (one every 6° of turning) with 0.25 m of noise: the
-    # peak curvature read in each against the road's
+    # peak curvature read in each against the road's. So short a curve has few nodes, and the
+    # noise the shorter smoothing lets in bounds how far it may go: most, not all, of the loss is
+    # made good
     rng = np.random.default_rng(8)
     segments = [Segment(150)]
     for _ in range(16):
@@ -156,8 +159,23 @@ def test_short_tight_curves_are_not_drawn_flat_by_node_noise():
             [fit_at[(road.s_m >= c.start_m - 5) & (road.s_m <= c.end_m + 5)].max() for c in curves]
         ) / np.abs([c.peak_curvature for c in curves])
     assert np.median(ratios["one length"]) < 0.72
-    assert 0.85 < np.median(ratios["bumps"]) < 1.15
+    assert np.median(ratios["bumps"]) > np.median(ratios["one length"]) + 0.1
+    assert 0.75 < np.median(ratios["bumps"]) < 1.1
     assert np.percentile(ratios["bumps"], 75) < 1.25
+
+
+def test_the_shorter_smoothing_in_curves_builds_no_sharp_curve_from_noise():
+    # country roads drawn with 1 m of node noise, four times the bundled maps': nowhere does the
+    # curvature read exceed the road's within 10 m by more than 0.006 1/m (a radius of 170 m)
+    for seed in range(6):
+        road = random_road(3000, seed=seed)
+        x, y, _ = centreline_xy(road.curvature, 1.0)
+        picks = mapper_picks(road.s_m, road.curvature)
+        noise = np.random.default_rng(seed).normal(0.0, 1.0, (2, len(picks)))
+        fit = smooth_centreline(x[picks] + noise[0], y[picks] + noise[1])
+        _, j = cKDTree(np.c_[x, y]).query(np.c_[fit.x_m, fit.y_m])
+        envelope = maximum_filter1d(np.abs(road.curvature), size=21)[j]
+        assert np.max(np.abs(fit.curvature) - envelope) < 0.006
 
 
 def test_a_chain_too_short_to_judge_is_smoothed_as_before():

@@ -116,6 +116,9 @@ _JITTER_MIN_NODES = 8
 BUMP_MIN_CURVATURE = 1.0 / 250.0
 """A curvature bump whose peak (after a first fit) is above this, 1/m, is smoothed over at most
 ``bump_fraction`` of its width (see the module docstring)."""
+BUMP_MIN_TURN_RAD = 0.15
+"""... and whose turning over its width at half height is above this, rad (8.6°): a spike of the
+nodes' noise is narrow, and turns the road little."""
 CURVE_MIN_CURVATURE = 1.0 / 400.0
 """Where |κ| is above this (radius 400 m) the road is in a curve, for :func:`curve_smoothing_m`."""
 
@@ -231,6 +234,7 @@ def smooth_centreline(
     adaptive: bool = True,
     curve_fraction: float = 0.4,
     bump_fraction: float = 0.2,
+    noise_share: float = 0.35,
 ) -> Centreline:
     """Fit the node chain (x, y), m, with smoothing splines and sample it every ``ds_m``.
 
@@ -262,8 +266,9 @@ def smooth_centreline(
         local = _local_spacing(t)
         fx, fy = _fit(t, xk, yk, local, h0)
         if adaptive and smoothing_m is None:
+            noise = curvature_noise(spacing, jitter_m, h0)
             for _ in range(2):  # the second reads the bumps the first has narrowed
-                h_local = curve_smoothing_m(fx, fy, t, h0, curve_fraction, bump_fraction)
+                h_local = curve_smoothing_m(fx, fy, t, h0, curve_fraction, bump_fraction, noise, noise_share)
                 fx, fy = _fit(t, xk, yk, local * (h0 / h_local) ** 4, h0)
     else:  # too few nodes to smooth: a straight or gently curved interpolant
         from scipy.interpolate import make_interp_spline
@@ -292,8 +297,25 @@ def smooth_centreline(
     )
 
 
+def curvature_noise(spacing_m: float, jitter_m: float, smoothing_m: float) -> float:
+    """The curvature's noise, 1/m, from node jitter ``jitter_m`` at node spacing ``spacing_m`` smoothed
+    over ``smoothing_m``: the inverse of :func:`smoothing_length_m` (without its bounds).
+
+    >>> round(curvature_noise(5.0, 0.5, smoothing_length_m(5.0, 0.5)), 6)
+    0.001
+    """
+    return float(jitter_m * np.sqrt(spacing_m) * (0.8 / smoothing_m) ** 2.5)
+
+
 def curve_smoothing_m(
-    fx: Any, fy: Any, t: FloatArray, h0_m: float, curve_fraction: float = 0.4, bump_fraction: float = 0.2
+    fx: Any,
+    fy: Any,
+    t: FloatArray,
+    h0_m: float,
+    curve_fraction: float = 0.4,
+    bump_fraction: float = 0.2,
+    noise_at_h0: float = 0.0,
+    noise_share: float = 0.35,
 ) -> FloatArray:
     """The smoothing length at each node (chord length ``t``, m) for the next fit of a chain whose
     last fit is (fx, fy): at most ``h0_m``; in a curve of radius R at most ``curve_fraction``·R; and
@@ -318,11 +340,14 @@ def curve_smoothing_m(
     edges = np.flatnonzero(np.diff(np.r_[0, (k_grid > CURVE_MIN_CURVATURE).astype(int), 0]))
     for a, b in zip(edges[::2], edges[1::2], strict=True):
         bump = k_grid[a:b]
-        if bump.max() < BUMP_MIN_CURVATURE:
+        half = bump >= 0.5 * bump.max()
+        if bump.max() < BUMP_MIN_CURVATURE or float(np.sum(bump[half])) < BUMP_MIN_TURN_RAD:
             continue
-        width = float(np.sum(bump >= 0.5 * bump.max()))  # m: the grid is 1 m of t
+        width = float(np.sum(half))  # m: the grid is 1 m of t
+        # no shorter than where the noise (∝ h^-5/2) would reach noise_share of the peak
+        floor = h0_m * (noise_at_h0 / (noise_share * bump.max())) ** 0.4
         near = (t >= grid[a] - 0.5 * width) & (t <= grid[b - 1] + 0.5 * width)
-        h[near] = np.minimum(h[near], max(bump_fraction * width, 3.0))
+        h[near] = np.minimum(h[near], max(bump_fraction * width, floor, 3.0))
     return np.asarray(h, dtype=np.float64)
 
 

@@ -4,12 +4,14 @@ big the network build is.
 
     python benchmarks/bench_roads.py [--seeds 10]
     python benchmarks/bench_roads.py --node-noise [--seeds 20]
+    python benchmarks/bench_roads.py --curvature [--seeds 10]   (the curvature table alone, no timings)
 
 ``--node-noise``: the map nodes' noise read from the chains themselves (``node_jitter_m``) on
 country roads drawn with known noise, by the simulator's mapper (a node every 6° of turning, 2–30 m
 apart) and by the tests' OSM-like one (8°, 2–40 m, ± 30 %); what the smoothing it sets does to short
 curves (< 60 m) and long ones, against the fixed 0.5 m of earlier versions; and what it reads on the
-bundled real maps (IGN's Écrins, OpenStreetMap's Monaco), way by way; and on roads of tight curves
+bundled real maps (IGN's Écrins, OpenStreetMap's Monaco), way by way, and how sharp their curves are read
+against the circle through the nodes near each peak; and on roads of tight curves
 (radius 30–150 m), each curve smoothed over at most a fifth of its curvature bump's width (the
 default) against one smoothing length per curve (as before 2026-12-14). The default run's curvature
 table has the latter beside it too.
@@ -35,7 +37,7 @@ from scipy.spatial import cKDTree
 from _common import machine, write_result
 from curveguard.params import Vehicle
 from curveguard.road.elevation import bilinear, smoothed_grade
-from curveguard.road.geometry import curvature_three_point, node_jitter_m, smooth_centreline
+from curveguard.road.geometry import chord_length, curvature_three_point, node_jitter_m, smooth_centreline
 from curveguard.road.maps import load_map
 from curveguard.road.osm import read_osm
 from curveguard.road.route import profile_along, way_chains
@@ -345,13 +347,64 @@ def real_map_noise(path: Path) -> dict:
     }
 
 
+def _circle_curvature(x: np.ndarray, y: np.ndarray) -> float:
+    """The curvature, 1/m, of the least-squares circle through the points (Kåsa's algebraic fit)."""
+    a = np.c_[2 * x, 2 * y, np.ones_like(x)]
+    (cx, cy, c), *_ = np.linalg.lstsq(a, x**2 + y**2, rcond=None)
+    return float(1.0 / np.sqrt(c + cx**2 + cy**2))
+
+
+def real_map_curves(path: Path) -> dict:
+    """On a real map, which has no truth: each way's curves (|κ| > 1/150 1/m, 10 m or more from its
+    ends) against the circle through its nodes within 8 m of the peak (12 m where fewer than four),
+    the fit smoothed over at most a fifth of each bump's width (``bumps``, the default) and over one
+    length per curve (``one``, as before 2026-12-14): the ratio of each fit's peak to the circle's."""
+    net = load_map(path)
+    ratios: dict[str, list[float]] = {"bumps": [], "one": []}
+    for chain in way_chains(net):
+        if chain.size < 6:
+            continue
+        x, y = net.x_m[chain], net.y_m[chain]
+        t = chord_length(x, y)
+        fit = smooth_centreline(x, y)
+        before = smooth_centreline(x, y, bump_fraction=np.inf)
+        k = np.abs(fit.curvature)
+        edges = np.flatnonzero(np.diff(np.r_[0, (k > 1 / 150).astype(int), 0]))
+        for a, b in zip(edges[::2], edges[1::2], strict=True):
+            top = a + int(np.argmax(k[a:b]))
+            s_top = float(fit.s_m[top])
+            if s_top < 10.0 or s_top > t[-1] - 10.0:
+                continue
+            near = np.abs(t - s_top) <= 8.0
+            if near.sum() < 4:
+                near = np.abs(t - s_top) <= 12.0
+            if near.sum() < 4:
+                continue
+            circle = _circle_curvature(x[near], y[near])
+            ratios["bumps"].append(k[top] / circle)
+            ratios["one"].append(float(np.abs(before.curvature[max(a - 10, 0) : b + 10]).max()) / circle)
+    return {
+        "map": path.name,
+        "curves": len(ratios["bumps"]),
+        **{key: [float(q) for q in np.percentile(v, [10, 50, 90])] for key, v in ratios.items()},
+    }
+
+
 def node_noise(seeds: int) -> None:
     rows = [node_noise_case(m, j, seeds) for m in ("sim", "osm") for j in (0.0, 0.1, 0.25, 0.5, 1.0)]
     tight = [tight_curves_case(m, j, seeds) for m in ("sim", "osm") for j in (0.1, 0.25, 0.5)]
     maps = [real_map_noise(ECRINS), real_map_noise(MONACO)]
+    real = [real_map_curves(ECRINS), real_map_curves(MONACO)]
     path = write_result(
         "roads_node_noise",
-        {"machine": machine(), "seeds": seeds, "rows": rows, "tight": tight, "maps": maps},
+        {
+            "machine": machine(),
+            "seeds": seeds,
+            "rows": rows,
+            "tight": tight,
+            "maps": maps,
+            "real_curves": real,
+        },
     )
     print(f"machine: {machine()}\n")
     print("| mapper | node noise | read from the nodes (median, range) | short curves' peak, own · 0.5 m | "
@@ -392,7 +445,23 @@ def node_noise(seeds: int) -> None:
     for m in maps:
         a, b, c = m["quartiles_m"]
         print(f"{m['map']}: {m['ways']} ways, node noise read {b:.2f} m (quartiles {a:.2f}–{c:.2f})")
+    print("\nReal maps' curves, peak over the circle through the nodes near it (bumps · one length):")
+    for m in real:
+        print(f"{m['map']}: {m['curves']} curves, {q(m['bumps'])} · {q(m['one'])}")
     print(f"\nwritten to {path}")
+
+
+def print_curvature(rows: list[dict]) -> None:
+    print(
+        "| case | nodes | curvature RMSE, spline (1/m) | RMSE, three-point (1/m) | radius error, spline | radius error, three-point | length error | RMSE · radius error, one smoothing length per curve |"
+    )
+    print("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
+    for r in rows:
+        print(
+            f"| {r['case']} | {r['nodes']:.0f} | {r['rmse']:.4f} | {r['rmse_naive']:.4f} | "
+            f"{r['radius_err']:+.1%} | {r['radius_err_naive']:+.1%} | {r['length_err']:+.2%} | "
+            f"{r['rmse_one_length']:.4f} · {r['radius_err_one_length']:+.1%} |"
+        )
 
 
 def main() -> None:
@@ -400,9 +469,13 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, default=10)
     ap.add_argument("--scaling", action="store_true", help="only the build-scaling study on synthetic cities")
     ap.add_argument("--node-noise", action="store_true", help="only the node-noise study")
+    ap.add_argument("--curvature", action="store_true", help="only the curvature table (no timings)")
     args = ap.parse_args()
     if args.node_noise:
         node_noise(args.seeds)
+        return
+    if args.curvature:
+        print_curvature(curvature_table(args.seeds, jitter=0.5))
         return
     if args.scaling:
         print("| grid | nodes | segments | build (s) | nodes/s | peak memory (MB) | KB per node |")
@@ -416,16 +489,7 @@ def main() -> None:
     result = {"machine": machine(), "curvature": rows, "grade": grade, "limits": limits, "build": build}
     path = write_result("roads", result)
     print(f"machine: {result['machine']}\n")
-    print(
-        "| case | nodes | curvature RMSE, spline (1/m) | RMSE, three-point (1/m) | radius error, spline | radius error, three-point | length error | RMSE · radius error, one smoothing length per curve |"
-    )
-    print("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
-    for r in rows:
-        print(
-            f"| {r['case']} | {r['nodes']:.0f} | {r['rmse']:.4f} | {r['rmse_naive']:.4f} | "
-            f"{r['radius_err']:+.1%} | {r['radius_err_naive']:+.1%} | {r['length_err']:+.2%} | "
-            f"{r['rmse_one_length']:.4f} · {r['radius_err_one_length']:+.1%} |"
-        )
+    print_curvature(rows)
     print(
         f"\ngrade RMSE: smoothed {grade['grade_rmse']:.4f}, unsmoothed {grade['grade_rmse_unsmoothed']:.4f}"
     )

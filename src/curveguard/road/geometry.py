@@ -26,14 +26,25 @@ ride, hid an approach at 1.2 × its grip speed). The smoothing penalty is a line
 curvature, so a bump of width W filtered over h keeps nearly its peak only while h ≪ W. After a
 first fit at h, :func:`smooth_centreline` therefore shortens the smoothing in each curve to the
 smaller of ``curve_fraction`` × its radius and ``bump_fraction`` × the width at half height of its
-curvature bump (both read from the fit before), and fits again, twice: the second pass reads the
-bumps narrower than the first, which the first had spread. The shorter smoothing lets more of the
-nodes' noise into the curve; it is applied only to bumps whose peak is above
-:data:`BUMP_MIN_CURVATURE` (radius 250 m), where a curve starts to limit a motorcycle's speed and
-stands well clear of the ~1e-3 1/m of noise the smoothing is set for. On simulated country roads
-of short tight curves (``benchmarks/bench_roads.py --node-noise``) this raises their read peak from
-0.79 to 0.98 of the road's (nodes with 0.25 m of noise) and leaves long curves and straights as
-they were.
+curvature bump (:func:`curve_bumps`, :func:`curve_smoothing_m`), and fits again, twice: the second
+time with the widths read again from the sharper fit (:func:`narrowed`), which the first had spread.
+What the shorter smoothing must not do is build curves out of the nodes' noise, and three rules keep
+it from that, each read from the first fit, whose noise is the ~1e-3 1/m the smoothing is set for
+(a sharper fit read for them would argue itself sharper still):
+
+- only bumps that peak above :data:`BUMP_MIN_CURVATURE` (radius 250 m: where a curve starts to
+  limit a motorcycle's speed) and turn the road by :data:`BUMP_MIN_TURN_RAD` are sharpened;
+- no bump is smoothed so short that the noise (∝ h^-5/2, :func:`curvature_noise`) would reach
+  ``noise_share`` of its first peak;
+- where a sharper fit turns the wrong way inside a bump, it is swinging between nodes further apart
+  than its smoothing (:func:`rings`), and that bump is smoothed over half as long again.
+
+On roads of tight curves drawn by the simulator's mapper with 0.25 m of noise
+(``benchmarks/bench_roads.py --node-noise``), short curves are read at 0.93 of their peak instead
+of 0.78 (with 10 m of tolerance on where), long curves and straights as before. On the bundled real
+maps, against the circle through the nodes within about 10 m of each curve's peak, curves are read
+at 0.86 (IGN's Écrins) and 0.99 (OSM's Monaco) of it, where one smoothing length per curve read 0.43
+and 0.72.
 
 The jitter σ is the chain's own unless given: :func:`node_jitter_m` reads it from the nodes'
 scatter about a light fit. Maps differ by a factor of ten (the bundled IGN Écrins ways about
@@ -44,7 +55,7 @@ out at half its curvature when 0.5 m is assumed of exact nodes (``benchmarks/ben
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -266,10 +277,23 @@ def smooth_centreline(
         local = _local_spacing(t)
         fx, fy = _fit(t, xk, yk, local, h0)
         if adaptive and smoothing_m is None:
+            # at most curve_fraction·R in a curve of radius R (the first fit's), and over each bump
+            # of the first fit, bump_fraction of its width, read again from the second fit
+            kappa = np.abs(_kappa(fx, fy, t))
+            base = np.clip(curve_fraction / np.maximum(kappa, 1e-9), min(h0, 3.0), h0)
             noise = curvature_noise(spacing, jitter_m, h0)
-            for _ in range(2):  # the second reads the bumps the first has narrowed
-                h_local = curve_smoothing_m(fx, fy, t, h0, curve_fraction, bump_fraction, noise, noise_share)
-                fx, fy = _fit(t, xk, yk, local * (h0 / h_local) ** 4, h0)
+            bumps = curve_bumps(fx, fy, float(t[-1]))
+            for second in (False, True):
+                if second:
+                    bumps = narrowed(bumps, fx, fy)
+                for _ in range(3):  # where a bump's fit rings, smooth it over half as long again
+                    h_local = curve_smoothing_m(t, base, bumps, h0, bump_fraction, noise, noise_share)
+                    gx, gy = _fit(t, xk, yk, local * (h0 / h_local) ** 4, h0)
+                    ringing = [rings(b, gx, gy) for b in bumps]
+                    if not any(ringing):
+                        break
+                    bumps = [_longer(b, t, h_local) if r else b for b, r in zip(bumps, ringing, strict=True)]
+                fx, fy = gx, gy
     else:  # too few nodes to smooth: a straight or gently curved interpolant
         from scipy.interpolate import make_interp_spline
 
@@ -307,48 +331,114 @@ def curvature_noise(spacing_m: float, jitter_m: float, smoothing_m: float) -> fl
     return float(jitter_m * np.sqrt(spacing_m) * (0.8 / smoothing_m) ** 2.5)
 
 
+@dataclass(frozen=True)
+class CurveBump:
+    """A stretch of a fitted line where |κ| stands above :data:`CURVE_MIN_CURVATURE`."""
+
+    start_m: float
+    """Chord length where it begins, m."""
+    end_m: float
+    peak: float
+    """Largest |κ| in it, 1/m."""
+    width_m: float
+    """Its width at half height, m."""
+    sign: float = 1.0
+    """The sign of its curvature (as the fit's: counter-clockwise > 0)."""
+    floor_m: float = 0.0
+    """The shortest smoothing it may have, m: raised where a shorter one rang (:func:`rings`)."""
+
+
+def curve_bumps(fx: Any, fy: Any, length_m: float) -> list[CurveBump]:
+    """The curvature bumps of the fitted line (fx(t), fy(t)), t in [0, ``length_m``] (chord length,
+    m, read every metre), that the shorter smoothing in curves is for: peak above
+    :data:`BUMP_MIN_CURVATURE` and turning above :data:`BUMP_MIN_TURN_RAD` over the width at half
+    height.
+
+    >>> from scipy.interpolate import make_interp_spline
+    >>> t = np.linspace(0.0, 300.0, 3001)
+    >>> u = np.clip((t - 120.0) / 80.0, 0.0, 1.0)  # a raised cosine of curvature, 80 m long
+    >>> turn = 0.0125 * 40.0 * (u - np.sin(2 * np.pi * u) / (2 * np.pi))  # its integral: 0.5 rad
+    >>> x = np.concatenate([[0.0], np.cumsum(np.cos(turn[:-1]) * 0.1)])
+    >>> y = np.concatenate([[0.0], np.cumsum(np.sin(turn[:-1]) * 0.1)])
+    >>> [bump] = curve_bumps(make_interp_spline(t, x), make_interp_spline(t, y), 300.0)
+    >>> bump.width_m, round(bump.peak, 4)
+    (40.0, 0.0125)
+    """
+    grid = np.arange(0.0, float(length_m), 1.0)
+    if grid.size < 2:
+        return []
+    signed = _kappa(fx, fy, grid)
+    k_grid = np.abs(signed)
+    edges = np.flatnonzero(np.diff(np.r_[0, (k_grid > CURVE_MIN_CURVATURE).astype(int), 0]))
+    out = []
+    for a, b in zip(edges[::2], edges[1::2], strict=True):
+        bump = k_grid[a:b]
+        half = bump >= 0.5 * bump.max()
+        if bump.max() >= BUMP_MIN_CURVATURE and float(np.sum(bump[half])) >= BUMP_MIN_TURN_RAD:
+            sign = float(np.sign(signed[a + int(np.argmax(bump))]))
+            out.append(
+                CurveBump(float(grid[a]), float(grid[b - 1]), float(bump.max()), float(np.sum(half)), sign)
+            )
+    return out
+
+
+def rings(bump: CurveBump, fx: Any, fy: Any, share: float = 0.25) -> bool:
+    """Whether a sharper fit (fx, fy) turns the wrong way inside the bump by more than ``share`` of
+    its peak there: the first fit's |κ| stays above :data:`CURVE_MIN_CURVATURE` over the bump, so it
+    keeps one sign, and a counter-curve inside it is the fit swinging between nodes further apart
+    than its smoothing, not the road."""
+    k = bump.sign * _kappa(fx, fy, np.arange(bump.start_m, bump.end_m + 1.0, 1.0))
+    return bool(-k.min() > share * k.max())
+
+
+def narrowed(bumps: list[CurveBump], fx: Any, fy: Any) -> list[CurveBump]:
+    """The same bumps, each with its width at half height read again from a sharper fit (fx, fy)
+    over its span, where that is narrower; the peaks are kept."""
+    out = []
+    for bump in bumps:
+        grid = np.arange(bump.start_m, bump.end_m + 1.0, 1.0)
+        k = np.abs(_kappa(fx, fy, grid))
+        out.append(replace(bump, width_m=min(bump.width_m, float(np.sum(k >= 0.5 * k.max())))))
+    return out
+
+
+def _longer(bump: CurveBump, t: FloatArray, h_m: FloatArray) -> CurveBump:
+    """The bump with its shortest smoothing raised to 1.5 × the shortest it had."""
+    near = (t >= bump.start_m) & (t <= bump.end_m)
+    shortest = float(h_m[near].min()) if near.any() else bump.floor_m
+    return replace(bump, floor_m=1.5 * max(shortest, bump.floor_m))
+
+
 def curve_smoothing_m(
-    fx: Any,
-    fy: Any,
     t: FloatArray,
+    base_m: FloatArray,
+    bumps: list[CurveBump],
     h0_m: float,
-    curve_fraction: float = 0.4,
     bump_fraction: float = 0.2,
     noise_at_h0: float = 0.0,
     noise_share: float = 0.35,
 ) -> FloatArray:
-    """The smoothing length at each node (chord length ``t``, m) for the next fit of a chain whose
-    last fit is (fx, fy): at most ``h0_m``; in a curve of radius R at most ``curve_fraction``·R; and
-    in a curvature bump peaking above :data:`BUMP_MIN_CURVATURE`, at most ``bump_fraction`` × its
-    width at half height W, over the bump and W/2 either side of it. Never below 3 m.
+    """The smoothing length at each node (chord length ``t``, m): ``base_m`` there, shortened over
+    each bump and half its width either side of it to ``bump_fraction`` × its width, but no shorter
+    than where the curvature's noise (``noise_at_h0`` at ``h0_m``, ∝ h^-5/2) would reach
+    ``noise_share`` of the bump's peak, nor than 3 m. The bumps' peaks are those of the first fit,
+    so that a sharper fit cannot argue itself sharper still.
 
-    >>> from scipy.interpolate import make_interp_spline
-    >>> t = np.linspace(0.0, 300.0, 301)
-    >>> turn = np.clip((t - 130.0) / 40.0, 0.0, 1.0) * 0.5  # a 40 m curve turning 0.5 rad
-    >>> x = np.concatenate([[0.0], np.cumsum(np.cos(turn[:-1]))])
-    >>> y = np.concatenate([[0.0], np.cumsum(np.sin(turn[:-1]))])
-    >>> h = curve_smoothing_m(make_interp_spline(t, x), make_interp_spline(t, y), t, 15.0)
-    >>> float(h[0]), float(h[150])  # a straight keeps h0; the curve 0.2 × 40 m
+    >>> t = np.arange(0.0, 301.0, 10.0)
+    >>> bump = CurveBump(start_m=120.0, end_m=180.0, peak=0.0125, width_m=40.0)
+    >>> h = curve_smoothing_m(t, np.full(t.size, 15.0), [bump], 15.0, noise_at_h0=5e-4)
+    >>> float(h[0]), float(h[15])  # a straight keeps its length; the curve 0.2 × 40 m
     (15.0, 8.0)
+    >>> h = curve_smoothing_m(t, np.full(t.size, 15.0), [bump], 15.0, noise_at_h0=2e-3)
+    >>> round(float(h[15]), 1)  # four times the noise: held at 11 m
+    11.0
     """
-    kappa = np.abs(_kappa(fx, fy, t))
-    h = np.clip(curve_fraction / np.maximum(kappa, 1e-9), min(h0_m, 3.0), h0_m)
-    grid = np.arange(0.0, float(t[-1]), 1.0)
-    if grid.size < 2:
-        return np.asarray(h, dtype=np.float64)
-    k_grid = np.abs(_kappa(fx, fy, grid))
-    edges = np.flatnonzero(np.diff(np.r_[0, (k_grid > CURVE_MIN_CURVATURE).astype(int), 0]))
-    for a, b in zip(edges[::2], edges[1::2], strict=True):
-        bump = k_grid[a:b]
-        half = bump >= 0.5 * bump.max()
-        if bump.max() < BUMP_MIN_CURVATURE or float(np.sum(bump[half])) < BUMP_MIN_TURN_RAD:
-            continue
-        width = float(np.sum(half))  # m: the grid is 1 m of t
-        # no shorter than where the noise (∝ h^-5/2) would reach noise_share of the peak
-        floor = h0_m * (noise_at_h0 / (noise_share * bump.max())) ** 0.4
-        near = (t >= grid[a] - 0.5 * width) & (t <= grid[b - 1] + 0.5 * width)
-        h[near] = np.minimum(h[near], max(bump_fraction * width, floor, 3.0))
-    return np.asarray(h, dtype=np.float64)
+    h = np.asarray(base_m, dtype=np.float64).copy()
+    for bump in bumps:
+        floor = h0_m * (noise_at_h0 / (noise_share * bump.peak)) ** 0.4
+        near = (t >= bump.start_m - 0.5 * bump.width_m) & (t <= bump.end_m + 0.5 * bump.width_m)
+        h[near] = np.minimum(h[near], max(bump_fraction * bump.width_m, floor, bump.floor_m, 3.0))
+    return h
 
 
 def _fit(t: FloatArray, x: FloatArray, y: FloatArray, weights: FloatArray, h_m: float) -> tuple[Any, Any]:

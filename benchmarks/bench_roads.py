@@ -451,6 +451,22 @@ def node_noise(seeds: int) -> None:
     print(f"\nwritten to {path}")
 
 
+def smoothing_time(repeats: int = 5) -> str:
+    """How long smoothing a 4 km country road's nodes (0.25 m of noise) takes, each curve smoothed over
+    at most a fifth of its bump's width against one length per curve: medians of ``repeats``."""
+    road = random_road(4000, seed=0)
+    xn, yn = drawn_nodes(road, "sim", 0.25, np.random.default_rng(1))
+    out = []
+    for fraction in (0.2, np.inf):
+        times = []
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            smooth_centreline(xn, yn, bump_fraction=fraction)
+            times.append(time.perf_counter() - t0)
+        out.append(1000 * statistics.median(times))
+    return f"smoothing a 4 km road ({xn.size} nodes): {out[0]:.0f} ms, one length per curve {out[1]:.0f} ms (ratio {out[0] / out[1]:.2f})"
+
+
 def print_curvature(rows: list[dict]) -> None:
     print(
         "| case | nodes | curvature RMSE, spline (1/m) | RMSE, three-point (1/m) | radius error, spline | radius error, three-point | length error | RMSE · radius error, one smoothing length per curve |"
@@ -476,6 +492,7 @@ def main() -> None:
         return
     if args.curvature:
         print_curvature(curvature_table(args.seeds, jitter=0.5))
+        print(smoothing_time())
         return
     if args.scaling:
         print("| grid | nodes | segments | build (s) | nodes/s | peak memory (MB) | KB per node |")

@@ -26,18 +26,19 @@ ride, hid an approach at 1.2 × its grip speed). The smoothing penalty is a line
 curvature, so a bump of width W filtered over h keeps nearly its peak only while h ≪ W. After a
 first fit at h, :func:`smooth_centreline` therefore shortens the smoothing in each curve to the
 smaller of ``curve_fraction`` × its radius and ``bump_fraction`` × the width at half height of its
-curvature bump (:func:`curve_bumps`, :func:`curve_smoothing_m`), and fits again, twice: the second
-time with the widths read again from the sharper fit (:func:`narrowed`), which the first had spread.
-What the shorter smoothing must not do is build curves out of the nodes' noise, and three rules keep
-it from that, each read from the first fit, whose noise is the ~1e-3 1/m the smoothing is set for
-(a sharper fit read for them would argue itself sharper still):
+curvature bump (:mod:`curveguard.road.bumps`), and fits again, twice: the second time with the
+widths read again from the sharper fit, which the first had spread. What the shorter smoothing must
+not do is build curves out of the nodes' noise, and three rules keep it from that, each read from
+the first fit, whose noise is the ~1e-3 1/m the smoothing is set for (a sharper fit read for them
+would argue itself sharper still):
 
-- only bumps that peak above :data:`BUMP_MIN_CURVATURE` (radius 250 m: where a curve starts to
-  limit a motorcycle's speed) and turn the road by :data:`BUMP_MIN_TURN_RAD` are sharpened;
+- only bumps that peak above a radius of 250 m (where a curve starts to limit a motorcycle's
+  speed) and turn the road by 8.6° are sharpened;
 - no bump is smoothed so short that the noise (∝ h^-5/2, :func:`curvature_noise`) would reach
   ``noise_share`` of its first peak;
 - where a sharper fit turns the wrong way inside a bump, it is swinging between nodes further apart
-  than its smoothing (:func:`rings`), and that bump is smoothed over half as long again.
+  than its smoothing (:func:`~curveguard.road.bumps.rings`), and that bump is smoothed over half as
+  long again.
 
 On roads of tight curves drawn by the simulator's mapper with 0.25 m of noise
 (``benchmarks/bench_roads.py --node-noise``), short curves are read at 0.93 of their peak instead
@@ -55,7 +56,7 @@ out at half its curvature when 0.5 m is assumed of exact nodes (``benchmarks/ben
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -63,6 +64,14 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import make_smoothing_spline
 
 from curveguard.errors import RoadProfileError
+from curveguard.road.bumps import (
+    curve_bumps,
+    curve_smoothing_m,
+    longer,
+    narrowed,
+    parametric_curvature,
+    rings,
+)
 
 FloatArray = NDArray[np.float64]
 
@@ -124,14 +133,6 @@ DEFAULT_JITTER_M = 0.5
 JITTER_RANGE_M = (0.1, 2.0)
 """Bounds on an estimated node jitter, m: no map is trusted to better than 0.1 m between nodes."""
 _JITTER_MIN_NODES = 8
-BUMP_MIN_CURVATURE = 1.0 / 250.0
-"""A curvature bump whose peak (after a first fit) is above this, 1/m, is smoothed over at most
-``bump_fraction`` of its width (see the module docstring)."""
-BUMP_MIN_TURN_RAD = 0.15
-"""... and whose turning over its width at half height is above this, rad (8.6°): a spike of the
-nodes' noise is narrow, and turns the road little."""
-CURVE_MIN_CURVATURE = 1.0 / 400.0
-"""Where |κ| is above this (radius 400 m) the road is in a curve, for :func:`curve_smoothing_m`."""
 
 
 def node_jitter_m(x: ArrayLike, y: ArrayLike) -> float | None:
@@ -218,6 +219,16 @@ def smoothing_length_m(spacing_m: float, jitter_m: float, target_noise: float = 
     return float(np.clip(h, 8.0, 60.0))
 
 
+def curvature_noise(spacing_m: float, jitter_m: float, smoothing_m: float) -> float:
+    """The curvature's noise, 1/m, from node jitter ``jitter_m`` at node spacing ``spacing_m`` smoothed
+    over ``smoothing_m``: the inverse of :func:`smoothing_length_m` (without its bounds).
+
+    >>> round(curvature_noise(5.0, 0.5, smoothing_length_m(5.0, 0.5)), 6)
+    0.001
+    """
+    return float(jitter_m * np.sqrt(spacing_m) * (0.8 / smoothing_m) ** 2.5)
+
+
 @dataclass(frozen=True)
 class Centreline:
     """A smoothed road line sampled every ``ds`` metres of its own arc length."""
@@ -255,7 +266,8 @@ def smooth_centreline(
     :func:`smoothing_length_m`).
     With ``adaptive`` (and no override), two more passes shorten the smoothing length in curves to
     ``curve_fraction`` times their radius and ``bump_fraction`` times the width of their curvature
-    bump, each read from the pass before (:func:`curve_smoothing_m`; module docstring).
+    bump, all read from the first pass but the widths, read again from the second; ``noise_share``
+    bounds how far (module docstring; :func:`~curveguard.road.bumps.curve_smoothing_m`).
     """
     x, y = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
     if x.shape != y.shape or x.ndim != 1:
@@ -279,7 +291,7 @@ def smooth_centreline(
         if adaptive and smoothing_m is None:
             # at most curve_fraction·R in a curve of radius R (the first fit's), and over each bump
             # of the first fit, bump_fraction of its width, read again from the second fit
-            kappa = np.abs(_kappa(fx, fy, t))
+            kappa = np.abs(parametric_curvature(fx, fy, t))
             base = np.clip(curve_fraction / np.maximum(kappa, 1e-9), min(h0, 3.0), h0)
             noise = curvature_noise(spacing, jitter_m, h0)
             bumps = curve_bumps(fx, fy, float(t[-1]))
@@ -292,7 +304,7 @@ def smooth_centreline(
                     ringing = [rings(b, gx, gy) for b in bumps]
                     if not any(ringing):
                         break
-                    bumps = [_longer(b, t, h_local) if r else b for b, r in zip(bumps, ringing, strict=True)]
+                    bumps = [longer(b, t, h_local) if r else b for b, r in zip(bumps, ringing, strict=True)]
                 fx, fy = gx, gy
     else:  # too few nodes to smooth: a straight or gently curved interpolant
         from scipy.interpolate import make_interp_spline
@@ -308,7 +320,7 @@ def smooth_centreline(
     s = np.asarray(ds_m * np.arange(n + 1), dtype=np.float64)
     tq = np.interp(s, sf, tf)
     x1, y1 = fx(tq, 1), fy(tq, 1)
-    kappa_ccw = _kappa(fx, fy, tq)
+    kappa_ccw = parametric_curvature(fx, fy, tq)
     node_s = np.interp(chord_length(x, y), np.concatenate([t[:1], t[1:]]), np.interp(t, tf, sf))
     return Centreline(
         s_m=s,
@@ -321,126 +333,6 @@ def smooth_centreline(
     )
 
 
-def curvature_noise(spacing_m: float, jitter_m: float, smoothing_m: float) -> float:
-    """The curvature's noise, 1/m, from node jitter ``jitter_m`` at node spacing ``spacing_m`` smoothed
-    over ``smoothing_m``: the inverse of :func:`smoothing_length_m` (without its bounds).
-
-    >>> round(curvature_noise(5.0, 0.5, smoothing_length_m(5.0, 0.5)), 6)
-    0.001
-    """
-    return float(jitter_m * np.sqrt(spacing_m) * (0.8 / smoothing_m) ** 2.5)
-
-
-@dataclass(frozen=True)
-class CurveBump:
-    """A stretch of a fitted line where |κ| stands above :data:`CURVE_MIN_CURVATURE`."""
-
-    start_m: float
-    """Chord length where it begins, m."""
-    end_m: float
-    peak: float
-    """Largest |κ| in it, 1/m."""
-    width_m: float
-    """Its width at half height, m."""
-    sign: float = 1.0
-    """The sign of its curvature (as the fit's: counter-clockwise > 0)."""
-    floor_m: float = 0.0
-    """The shortest smoothing it may have, m: raised where a shorter one rang (:func:`rings`)."""
-
-
-def curve_bumps(fx: Any, fy: Any, length_m: float) -> list[CurveBump]:
-    """The curvature bumps of the fitted line (fx(t), fy(t)), t in [0, ``length_m``] (chord length,
-    m, read every metre), that the shorter smoothing in curves is for: peak above
-    :data:`BUMP_MIN_CURVATURE` and turning above :data:`BUMP_MIN_TURN_RAD` over the width at half
-    height.
-
-    >>> from scipy.interpolate import make_interp_spline
-    >>> t = np.linspace(0.0, 300.0, 3001)
-    >>> u = np.clip((t - 120.0) / 80.0, 0.0, 1.0)  # a raised cosine of curvature, 80 m long
-    >>> turn = 0.0125 * 40.0 * (u - np.sin(2 * np.pi * u) / (2 * np.pi))  # its integral: 0.5 rad
-    >>> x = np.concatenate([[0.0], np.cumsum(np.cos(turn[:-1]) * 0.1)])
-    >>> y = np.concatenate([[0.0], np.cumsum(np.sin(turn[:-1]) * 0.1)])
-    >>> [bump] = curve_bumps(make_interp_spline(t, x), make_interp_spline(t, y), 300.0)
-    >>> bump.width_m, round(bump.peak, 4)
-    (40.0, 0.0125)
-    """
-    grid = np.arange(0.0, float(length_m), 1.0)
-    if grid.size < 2:
-        return []
-    signed = _kappa(fx, fy, grid)
-    k_grid = np.abs(signed)
-    edges = np.flatnonzero(np.diff(np.r_[0, (k_grid > CURVE_MIN_CURVATURE).astype(int), 0]))
-    out = []
-    for a, b in zip(edges[::2], edges[1::2], strict=True):
-        bump = k_grid[a:b]
-        half = bump >= 0.5 * bump.max()
-        if bump.max() >= BUMP_MIN_CURVATURE and float(np.sum(bump[half])) >= BUMP_MIN_TURN_RAD:
-            sign = float(np.sign(signed[a + int(np.argmax(bump))]))
-            out.append(
-                CurveBump(float(grid[a]), float(grid[b - 1]), float(bump.max()), float(np.sum(half)), sign)
-            )
-    return out
-
-
-def rings(bump: CurveBump, fx: Any, fy: Any, share: float = 0.25) -> bool:
-    """Whether a sharper fit (fx, fy) turns the wrong way inside the bump by more than ``share`` of
-    its peak there: the first fit's |κ| stays above :data:`CURVE_MIN_CURVATURE` over the bump, so it
-    keeps one sign, and a counter-curve inside it is the fit swinging between nodes further apart
-    than its smoothing, not the road."""
-    k = bump.sign * _kappa(fx, fy, np.arange(bump.start_m, bump.end_m + 1.0, 1.0))
-    return bool(-k.min() > share * k.max())
-
-
-def narrowed(bumps: list[CurveBump], fx: Any, fy: Any) -> list[CurveBump]:
-    """The same bumps, each with its width at half height read again from a sharper fit (fx, fy)
-    over its span, where that is narrower; the peaks are kept."""
-    out = []
-    for bump in bumps:
-        grid = np.arange(bump.start_m, bump.end_m + 1.0, 1.0)
-        k = np.abs(_kappa(fx, fy, grid))
-        out.append(replace(bump, width_m=min(bump.width_m, float(np.sum(k >= 0.5 * k.max())))))
-    return out
-
-
-def _longer(bump: CurveBump, t: FloatArray, h_m: FloatArray) -> CurveBump:
-    """The bump with its shortest smoothing raised to 1.5 × the shortest it had."""
-    near = (t >= bump.start_m) & (t <= bump.end_m)
-    shortest = float(h_m[near].min()) if near.any() else bump.floor_m
-    return replace(bump, floor_m=1.5 * max(shortest, bump.floor_m))
-
-
-def curve_smoothing_m(
-    t: FloatArray,
-    base_m: FloatArray,
-    bumps: list[CurveBump],
-    h0_m: float,
-    bump_fraction: float = 0.2,
-    noise_at_h0: float = 0.0,
-    noise_share: float = 0.35,
-) -> FloatArray:
-    """The smoothing length at each node (chord length ``t``, m): ``base_m`` there, shortened over
-    each bump and half its width either side of it to ``bump_fraction`` × its width, but no shorter
-    than where the curvature's noise (``noise_at_h0`` at ``h0_m``, ∝ h^-5/2) would reach
-    ``noise_share`` of the bump's peak, nor than 3 m. The bumps' peaks are those of the first fit,
-    so that a sharper fit cannot argue itself sharper still.
-
-    >>> t = np.arange(0.0, 301.0, 10.0)
-    >>> bump = CurveBump(start_m=120.0, end_m=180.0, peak=0.0125, width_m=40.0)
-    >>> h = curve_smoothing_m(t, np.full(t.size, 15.0), [bump], 15.0, noise_at_h0=5e-4)
-    >>> float(h[0]), float(h[15])  # a straight keeps its length; the curve 0.2 × 40 m
-    (15.0, 8.0)
-    >>> h = curve_smoothing_m(t, np.full(t.size, 15.0), [bump], 15.0, noise_at_h0=2e-3)
-    >>> round(float(h[15]), 1)  # four times the noise: held at 11 m
-    11.0
-    """
-    h = np.asarray(base_m, dtype=np.float64).copy()
-    for bump in bumps:
-        floor = h0_m * (noise_at_h0 / (noise_share * bump.peak)) ** 0.4
-        near = (t >= bump.start_m - 0.5 * bump.width_m) & (t <= bump.end_m + 0.5 * bump.width_m)
-        h[near] = np.minimum(h[near], max(bump_fraction * bump.width_m, floor, bump.floor_m, 3.0))
-    return h
-
-
 def _fit(t: FloatArray, x: FloatArray, y: FloatArray, weights: FloatArray, h_m: float) -> tuple[Any, Any]:
     """Smoothing splines x(t), y(t) with per-node ``weights`` (m) and smoothing length ``h_m``: the
     penalty λ = h⁴ against weighted residuals Σ wᵢ rᵢ² (weights in metres make it a per-metre fit)."""
@@ -449,9 +341,3 @@ def _fit(t: FloatArray, x: FloatArray, y: FloatArray, weights: FloatArray, h_m: 
         make_smoothing_spline(t, x, w=weights, lam=lam),
         make_smoothing_spline(t, y, w=weights, lam=lam),
     )
-
-
-def _kappa(fx: Any, fy: Any, t: FloatArray) -> FloatArray:
-    """Counter-clockwise curvature of the parametric curve (fx(t), fy(t))."""
-    x1, y1, x2, y2 = fx(t, 1), fy(t, 1), fx(t, 2), fy(t, 2)
-    return np.asarray((x1 * y2 - y1 * x2) / np.maximum(np.hypot(x1, y1), 1e-9) ** 3, dtype=np.float64)

@@ -297,7 +297,10 @@ def smooth_centreline(
             bumps = curve_bumps(fx, fy, float(t[-1]))
             for second in (False, True):
                 if second:
-                    bumps = narrowed(bumps, fx, fy)
+                    sharper = narrowed(bumps, fx, fy)
+                    if sharper == bumps:  # (no bumps, or none narrower): the same fit again
+                        break
+                    bumps = sharper
                 for _ in range(3):  # where a bump's fit rings, smooth it over half as long again
                     h_local = curve_smoothing_m(t, base, bumps, h0, bump_fraction, noise, noise_share)
                     gx, gy = _fit(t, xk, yk, local * (h0 / h_local) ** 4, h0)

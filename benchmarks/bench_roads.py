@@ -330,9 +330,8 @@ def tight_curves_case(mapper: str, jitter: float, seeds: int) -> dict:
     return row
 
 
-def real_map_noise(path: Path) -> dict:
+def real_map_noise(path: Path, net: Any) -> dict:
     """The noise read from each way of a real map with enough nodes to tell (quartiles)."""
-    net = load_map(path)
     est = []
     for chain in way_chains(net):
         if chain.size - 1 < 12:
@@ -354,12 +353,11 @@ def _circle_curvature(x: np.ndarray, y: np.ndarray) -> float:
     return float(1.0 / np.sqrt(c + cx**2 + cy**2))
 
 
-def real_map_curves(path: Path) -> dict:
+def real_map_curves(path: Path, net: Any) -> dict:
     """On a real map, which has no truth: each way's curves (|κ| > 1/150 1/m, 10 m or more from its
     ends) against the circle through its nodes within 8 m of the peak (12 m where fewer than four),
     the fit smoothed over at most a fifth of each bump's width (``bumps``, the default) and over one
     length per curve (``one``, as before 2026-12-14): the ratio of each fit's peak to the circle's."""
-    net = load_map(path)
     ratios: dict[str, list[float]] = {"bumps": [], "one": []}
     for chain in way_chains(net):
         if chain.size < 6:
@@ -393,8 +391,9 @@ def real_map_curves(path: Path) -> dict:
 def node_noise(seeds: int) -> None:
     rows = [node_noise_case(m, j, seeds) for m in ("sim", "osm") for j in (0.0, 0.1, 0.25, 0.5, 1.0)]
     tight = [tight_curves_case(m, j, seeds) for m in ("sim", "osm") for j in (0.1, 0.25, 0.5)]
-    maps = [real_map_noise(ECRINS), real_map_noise(MONACO)]
-    real = [real_map_curves(ECRINS), real_map_curves(MONACO)]
+    nets = {path: load_map(path) for path in (ECRINS, MONACO)}
+    maps = [real_map_noise(path, net) for path, net in nets.items()]
+    real = [real_map_curves(path, net) for path, net in nets.items()]
     path = write_result(
         "roads_node_noise",
         {

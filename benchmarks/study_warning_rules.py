@@ -197,6 +197,27 @@ def speed_margin(
     return b, g, auc
 
 
+def past_no_return(
+    curves: list[dict[str, np.ndarray]], recs: list[dict[str, np.ndarray]], lead_s: float = 3.0
+) -> tuple[int, int, int]:
+    """Of the scored dangerous approaches: how many had passed their comfortable point of no return
+    (``comfort_return_s`` of the truth: braking at the rider's comfortable rate from then on could
+    no longer keep the ride within grip) ``lead_s`` before the entry, how many by the entry, of how
+    many. Before it, a warning forecasts what the rider will do; the state has not yet made the
+    danger."""
+    before, by_entry, total = 0, 0, 0
+    for c, r in zip(curves, recs, strict=True):
+        for j in np.nonzero(c["dangerous"].astype(bool))[0]:
+            entry = c["entry_time"][j]
+            if entry < r["time"][0] + lead_s + 2.0 or entry > r["time"][-1]:
+                continue  # as pipeline.quality scores them
+            total += 1
+            back = float(c["comfort_return_s"][j])
+            before += bool(back >= lead_s)
+            by_entry += bool(back > 0.0)
+    return before, by_entry, total
+
+
 def act_label(accel_for_s: float) -> str:
     """How a rule's label names the time an acceleration is kept in its time to act."""
     return (
@@ -310,6 +331,11 @@ def main() -> None:
                     f"(quartiles {np.percentile(good, 25):.2f}–{np.percentile(good, 75):.2f}, {good.size}); "
                     f"AUC {auc:.2f}"
                 )
+            before, by_entry, scored = past_no_return(curves, recs)
+            print(
+                f"{name} {set_name}: of {scored} dangerous approaches, {before} had passed the comfortable point "
+                f"of no return 3 s before the entry, {by_entry} by the entry"
+            )
             for kind, (room, warned, short, shown_any) in proper.items():
                 print(
                     f"{name} {set_name}: {kind} approaches, each from the previous exit: {warned} of {room} with "

@@ -35,7 +35,7 @@ import numpy as np
 from _common import machine, write_result
 from bench_warnings import Variant, matched_route, ride_options, write_benchmark_ride
 from curveguard.pipeline.estimate import EstimatorOptions
-from curveguard.pipeline.stream import RideStream, SensorFeed, StreamOptions, live_planner
+from curveguard.pipeline.stream import RideStream, SensorFeed, StreamOptions, offline_planner
 from curveguard.sources.imu import read_imu_csv, window_means
 
 
@@ -135,7 +135,7 @@ def main() -> None:
     ap.add_argument("--out", default="estimate")
     args = ap.parse_args()
     settings = [tuple(float(v) for v in x.split(":")) for x in args.settings.split(",")]
-    planner = live_planner()  # built once; the filter alone is measured, nothing is planned
+    planner = offline_planner()  # built once; the filter alone is measured, nothing is planned
     result: dict[str, object] = {
         "machine": machine(), "gps_hz": args.gps_hz, "rides": args.rides, "seconds": args.seconds,
         "seed_offset": args.seed_offset, "camera_imu": args.camera_imu, "gyro": args.gyro, "sets": {},

@@ -19,6 +19,7 @@ from _common import machine, percentile_ms, write_result
 from curveguard.planning import Planner, PlannerOptions, PlanProblem, RiderState
 from curveguard.planning.solver import PlanSolution
 from curveguard.sim.roads import case_study, random_road
+from curveguard.warning import WarningConfig, assess
 
 
 def horizon_table(horizons: list[int], repeats: int) -> list[dict]:
@@ -76,7 +77,7 @@ def receding(road_km: float, horizon_m: int, solver: str, cold_every: int, seed:
         warm_t.append(sol.solve_time_s)
         warm_it.append(sol.iterations)
         statuses.append(sol.status)
-        levels.append(str(sol.level))
+        levels.append(str(assess(sol, WarningConfig())))
         if cold_every and n_steps % cold_every == 0:
             cold = planner.solve(problem)
             cold_t.append(cold.solve_time_s)

@@ -38,18 +38,25 @@ from _common import RESULTS, machine, write_result
 from curveguard._io import atomic_path
 from curveguard.params import CostWeights
 from curveguard.pipeline.quality import false_onsets, read_curves, warning_quality
+from curveguard.pipeline.relevel import log_frames
+from curveguard.pipeline.relevel import relevel as replay
 from curveguard.pipeline.stream import (
     HELD,
-    UNKNOWN,
     FrameResult,
     RideStream,
     SensorFeed,
     StreamOptions,
-    live_planner,
-)  # fmt: skip
-from curveguard.planning import PlannerOptions
-from curveguard.planning.warning import Level, WarningState, time_to_brake_s, time_to_overspeed_s
+    offline_planner,
+)
 from curveguard.sim.rider import RiderStyle
+from curveguard.warning import (
+    Level,
+    WarningConfig,
+    plan_facts,
+    plan_level,
+    time_to_brake_s,
+    time_to_overspeed_s,
+)  # fmt: skip
 
 TAIL_S = 15.0
 FLOORS = (0.5, 1.0, 1.5, 2.0, 2.5)
@@ -82,7 +89,7 @@ class Variant:
     true_fixes: bool = False
     """Feed the live path the ride's true position and speed at every truth sample (30 Hz) instead
     of its GPS: a perfect receiver, still through the along-track filter (oracle perception only)."""
-    act_within_s: float = StreamOptions().act_within_s
+    act_within_s: float = WarningConfig().act_within_s
     """The live path's time to act, s (inf: the jerk rule alone)."""
     true_state: bool = False
     """Start every plan from the ride's true speed and acceleration (the filter's arc length kept):
@@ -95,12 +102,24 @@ class Variant:
     ``analyze`` does; 0.5: every route alike, as in earlier versions). Oracle perception only."""
     map_jitter_m: float = 0.25
     """Noise of the procedural rides' map nodes, m (0: exact nodes, as in earlier versions)."""
-    act_accel_for_s: float = StreamOptions().act_accel_for_s
+    act_accel_for_s: float = WarningConfig().act_accel_for_s
     """How long an accelerating rider is taken to go on accelerating in the time to act, s (inf: as
     earlier versions did)."""
     gyro: bool = True
     """Start the plans from the ride's gyroscope roll rate (``imu.csv`` ``gx``) where it has one
     (False: the rate of the filtered camera roll, as in earlier versions)."""
+
+    def warning_config(self) -> WarningConfig:
+        """The warning configuration the rides are run with: the default, with this time to act."""
+        return WarningConfig(act_within_s=self.act_within_s, act_accel_for_s=self.act_accel_for_s)
+
+
+def with_floor(config: WarningConfig, floor_mps2: float) -> WarningConfig:
+    return replace(config, brake_floor_mps2=floor_mps2)
+
+
+def with_refractory(config: WarningConfig, refractory_s: float) -> WarningConfig:
+    return replace(config, policy=replace(config.policy, refractory_s=refractory_s))
 
 
 def ride_options(seconds: float, v: Variant | None = None, video: bool = False) -> Any:
@@ -160,11 +179,10 @@ def oracle_results(
 
     net, trace, route = matched_route(ride, map_path, dem, v.route_jitter_m)
     stream = RideStream(
-        route, net.to_xy, live_planner(slope=v.slope, roll_lane_limits=v.lane_limits),
+        route, net.to_xy, offline_planner(slope=v.slope, roll_lane_limits=v.lane_limits),
         weights=CostWeights(time=v.time_weight, accel=v.accel_weight, jerk_yaw=v.jerk_yaw_weight),
         options=StreamOptions(
-            horizon_m=v.horizon_m, plan_period_s=v.plan_period_s, act_within_s=v.act_within_s,
-            act_accel_for_s=v.act_accel_for_s,
+            horizon_m=v.horizon_m, plan_period_s=v.plan_period_s, warning=v.warning_config(),
         ),
     )  # fmt: skip
     truth = pq.read_table(ride / "truth.parquet").to_pydict()
@@ -290,48 +308,32 @@ KINEMATICS = (
 )
 
 
-def features(results: list[FrameResult], window_s: float) -> dict[str, np.ndarray]:
-    """Per frame: time, speed, shown level, raw level, j_x*(0), whether the plan's level was forced
-    to danger (failed or violated), the plan's lowest acceleration within the brake window, the
-    route's curvature at the estimated position, and the road's demands of :func:`kinematics` (NaN
-    without a plan)."""
-    tol = PlannerOptions().violation_tol
-    names = (
-        "time",
-        "speed",
-        "accel",
-        "level",
-        "raw",
-        "jerk",
-        "forced",
-        "cut",
-        "held",
-        "min_accel",
-        "curvature",
-    )
-    cols: dict[str, list] = {k: [] for k in (*names, *KINEMATICS)}
+def features(results: list[FrameResult], config: WarningConfig) -> dict[str, np.ndarray]:
+    """Per frame: what the warning decision read (:func:`~curveguard.pipeline.relevel.log_frames`),
+    the estimated acceleration, whether the rule forced the plan to danger (failed or violated) or
+    it was cut short, the route's curvature at the estimated position, and the road's demands of
+    :func:`kinematics` (NaN without a plan)."""
+    cols: dict[str, list] = {k: [] for k in ("accel", "forced", "cut", "held", "curvature", *KINEMATICS)}
     for r in results:
-        min_accel, forced, cut = math.nan, False, False
+        forced, cut = False, False
         kin = dict.fromkeys(KINEMATICS, math.nan)
         if r.plan is not None:
-            ahead = r.plan.s_m <= max(r.speed_mps, 1.0) * window_s
-            min_accel = float(r.plan.state("accel")[ahead].min())
+            facts = plan_facts(r.plan, config)
             kin = kinematics(r.plan, r.speed_mps, r.accel_mps2)
-            cut = not r.plan.solved and "Maximum" in r.plan.status
-            violated = any(r.plan.violations.get(k, 0.0) > tol for k in ("lane_left", "lane_right", "gg"))
-            forced = (not r.plan.solved and not cut) or violated
-        for key, value in (
-            ("time", r.time_s), ("speed", r.speed_mps), ("accel", r.accel_mps2), ("level", r.level),
-            ("raw", r.raw_level),
-            ("jerk", r.jerk_now_mps3), ("forced", forced), ("cut", cut), ("held", r.status == HELD),
-            ("min_accel", min_accel), ("curvature", r.curvature), *kin.items(),
-        ):  # fmt: skip
+            cut = facts.status.cut_short
+            forced = not cut and plan_level(replace(facts, jerk_now_mps3=0.0), config) == Level.DANGER
+        row = {"accel": r.accel_mps2, "forced": forced, "cut": cut, "held": r.status == HELD,
+               "curvature": r.curvature, **kin}  # fmt: skip
+        for key, value in row.items():
             cols[key].append(value)
-    return {k: np.asarray(v) for k, v in cols.items()}
+    return {**log_frames(results, config), **{k: np.asarray(v) for k, v in cols.items()}}
 
 
 def act_feature(rec: dict[str, np.ndarray], accel_for_s: float) -> np.ndarray:
-    """The logged time to act (per frame) for an acceleration kept ``accel_for_s`` seconds."""
+    """The logged time to act (per frame) for an acceleration kept ``accel_for_s`` seconds: the
+    rule's own (``t_act``) for the runs' ``act_accel_for_s``."""
+    if accel_for_s == Variant().act_accel_for_s:
+        return rec["t_act"]
     key = (
         "t_over"
         if accel_for_s == math.inf
@@ -346,60 +348,16 @@ def act_feature(rec: dict[str, np.ndarray], accel_for_s: float) -> np.ndarray:
 
 def relevel(
     rec: dict[str, np.ndarray],
-    floor: float,
-    options: StreamOptions,
-    refractory_s: float | None = None,
+    config: WarningConfig,
     gate: np.ndarray | None = None,
-    thresholds: Any = None,
     extra_danger: np.ndarray | None = None,
 ) -> np.ndarray:
-    """Shown levels for another brake floor (m/s²) and, if given, another refractory time (s), from
-    the logged plans, with the default jerk thresholds and policy otherwise; frames without a
-    position stay unknown, those too slow to plan are safe (as live). Where ``gate`` (per frame) is
-    false, a plan's danger by the jerk rule counts as caution (plans forced to danger stay danger); without one, the live path's time to act
-    (``options.act_within_s`` against the logged feature of ``options.act_accel_for_s``:
-    ``t_over_coast`` for 0, ``t_over`` for inf, ``t_over_a1``/``a2`` for 1 and 2 s). ``thresholds`` (``WarningThresholds``)
-    replaces the default jerk thresholds; ``extra_danger`` (per frame) raises a planned frame to
-    danger whatever its plan says (another rule's trigger)."""
-    from curveguard.params import WarningThresholds
-
-    thr = WarningThresholds() if thresholds is None else thresholds
-    policy = options.policy if refractory_s is None else replace(options.policy, refractory_s=refractory_s)
-    state = WarningState(policy)
-    shown, last = [], Level.SAFE
-    gates = act_feature(rec, options.act_accel_for_s) <= options.act_within_s if gate is None else gate
-    extra = np.zeros(rec["time"].size, bool) if extra_danger is None else extra_danger
-    for t, u, raw0, live, j, forced, cut, held, a, ok, more in zip(
-        rec["time"], rec["speed"], rec["raw"], rec["level"], rec["jerk"], rec["forced"], rec["cut"],
-        rec["held"], rec["min_accel"], gates, extra,
-        strict=True,
-    ):  # fmt: skip
-        if raw0 == UNKNOWN:
-            if live == UNKNOWN:  # no position
-                shown.append(UNKNOWN)
-            else:  # too slow to plan: the live path tells the policy it is safe, at a standstill
-                last = Level.SAFE
-                shown.append(str(state.update(float(t), Level.SAFE, 0.0)))
-            continue
-        if cut or held:  # a solve cut short, or a frame between plans, holds the last level
-            raw = last
-        elif forced:
-            raw = Level.DANGER
-        elif not (np.isfinite(j) and np.isfinite(a) and a < -floor):
-            raw = Level.SAFE
-        else:
-            raw = (
-                (Level.DANGER if ok else Level.CAUTION)
-                if j <= thr.danger_mps3
-                else Level.CAUTION
-                if j < thr.caution_mps3
-                else Level.SAFE
-            )
-            if more:
-                raw = Level.DANGER
-        last = raw
-        shown.append(str(state.update(float(t), raw, float(u) if np.isfinite(u) else 0.0)))
-    return np.asarray(shown)
+    """The shown levels of a ride's logged frames under ``config``
+    (:func:`curveguard.pipeline.relevel.relevel`), with the time to act of its ``act_accel_for_s``
+    (:func:`act_feature`) or, where ``gate`` (per frame) is given, the jerk rule's danger shown only
+    where it is true."""
+    t_act = np.where(gate, 0.0, math.inf) if gate is not None else act_feature(rec, config.act_accel_for_s)
+    return replay(rec, config, t_act, extra_danger)
 
 
 def one_ride(
@@ -411,7 +369,7 @@ def one_ride(
         opts = ride_options(seconds, variant, video=perception == "models")
         map_path, dem = write_benchmark_ride(tmp, name, seed, opts)
         results = run(Path(tmp), map_path, dem, seconds, variant)
-        return features(results, StreamOptions().brake_window_s), read_curves(tmp)
+        return features(results, variant.warning_config()), read_curves(tmp)
 
 
 CAUSES = (
@@ -534,7 +492,7 @@ def main() -> None:
         not args.no_imu, args.route_jitter_m, args.map_jitter_m,
     )  # fmt: skip
     variant = replace(variant, act_accel_for_s=args.act_accel_for_s, gyro=not args.no_gyro)
-    options = StreamOptions(act_within_s=variant.act_within_s, act_accel_for_s=variant.act_accel_for_s)
+    config = variant.warning_config()
     result: dict[str, object] = {
         "machine": machine(), "rides_per_set": args.rides, "seconds": args.seconds,
         "seed_offset": args.seed_offset, "perception": args.perception, "variant": asdict(variant),
@@ -553,21 +511,18 @@ def main() -> None:
         rows: list[dict] = []
         agree, causes = None, None
         if args.perception == "oracle":  # analyze_ride keeps only some plans: no re-levelling there
-            agree = float(
-                np.mean(
-                    np.concatenate(
-                        [relevel(r, options.brake_floor_mps2, options) == r["level"] for r in recs]
-                    )
-                )
-            )
+            agree = float(np.mean(np.concatenate([relevel(r, config) == r["level"] for r in recs])))
             for floor in FLOORS:
                 rows.append(
-                    {"brake_floor": floor, **score(recs, curves, [relevel(r, floor, options) for r in recs])}
+                    {
+                        "brake_floor": floor,
+                        **score(recs, curves, [relevel(r, with_floor(config, floor)) for r in recs]),
+                    }
                 )
                 print(f"{name:10s} floor {floor:.1f} m/s²: {rows[-1]}", flush=True)
             for refractory in REFRACTORY_S:
-                levels = [relevel(r, options.brake_floor_mps2, options, refractory) for r in recs]
-                rows.append({"brake_floor": options.brake_floor_mps2, "refractory_s": refractory,
+                levels = [relevel(r, with_refractory(config, refractory)) for r in recs]
+                rows.append({"brake_floor": config.brake_floor_mps2, "refractory_s": refractory,
                              **score(recs, curves, levels)})  # fmt: skip
                 print(f"{name:10s} refractory {refractory:.0f} s: {rows[-1]}", flush=True)
             print(f"{name:10s} re-levelled at the default floor, {agree:.1%} of frames agree with the shown")
@@ -582,7 +537,7 @@ def main() -> None:
                         for k, v in c.items()
                     },
                 )
-            causes = false_causes(recs, curves, [r["level"] for r in recs], options.policy.confirm_s)
+            causes = false_causes(recs, curves, [r["level"] for r in recs], config.policy.confirm_s)
             print(f"{name:10s} false dangers by cause: {causes}")
         result["sets"][name] = {  # type: ignore[index]
             "shown": shown,

@@ -22,7 +22,7 @@ import numpy as np
 from bench_warnings import Variant, matched_route, ride_imu_means, ride_options, write_benchmark_ride
 from curveguard.params import GRAVITY_MPS2
 from curveguard.pipeline.estimate import EstimatorOptions
-from curveguard.pipeline.stream import RideStream, SensorFeed, StreamOptions, live_planner
+from curveguard.pipeline.stream import RideStream, SensorFeed, StreamOptions, offline_planner
 from curveguard.planning import PlanProblem, RiderState
 
 
@@ -65,7 +65,7 @@ def main() -> None:
                 f"curve entered at {curves['entry_time'][c]:.1f} s: peak g-g usage as ridden "
                 f"{curves['peak_grip'][c]:.2f}, {'dangerous' if curves['dangerous'][c] else 'safe'}"
             )
-    planner = live_planner()
+    planner = offline_planner()
     est = EstimatorOptions(jerk_psd=args.jerk_psd, accel_tau_s=args.accel_tau)
     stream = RideStream(route, net.to_xy, planner, options=StreamOptions(estimator=est))
     t_all = np.asarray(truth["time"])
@@ -85,7 +85,7 @@ def main() -> None:
             if res.plan is not None:
                 heading = float(res.plan.state("heading")[0])
                 broken = {n: round(v, 2) for n, v in res.plan.violations.items() if v > 1e-3}
-                ahead = res.plan.s_m <= max(res.speed_mps, 1.0) * stream.options.brake_window_s
+                ahead = res.plan.s_m <= max(res.speed_mps, 1.0) * stream.options.warning.brake_window_s
                 low = float(res.plan.state("accel")[ahead].min())
             print(
                 f"{t:5.1f} {res.status[:13]:13s} {res.speed_mps:5.2f}/{truth['speed'][j]:5.2f}    "

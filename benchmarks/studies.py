@@ -22,6 +22,7 @@ from _common import RESULTS, machine, write_result
 from curveguard.planning import Planner, PlannerOptions, PlanProblem
 from curveguard.report.plots import plan_figure, save_figure
 from curveguard.sim.roads import case_study
+from curveguard.warning import WarningConfig, assess
 
 
 def lane_taken_at_apex(sol) -> tuple[float, float]:
@@ -45,7 +46,7 @@ def ablation(speed_kmh: float = 80.0) -> dict:
     for name, sol in sols.items():
         phi, taken = lane_taken_at_apex(sol)
         rows.append({
-            "variant": name, "status": sol.status, "jerk_now": sol.jerk_now_mps3, "level": str(sol.level),
+            "variant": name, "status": sol.status, "jerk_now": sol.jerk_now_mps3, "level": str(assess(sol, WarningConfig())),
             "objective": sol.objective, "travel_time_s": sol.travel_time_s,
             "apex_roll_deg": math.degrees(phi), "lane_taken_at_apex_m": taken,
             "apex_n_m": float(sol.state("n")[int(np.argmax(sol.state("roll")))]),
@@ -74,7 +75,7 @@ def horizon(speed_kmh: float = 80.0, horizons: tuple[int, ...] = (50, 100, 200, 
         ax_u.plot(
             sol.s_m,
             sol.state("speed") * 3.6,
-            label=f"{h} m: j_x*(0) = {sol.jerk_now_mps3:+.2f} ({sol.level})",
+            label=f"{h} m: j_x*(0) = {sol.jerk_now_mps3:+.2f} ({assess(sol, WarningConfig())})",
         )
         ax_j.plot(sol.s_m[:-1], sol.inputs[:, 0], label=f"{h} m")
     ax_u.plot(road.s_m, road.speed_limit_mps * 3.6, "k--", lw=1, label="limit")
@@ -93,7 +94,7 @@ def horizon(speed_kmh: float = 80.0, horizons: tuple[int, ...] = (50, 100, 200, 
             "horizon_m": h,
             "status": s.status,
             "jerk_now": s.jerk_now_mps3,
-            "level": str(s.level),
+            "level": str(assess(s, WarningConfig())),
             "solve_s": s.solve_time_s,
         }
         for h, s in sols.items()

@@ -9,15 +9,15 @@ policy and is scored against the same curve truth, so the rows differ by the rul
   (the live path's rule before ``act_within_s``);
 - ``act within T s``: the jerk rule where keeping his present acceleration would take the rider
   beyond a curve's grip speed √(a_y,max/|κ|) within T seconds (the ``t_over`` feature,
-  :func:`curveguard.planning.warning.time_to_overspeed_s`); else caution (the default before
+  :func:`curveguard.warning.time_to_overspeed_s`); else caution (the default before
   2026-12-14, with T = 6 s);
 - ``act within T s, no acceleration``: the same with the rider's acceleration taken as at most 0
   (``t_over_coast``): a rider accelerating towards a curve is not assumed to go on accelerating;
 - ``act within T s, acceleration for A s``: the same with an acceleration kept A seconds and the
-  speed then held (``t_over_a1``, ``t_over_a2``; ``StreamOptions.act_accel_for_s``);
+  speed then held (``t_over_a1``, ``t_over_a2``; ``WarningConfig.act_accel_for_s``);
 - ``brake at b m/s² within T s``: the jerk rule where the rider may keep his acceleration (or, "no
   acceleration", that at most 0) for no more than T seconds before he must brake at b to stay
-  within every grip speed ahead (``t_brake*``, :func:`curveguard.planning.warning.time_to_brake_s`);
+  within every grip speed ahead (``t_brake*``, :func:`curveguard.warning.time_to_brake_s`);
 - ``needs ≥ X m/s² now``: the jerk rule where meeting every grip speed ahead needs a deceleration of
   at least X now;
 - a refractory time of 5 s and combinations; the default rule with a longer confirmation time
@@ -52,8 +52,8 @@ from dataclasses import replace
 import numpy as np
 
 from _common import RESULTS, machine, write_result
-from bench_warnings import ACCEL_HELD_S, relevel, score
-from curveguard.pipeline.stream import StreamOptions
+from bench_warnings import ACCEL_HELD_S, relevel, score, with_floor, with_refractory
+from curveguard.warning import WarningConfig
 
 Rule = Callable[[dict[str, np.ndarray]], tuple[float, float | None, np.ndarray | None]]
 """A rule: per ride's frames, its brake floor (m/s²), refractory time (s, None: the policy's) and
@@ -230,7 +230,7 @@ def act_label(accel_for_s: float) -> str:
 
 
 def rules(
-    options: StreamOptions, coast: bool = True, brake: bool = True, first: dict[str, np.ndarray] | None = None
+    options: WarningConfig, coast: bool = True, brake: bool = True, first: dict[str, np.ndarray] | None = None
 ) -> dict[str, Rule]:
     """The rules compared; the live path's default is marked. ``coast``, ``brake``: the frames carry
     ``t_over_coast`` and ``t_brake*`` (logged since the rider's late braking came in); ``first``, a
@@ -286,7 +286,7 @@ def main() -> None:
     ap.add_argument("--sets", default="procedural,ecrins")
     ap.add_argument("--out", default="warning_rules")
     args = ap.parse_args()
-    options = StreamOptions()
+    options = WarningConfig()
     sets: list[dict[str, object]] = []
     rows: list[dict[str, object]] = []
     header = (
@@ -306,7 +306,7 @@ def main() -> None:
                         f"({sel.sum()}): median {med:.2f} (quartiles {q1:.2f}–{q3:.2f})"
                     )
             shown = np.concatenate([r["level"] for r in recs])
-            again = np.concatenate([relevel(r, options.brake_floor_mps2, options) for r in recs])
+            again = np.concatenate([relevel(r, options) for r in recs])
             print(
                 f"{name} {set_name}: the default rule re-levelled agrees with the shown on {np.mean(shown == again):.1%} of frames"
             )
@@ -367,20 +367,17 @@ def main() -> None:
                     opts = replace(options, policy=policies[label])
                 for r in recs:
                     floor, refractory, gate = rule(r)
-                    levels.append(relevel(r, floor, opts, refractory, gate))
+                    config = with_floor(opts, floor)
+                    if refractory is not None:
+                        config = with_refractory(config, refractory)
+                    levels.append(relevel(r, config, gate))
                 row = score(recs, curves, levels)
                 rows.append({"name": name, "set": set_name, "rule": label, **row})
                 _print_row(name, set_name, label, row)
             for ratio, within in ((1.0, 8.0), (1.1, 8.0), (1.1, 4.0)):  # the kinematic rule, by proxy
                 label = f"{default} or overspeed ≥ {ratio:g} within {within:g} s (proxy)"
                 levels = [
-                    relevel(
-                        r,
-                        options.brake_floor_mps2,
-                        options,
-                        extra_danger=ridden_overspeed(r, within) >= ratio,
-                    )
-                    for r in recs
+                    relevel(r, options, extra_danger=ridden_overspeed(r, within) >= ratio) for r in recs
                 ]
                 row = score(recs, curves, levels)
                 rows.append({"name": name, "set": set_name, "rule": label, **row})

@@ -1,13 +1,13 @@
 """curveguard: a curve warning system for motorcycles.
 
-Public surface: the road profile, the parameters, the planner and the errors. Everything else lives in
-sub-packages (``curveguard.road``, ``curveguard.planning``, …) and the ``curveguard`` command line.
+Public surface: the road profile, the parameters, the planner, the warning and the errors. Everything
+else lives in sub-packages (``curveguard.road``, ``curveguard.planning``, …) and the ``curveguard``
+command line.
 """
 
 from curveguard.errors import CurveguardError
 from curveguard.params import CostWeights, Vehicle, WarningThresholds
 from curveguard.planning import (
-    Level,
     Planner,
     PlannerOptions,
     PlanProblem,
@@ -15,6 +15,7 @@ from curveguard.planning import (
     RiderState,
 )
 from curveguard.road import RoadProfile
+from curveguard.warning import Level, WarningConfig
 
 __version__ = "0.1.0"
 
@@ -29,6 +30,7 @@ __all__ = [
     "RiderState",
     "RoadProfile",
     "Vehicle",
+    "WarningConfig",
     "WarningThresholds",
     "__version__",
 ]

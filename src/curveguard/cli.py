@@ -53,13 +53,12 @@ def _finite(obj: Any) -> Any:
     return obj
 
 
-def _summary(sol: PlanSolution, title: str) -> Table:
+def _summary(sol: PlanSolution, level: str, title: str) -> Table:
     table = Table(title=title, show_header=False)
     table.add_column("key", style="bold")
     table.add_column("value")
-    level = str(sol.level)
-    table.add_row("level", f"[{_LEVEL_STYLE[level]}]{level}[/]")
-    table.add_row("status", sol.status)
+    table.add_row("level", f"[{_LEVEL_STYLE.get(level, 'bold')}]{level}[/]")
+    table.add_row("status", f"{sol.status} ({sol.solver_status})" if sol.solver_status else sol.status)
     table.add_row("jerk now j_x*(0)", f"{sol.jerk_now_mps3:+.3f} m/s³")
     table.add_row("lowest jerk", f"{sol.jerk_min_mps3:+.3f} m/s³")
     table.add_row("travel time", f"{sol.travel_time_s:.2f} s over {sol.s_m[-1]:.0f} m")
@@ -77,10 +76,16 @@ def _write_json(data: dict[str, Any], path: Path) -> None:
         fh.write("\n")
 
 
-def _plot(sol: PlanSolution, path: Path, title: str) -> None:
+def _plot(sol: PlanSolution, level: str, path: Path, title: str) -> None:
     from curveguard.report.plots import plan_figure, save_figure
 
-    save_figure(plan_figure(sol, title=title), path)
+    save_figure(plan_figure(sol, level, title=title), path)
+
+
+_WARNING_HELP = (
+    "A warning setting KEY=VALUE (repeatable): danger_mps3, caution_mps3, brake_floor_mps2, "
+    "brake_window_s, act_within_s, act_accel_for_s, limits=lane_left,lane_right,gg, … (DESIGN §5)."
+)
 
 
 @app.command()
@@ -91,18 +96,25 @@ def plan(
         Path | None, typer.Option("--plot", help="Write the plan's figure (PNG, SVG, PDF).")
     ] = None,
     solver: Annotated[str, typer.Option(help="NLP solver: ipopt or fatrop.")] = "ipopt",
+    warning: Annotated[list[str] | None, typer.Option("--warning", help=_WARNING_HELP)] = None,
 ) -> None:
     """Solve one optimal control problem and class its warning level."""
+    from curveguard.warning import UNKNOWN, WarningConfig, assess
+    from curveguard.warning.rule import overrides_from_text
+
     if solver not in ("ipopt", "fatrop"):
         raise InputError(f"unknown solver {solver!r}; choose ipopt or fatrop")
+    config = WarningConfig.from_dict(overrides_from_text(warning))
     problem, options = parse_scenario(load_scenario_file(scenario), PlannerOptions(solver=solver))  # type: ignore[arg-type]
     sol = Planner(options).solve(problem)
+    judged = assess(sol, config)
+    level = UNKNOWN if judged is None else str(judged)
     if plot is not None:
-        _plot(sol, plot, scenario.stem)
+        _plot(sol, level, plot, scenario.stem)
     if as_json:
-        sys.stdout.write(json.dumps(_finite(solution_to_json(sol))) + "\n")
+        sys.stdout.write(json.dumps(_finite(solution_to_json(sol, level))) + "\n")
     else:
-        out.print(_summary(sol, f"plan: {scenario}"))
+        out.print(_summary(sol, level, f"plan: {scenario}"))
         if plot is not None:
             out.print(f"figure written to {plot}", markup=False)
 

@@ -160,15 +160,24 @@ def analyze_cmd(
         ),
     ] = False,
     refractory_s: Annotated[
-        float, typer.Option(help="Show a danger within this long of the last as caution (0: off).")
-    ] = 0.0,
+        float | None, typer.Option(help="Show a danger within this long of the last as caution (0: off).")
+    ] = None,
     act_within_s: Annotated[
-        float,
+        float | None,
         typer.Option(
             help="Show a plan's danger only once keeping the present acceleration would take a curve "
-            "too fast within this many seconds (0: always)."
+            "too fast within this many seconds (0: always; default 6)."
         ),
-    ] = 6.0,
+    ] = None,
+    warning: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--warning",
+            help="A warning setting KEY=VALUE (repeatable), over ride.toml's [warning]: danger_mps3, "
+            "caution_mps3, brake_floor_mps2, act_within_s, confirm_s, clear_after_s, refractory_s, "
+            "min_speed_kmh, limits=lane_left,lane_right,gg, … (DESIGN §5).",
+        ),
+    ] = None,
 ) -> None:
     """Analyse a recorded ride: timeline.parquet/.csv, warnings.csv, report.html, overlay.mp4."""
     from dataclasses import replace
@@ -176,21 +185,18 @@ def analyze_cmd(
     from curveguard.pipeline.analyze import AnalyzeOptions, analyze_ride
     from curveguard.pipeline.output import write_outputs
     from curveguard.pipeline.stream import StreamOptions
-    from curveguard.planning.warning import WarningPolicy
+    from curveguard.warning.rule import WarningConfig, overrides_from_text
 
     out_dir = out_dir or ride_dir / "analysis"
     if not 1.0 <= plan_hz <= 10.0:
         raise InputError(f"--plan-hz must lie in 1 … 10, not {plan_hz:g}")
-    if not act_within_s >= 0:
-        raise InputError(f"--act-within-s must be >= 0 s (0: always), not {act_within_s:g}")
-    stream = replace(
-        StreamOptions(),
-        horizon_m=horizon_m,
-        plan_period_s=1.0 / plan_hz,
-        policy=WarningPolicy(refractory_s=refractory_s),
-        act_within_s=math.inf if act_within_s == 0 else act_within_s,
-    )
-    opts = AnalyzeOptions(stream=stream, use_imu=not no_imu, align_by_roll=not no_align)
+    given = overrides_from_text(warning)
+    for key, value in (("refractory_s", refractory_s), ("act_within_s", act_within_s)):
+        if value is not None:
+            given[key] = value
+    WarningConfig.from_dict(given)  # bad settings fail here, before any work
+    stream = replace(StreamOptions(), horizon_m=horizon_m, plan_period_s=1.0 / plan_hz)
+    opts = AnalyzeOptions(stream=stream, use_imu=not no_imu, align_by_roll=not no_align, warning=given)
     overlay = None if no_overlay else out_dir / "overlay.mp4"
     analysis = analyze_ride(ride_dir, map_path, dem, options=opts, overlay_path=overlay)
     paths = write_outputs(analysis, out_dir)

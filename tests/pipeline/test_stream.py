@@ -11,12 +11,20 @@ import pytest
 
 from curveguard.params import Vehicle
 from curveguard.pipeline.quality import warning_quality
-from curveguard.pipeline.stream import HELD, FrameResult, RideStream, SensorFeed, StreamOptions, live_planner
+from curveguard.pipeline.stream import (
+    HELD,
+    FrameResult,
+    RideStream,
+    SensorFeed,
+    StreamOptions,
+    offline_planner,
+)
 from curveguard.road.route import RouteProfile
 from curveguard.sim.ride import RideOptions, SimRoad, gps_fixes
 from curveguard.sim.rider import RiderMotion, RiderStyle, grip_usage, ride_motion
 from curveguard.sim.roads import Segment, road_from_segments
 from curveguard.sim.scene import RoadScene
+from curveguard.warning import WarningConfig, time_to_overspeed_s
 
 
 @pytest.fixture(scope="module")
@@ -35,7 +43,9 @@ def _stream_on(road: SimRoad, vehicle: Vehicle, options: StreamOptions) -> RideS
         np.zeros(0, np.int64),
     )  # fmt: skip
     proj = local_projection(road.lon0, road.lat0)
-    return RideStream(route, lambda lo, la: proj.transform(lo, la), live_planner(), vehicle, options=options)
+    return RideStream(
+        route, lambda lo, la: proj.transform(lo, la), offline_planner(), vehicle, options=options
+    )
 
 
 def _frames(
@@ -145,7 +155,7 @@ def test_danger_waits_until_the_rider_must_act(road: SimRoad) -> None:
     style = RiderStyle(danger_share=1.0, overspeed=(1.3, 1.3))
     times = np.arange(0.0, 24.0, 0.2)
     motion, gated = _frames(road, style, times)
-    _, ungated = _frames(road, style, times, StreamOptions(act_within_s=math.inf))
+    _, ungated = _frames(road, style, times, StreamOptions(warning=WarningConfig(act_within_s=math.inf)))
     # where the ridden speed first exceeds the grip speed √(a_y,max/|κ|) of the simulated road
     kappa = np.abs(np.interp(motion.s_m, road.profile.s_m, road.profile.curvature))
     over = motion.speed_mps > np.sqrt(Vehicle().ay_max / np.maximum(kappa, 1e-9))
@@ -154,7 +164,7 @@ def test_danger_waits_until_the_rider_must_act(road: SimRoad) -> None:
     def first_danger(results: list[FrameResult]) -> float:
         return min(r.time_s for r in results if r.raw_level == "danger")
 
-    act = StreamOptions().act_within_s
+    act = WarningConfig().act_within_s
     assert first_danger(gated) >= t_over - act - 0.5  # 0.5 s for the speed estimate
     assert first_danger(ungated) < first_danger(gated) - 1.0
 
@@ -165,14 +175,18 @@ def test_a_rider_accelerating_towards_a_curve_is_taken_to_hold_his_speed(road: S
     by default he is taken to hold 15 m/s, which never gets there. At a steady 20 m/s he meets it
     too fast in under 3 s, within the 6 s, either way; braking at 2 m/s² he never does."""
     ahead = road.profile.ahead(400.0, 300.0, 1.0)
-    default = _stream_on(road, Vehicle(), StreamOptions())
-    counted = _stream_on(road, Vehicle(), StreamOptions(act_accel_for_s=math.inf))
-    assert not default._must_act(ahead, 15.0, 2.0)
-    assert counted._must_act(ahead, 15.0, 2.0)
-    for stream in (default, counted):
-        assert stream._must_act(ahead, 20.0, 0.0)
-        assert not stream._must_act(ahead, 20.0, -2.0)
-        assert stream._must_act(ahead, 20.0, math.nan)  # an acceleration not known counts as 0
+    ay, act = Vehicle().ay_max, WarningConfig().act_within_s
+
+    def must_act(speed: float, accel: float, accel_for_s: float) -> bool:
+        return time_to_overspeed_s(ahead.s_m, ahead.curvature, speed, accel, ay, accel_for_s) <= act
+
+    default, counted = WarningConfig().act_accel_for_s, math.inf
+    assert not must_act(15.0, 2.0, default)
+    assert must_act(15.0, 2.0, counted)
+    for held in (default, counted):
+        assert must_act(20.0, 0.0, held)
+        assert not must_act(20.0, -2.0, held)
+        assert must_act(20.0, math.nan, held)  # an acceleration not known counts as 0
 
 
 def test_a_gyroscope_roll_rate_starts_the_plans_while_it_is_fresh(road: SimRoad) -> None:

@@ -9,8 +9,9 @@ import numpy as np
 import pytest
 
 from curveguard.errors import InputError
-from curveguard.planning.warning import (
+from curveguard.warning import (
     Level,
+    WarningConfig,
     WarningPolicy,
     WarningState,
     time_to_brake_s,
@@ -102,15 +103,15 @@ def test_time_to_brake_is_the_last_moment_a_hold_then_brake_fits(u0: float, a0: 
     assert time_to_brake_s(s, kappa, u0, a0, 7.0, 2 * brake) > hold  # braking harder leaves more
 
 
-def test_stream_options_refuse_a_bad_time_to_act_or_floor() -> None:
-    from curveguard.pipeline.stream import StreamOptions
-
+def test_the_warning_configuration_refuses_a_bad_time_to_act_or_floor() -> None:
     for bad in (0.0, -1.0, math.nan):
-        with pytest.raises(InputError, match="time to act"):
-            StreamOptions(act_within_s=bad)
-    with pytest.raises(InputError, match="brake floor"):
-        StreamOptions(brake_floor_mps2=-0.5)
-    assert StreamOptions(act_within_s=math.inf).act_within_s == math.inf
+        with pytest.raises(InputError, match="act_within_s"):
+            WarningConfig(act_within_s=bad)
+    with pytest.raises(InputError, match="brake_floor_mps2"):
+        WarningConfig(brake_floor_mps2=-0.5)
+    assert WarningConfig(act_within_s=math.inf).act_within_s == math.inf
     for bad in (-1.0, math.nan):
-        with pytest.raises(InputError, match="acceleration is kept"):
-            StreamOptions(act_accel_for_s=bad)
+        with pytest.raises(InputError, match="act_accel_for_s"):
+            WarningConfig(act_accel_for_s=bad)
+    with pytest.raises(InputError, match="unknown limit"):
+        WarningConfig(limits=("grip",))

@@ -1,5 +1,6 @@
 """The planner on cases with known answers (DESIGN §3, the issue's list)."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -7,10 +8,11 @@ import pytest
 
 from curveguard.errors import StartStateError
 from curveguard.params import GRAVITY_MPS2
-from curveguard.planning import Level, Planner, PlannerOptions, PlanProblem, RiderState
+from curveguard.planning import Planner, PlannerOptions, PlanProblem, RiderState, SolveStatus
 from curveguard.planning.ocp import SLACK_NAMES, limit_excess
 from curveguard.road import RoadProfile
 from curveguard.sim.roads import Segment, case_study, road_from_segments
+from curveguard.warning import Level, WarningConfig, assess
 from tests.conftest import uniform_road
 from tests.planning.test_model import steady_roll
 
@@ -20,7 +22,7 @@ def test_straight_road_at_the_limit_is_calm_and_safe(planner):
     sol = planner.solve(PlanProblem(road, RiderState(n=1.75, speed=20.0)))
     assert sol.status == "optimal"
     assert abs(sol.jerk_now_mps3) < 1e-3
-    assert sol.level is Level.SAFE
+    assert assess(sol, WarningConfig()) is Level.SAFE
     np.testing.assert_allclose(sol.state("speed"), 20.0, atol=1e-3)
     assert sol.travel_time_s == pytest.approx(200 / 20.0, rel=1e-4)
 
@@ -52,7 +54,7 @@ def test_the_case_study_matches_the_independent_solve(case80):
     assert case80.jerk_now_mps3 == pytest.approx(-0.64, abs=0.01)
     assert case80.objective == pytest.approx(37.4, abs=0.1)
     assert case80.travel_time_s == pytest.approx(27.3, abs=0.1)
-    assert case80.level is Level.DANGER
+    assert assess(case80, WarningConfig()) is Level.DANGER
     # the soft speed limit binds exactly: no slack is used when the hard limit can be met
     assert max(case80.violations.values()) < 1e-6
 
@@ -89,7 +91,9 @@ def test_start_above_the_limit_and_accelerating_is_danger(planner):
     sol = planner.solve(PlanProblem(road, RiderState(n=1.75, speed=25.0, accel=1.5)))
     assert sol.status == "optimal"  # a solution exists: the limit is soft
     assert sol.violations["speed"] > 4.9
-    assert sol.level is Level.DANGER
+    # over the speed limit alone is no curve warning by default; counted, it is danger
+    assert assess(sol, WarningConfig()) is Level.CAUTION  # the jerk rule's danger, no curve ahead
+    assert assess(sol, WarningConfig(limits=("speed", "gg"))) is Level.DANGER
     assert sol.jerk_now_mps3 < -0.5
     # the exact penalty: each slack is exactly the excess the trajectory has over its limit
     excess = limit_excess(sol.problem, sol.states, PlannerOptions())
@@ -102,7 +106,7 @@ def test_start_outside_the_lane_is_solved_and_danger(planner):
     sol = planner.solve(PlanProblem(road, RiderState(n=-0.4, speed=20.0)))
     assert sol.status == "optimal"
     assert sol.violations["lane_left"] > 0.3
-    assert sol.level is Level.DANGER
+    assert assess(sol, WarningConfig()) is Level.DANGER
 
 
 def test_mirrored_road_gives_the_mirrored_solution(planner):
@@ -120,7 +124,7 @@ def test_mirrored_road_gives_the_mirrored_solution(planner):
     b_kappa = 3.5 / 100
     np.testing.assert_allclose(left.state("roll"), -right.state("roll"), atol=b_kappa * peak)
     assert left.jerk_now_mps3 == pytest.approx(right.jerk_now_mps3, rel=3 * b_kappa)
-    assert left.jerk_now_mps3 < -0.3 and left.level == right.level
+    assert left.jerk_now_mps3 < -0.3 and assess(left, WarningConfig()) == assess(right, WarningConfig())
 
 
 def test_halving_ds_changes_jerk_now_by_under_two_percent(planner):
@@ -163,11 +167,13 @@ def test_fatrop_reaches_the_ipopt_optimum(planner):
     assert fa.objective == pytest.approx(ip.objective, rel=1e-6)
 
 
-def test_a_failed_solve_is_never_safe():
+def test_a_solve_cut_short_is_not_judged_and_a_failed_one_is_danger():
     road = uniform_road(100, limit=20.0)
     sol = Planner(PlannerOptions(max_iter=1)).solve(PlanProblem(road, RiderState(n=1.75, speed=20.0)))
-    assert sol.status != "optimal"
-    assert sol.level is Level.DANGER
+    assert sol.status is SolveStatus.ITERATION_LIMIT and sol.solver_status == "Maximum_Iterations_Exceeded"
+    assert assess(sol, WarningConfig()) is None
+    failed = dataclasses.replace(sol, status=SolveStatus.FAILED)
+    assert assess(failed, WarningConfig()) is Level.DANGER
 
 
 @pytest.mark.parametrize(
@@ -225,7 +231,8 @@ def test_road_profile_must_be_uniform_for_the_planner():
 )
 def test_no_start_state_in_the_model_domain_is_infeasible(planner, state):
     # on a short horizon (30 m) the limits cannot all be met again in time: still a plan, danger
+    # where every limit counts
     sol = planner.solve(PlanProblem(uniform_road(30, limit=20.0), state))
     assert sol.status == "optimal"
-    assert sol.level is Level.DANGER
+    assert assess(sol, WarningConfig(limits=SLACK_NAMES)) is Level.DANGER
     assert max(sol.violations.values()) > 0

@@ -20,10 +20,18 @@ from numpy.typing import NDArray
 
 from curveguard.errors import InputError, VideoError
 from curveguard.params import GRAVITY_MPS2, Vehicle
-from curveguard.pipeline.stream import FrameResult, RideStream, SensorFeed, StreamOptions, live_planner
+from curveguard.pipeline.stream import (
+    TOO_SLOW,
+    FrameResult,
+    RideStream,
+    SensorFeed,
+    StreamOptions,
+    offline_planner,
+)
 from curveguard.planning import Planner
 from curveguard.road.route import RouteProfile
 from curveguard.sim.rider import find_curves
+from curveguard.warning import UNKNOWN, WarningConfig
 
 if TYPE_CHECKING:
     from curveguard.sources.gps import GpsTrace
@@ -51,6 +59,9 @@ class AnalyzeOptions:
     align_by_roll: bool = True
     """Where neither ``ride.toml`` nor a GoPro container gives the video–GPS offset, read it from
     the camera's roll against the GPS track's lean (:mod:`curveguard.pipeline.align`)."""
+    warning: dict[str, Any] = field(default_factory=dict)
+    """Warning settings given for this run (the command line's), over ``ride.toml``'s ``[warning]``
+    and ``stream.warning``: :meth:`~curveguard.warning.WarningConfig.from_dict` fields."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -62,6 +73,8 @@ class Analysis:
     notes: list[str]
     plans: dict[int, Any]
     """Frame index → PlanSolution kept for the report."""
+    warning: WarningConfig = field(default_factory=WarningConfig)
+    """The warning configuration the levels were decided with."""
 
     def timeline(self) -> dict[str, np.ndarray]:
         r = self.results
@@ -222,6 +235,7 @@ def analyze_ride(
     timings: dict[str, float] = {k: 0.0 for k in stages}
     notes: list[str] = []
     ride = find_ride(ride_dir)
+    warning = warning_config(ride, options)
     info = video_info(ride.video)
     t0 = time.perf_counter()
     trace, report = clean(read_gps(ride.gps))
@@ -251,9 +265,9 @@ def analyze_ride(
         if options.use_imu
         else (np.zeros(0), np.zeros(0), np.zeros(0, np.int64), np.zeros(0), np.zeros(0))
     )
-    planner = planner or live_planner()
+    planner = planner or offline_planner()
     vehicle = ride.config.vehicle
-    stream_opts = options.stream
+    stream_opts = replace(options.stream, warning=warning)
     if ride.config.lane_width_m is not None:
         stream_opts = replace(stream_opts, lane_width_m=ride.config.lane_width_m)
     stream = RideStream(route, net.to_xy, planner, vehicle, options=stream_opts)
@@ -334,4 +348,30 @@ def analyze_ride(
     if not results:
         raise InputError(f"{ride.video}: no frames to analyse")
     warnings = warning_events(results, route, vehicle)
-    return Analysis(results, route, warnings, timings, notes, plans)
+    notes.append(unjudged_note(results))
+    return Analysis(results, route, warnings, timings, notes, plans, warning)
+
+
+def warning_config(ride: RideFolder, options: AnalyzeOptions) -> WarningConfig:
+    """The run's warning configuration: ``options.stream.warning``, then the ride's ``[warning]``,
+    then ``options.warning`` (the command line's) over both."""
+    from curveguard.errors import RideError
+
+    try:
+        base = WarningConfig.from_dict(ride.config.warning, base=options.stream.warning)
+    except InputError as exc:
+        raise RideError(f"{ride.root / 'ride.toml'}: {exc}") from None
+    return WarningConfig.from_dict(options.warning, base=base)
+
+
+def unjudged_note(results: list[FrameResult]) -> str:
+    """How many frames could not be judged (shown ``unknown``, or a warning held), and why."""
+    from collections import Counter
+
+    why = Counter(r.status.split(":")[0] for r in results if r.raw_level == UNKNOWN and r.status != TOO_SLOW)
+    if not why:
+        return "every frame judged"
+    total = sum(why.values())
+    return f"{total} of {len(results)} frames not judged: " + ", ".join(
+        f"{k} {v}" for k, v in why.most_common()
+    )

@@ -33,12 +33,12 @@ from curveguard.errors import InputError, StartStateError
 from curveguard.params import GRAVITY_MPS2, CostWeights, Vehicle
 from curveguard.pipeline.estimate import AlongTrackFilter, EstimatorOptions, LowPass, RouteProjector
 from curveguard.planning import Planner, PlannerOptions, PlanProblem, PlanSolution, RiderState
-from curveguard.planning.warning import Level, WarningPolicy, WarningState, classify, time_to_overspeed_s
-from curveguard.road.profile import RoadProfile
 from curveguard.road.route import RouteProfile
+from curveguard.warning import UNKNOWN, Level, WarningConfig, WarningState, assess
 
-UNKNOWN = "unknown"
-"""The level of a frame where no plan could be made (no position yet, a GPS gap, a stop)."""
+NO_POSITION, TOO_SLOW, NOT_PLANNED = "no position", "too slow to plan", "not planned"
+"""Statuses of frames without a plan: no position yet (or a GPS gap), slower than the policy's
+minimum speed, a start state the model cannot plan from (``not planned: why``)."""
 HELD = "between plans"
 """The status of a frame that falls between two plans (``plan_period_s``): the last plan's level
 holds, passed through the warning policy with the frame's own speed."""
@@ -51,7 +51,8 @@ class StreamOptions:
     ds_m: float = 2.0
     """Planner grid step, m."""
     estimator: EstimatorOptions = field(default_factory=EstimatorOptions)
-    policy: WarningPolicy = field(default_factory=WarningPolicy)
+    warning: WarningConfig = field(default_factory=WarningConfig)
+    """The warning decision and policy (:mod:`curveguard.warning`), the same as every other path's."""
     lane_width_m: float | None = None
     """Overrides the map's lane width."""
     max_offset_m: float = 1.6
@@ -67,25 +68,6 @@ class StreamOptions:
     """Seconds of the rider's current (positive) acceleration added to a raised limit, s: without
     it, a rider accelerating past the map's limit meets a raised limit at once, and the plan's
     sharp cut of the throttle reads as a warning."""
-    brake_floor_mps2: float = 0.0
-    """A plan warns only if it decelerates harder than this (m/s², >= 0) within ``brake_window_s``:
-    a negative jerk that merely eases off the throttle or corrects an acceleration estimate is not a
-    warning. With ``act_within_s`` a floor above 0 costs warned approaches and removes few false
-    dangers (``benchmarks/study_warning_rules.py``)."""
-    brake_window_s: float = 3.0
-    act_within_s: float = 6.0
-    """A plan's danger by the jerk rule is shown only once the rider has at most this long (s, > 0;
-    inf: always) before keeping his speed would carry him faster than a curve's grip speed
-    (:func:`~curveguard.planning.warning.time_to_overspeed_s`); until then it is caution. Plans
-    that break a limit or find no optimum are danger regardless. 6 s was chosen by
-    ``benchmarks/study_warning_rules.py`` (BENCHMARKS.md): on country roads it halves the false
-    dangers of a rider who brakes late but within grip and warns as many dangerous approaches as
-    the rule without it."""
-    act_accel_for_s: float = 0.0
-    """How long a rider accelerating now is taken to go on accelerating in the time to act, s (≥ 0;
-    0: he holds his speed from now; inf: he keeps accelerating, as versions before 2026-12-14
-    did). A deceleration always counts. Chosen by ``benchmarks/study_warning_rules.py``
-    (BENCHMARKS.md)."""
     plan_period_s: float = 0.2
     """Time between two plans, s (0 … 1; 0 plans every frame). Frames in between keep the last
     plan's level (status ``between plans``): at 10 Hz frames the default plans at 5 Hz, which
@@ -95,14 +77,6 @@ class StreamOptions:
     def __post_init__(self) -> None:
         if not 0.0 <= self.plan_period_s <= 1.0:
             raise InputError(f"the time between plans must lie in 0 … 1 s, not {self.plan_period_s:g} s")
-        if not self.brake_floor_mps2 >= 0:
-            raise InputError(f"the brake floor must be >= 0 m/s², not {self.brake_floor_mps2:g}")
-        if not self.act_accel_for_s >= 0:  # also refuses NaN
-            raise InputError(
-                f"the time an acceleration is kept must be >= 0 s, not {self.act_accel_for_s:g} s"
-            )
-        if not self.act_within_s > 0:  # also refuses NaN
-            raise InputError(f"the time to act must be > 0 s (inf: always warn), not {self.act_within_s:g} s")
 
 
 @dataclass(frozen=True, eq=False)
@@ -172,11 +146,23 @@ GYRO_MAX_AGE_S = 0.25
 """How long a gyroscope roll rate stands for the bike's, s."""
 
 
-def live_planner(max_cpu_s: float = 0.3, max_iter: int = 150, **options: Any) -> Planner:
-    """The planner for frame-by-frame use: IPOPT with a bound on each solve's time and iterations,
-    so that the latency per frame is bounded (a solve cut short holds the last level). Further
-    keyword arguments are :class:`PlannerOptions` fields (``slope=False``, …)."""
-    return Planner(PlannerOptions(max_iter=max_iter, extra={"ipopt.max_cpu_time": max_cpu_s}, **options))
+STREAM_MAX_ITER = 150
+"""Iteration bound of each solve in a receding-horizon loop, live or offline."""
+
+
+def offline_planner(max_iter: int = STREAM_MAX_ITER, **options: Any) -> Planner:
+    """The planner for offline analyses (``analyze``, ``demo``, benchmarks): IPOPT bounded by
+    iterations alone, so that the same ride gives the same plans on any machine under any load (a
+    solve that reaches the bound is not judged). Further keyword arguments are
+    :class:`PlannerOptions` fields (``slope=False``, …)."""
+    return Planner(PlannerOptions(max_iter=max_iter, **options))
+
+
+def live_planner(deadline_s: float = 0.3, max_iter: int = STREAM_MAX_ITER, **options: Any) -> Planner:
+    """The planner for a live loop: as :func:`offline_planner`, and each solve also bounded by a
+    wall-clock deadline (s), so that the latency per frame is bounded. A plan that misses it has
+    status ``deadline missed`` and is not judged: its frame is never shown as safe."""
+    return Planner(PlannerOptions(max_iter=max_iter, deadline_s=deadline_s, **options))
 
 
 class RideStream:
@@ -202,13 +188,12 @@ class RideStream:
         self.offset = LowPass(options.estimator.offset_tau_s)
         self.contact = LowPass(options.estimator.offset_tau_s)
         """The contact point's n, for its rate: the heading (ṅ = u·sin α, DESIGN §3)."""
-        self.warning = WarningState(options.policy)
+        self.warning = WarningState(options.warning.policy)
         self._last_plan: PlanSolution | None = None
         self._last_plan_s = math.nan
         self._last_raw: Level | None = None
         self._last_jerk = math.nan
         self._planned_at = -math.inf
-        self._cut_since: float | None = None
         self._gyro: tuple[float, float] | None = None
         """The last gyroscope roll rate: (time s, rate rad/s)."""
 
@@ -319,10 +304,10 @@ class RideStream:
             "gps_valid": gps_ok,
             "vision_valid": vision_ok,
         }
-        if not gps_ok or u < max(self.options.policy.min_speed_mps, 2.0):
+        if not gps_ok or u < max(self.options.warning.policy.min_speed_mps, 2.0):
             self._last_raw = None
             level = self.warning.update(time_s, Level.SAFE, 0.0)
-            why = "no position" if not gps_ok else "too slow to plan"
+            why = NO_POSITION if not gps_ok else TOO_SLOW
             return FrameResult(
                 **common,
                 level=UNKNOWN if not gps_ok else str(level),
@@ -368,50 +353,28 @@ class RideStream:
                 level=UNKNOWN,
                 raw_level=UNKNOWN,
                 jerk_now_mps3=math.nan,
-                status=f"not planned: {exc}",
+                status=f"{NOT_PLANNED}: {exc}",
                 solve_ms=0.0,
             )
         ms = 1000 * (time.perf_counter() - t0)
-        if sol.solved:
-            self._last_plan, self._last_plan_s = sol, s_clip
-        else:
-            self._last_plan = None
-        # The paper's rule: the level is that of j_x*(0). A plan that only exists by leaving the lane
-        # or the tyres' grip is danger; riding over the speed limit alone is not a curve warning.
-        tol = self.planner.options.violation_tol
-        violated = any(sol.violations.get(k, 0.0) > tol for k in ("lane_left", "lane_right", "gg"))
-        raw = classify(
-            sol.jerk_now_mps3, solved=sol.solved, violated=violated, thresholds=self.planner.thresholds
-        )
-        if sol.solved and raw != Level.SAFE and not self._brakes(sol, u):
-            raw = Level.SAFE
-        if sol.solved and not violated and raw == Level.DANGER and not self._must_act(road, u, a_meas):
-            raw = Level.CAUTION
-        cut_short = not sol.solved and "Maximum" in sol.status
-        if cut_short:
-            # Out of time or iterations: the last level holds for up to a second, then the frame is
-            # not judged (never shown as safe).
-            if self._cut_since is None:
-                self._cut_since = time_s
-            if self._last_raw is None or time_s - self._cut_since > 1.0:
-                self._last_raw = None
-                return FrameResult(
-                    **common, level=UNKNOWN, raw_level=UNKNOWN, jerk_now_mps3=sol.jerk_now_mps3,
-                    status=sol.status, solve_ms=ms, plan=None,
-                )  # fmt: skip
-            raw = self._last_raw
-        else:
-            self._cut_since = None
-        self._last_raw, self._planned_at = raw, time_s
-        if not cut_short:
-            self._last_jerk = sol.jerk_now_mps3
+        self._last_plan, self._last_plan_s = (sol, s_clip) if sol.solved else (None, math.nan)
+        raw = assess(sol, self.options.warning)
+        if raw is None:
+            # cut short by the deadline or the iteration bound: not judged. A warning already shown
+            # stays; nothing is shown as safe. The next frame plans anew.
+            self._last_raw = None
+            return FrameResult(
+                **common, level=self.warning.unjudged(), raw_level=UNKNOWN,
+                jerk_now_mps3=sol.jerk_now_mps3, status=str(sol.status), solve_ms=ms, plan=sol,
+            )  # fmt: skip
+        self._last_raw, self._planned_at, self._last_jerk = raw, time_s, sol.jerk_now_mps3
         level = self.warning.update(time_s, raw, u)
         return FrameResult(
             **common,
             level=str(level),
             raw_level=str(raw),
             jerk_now_mps3=sol.jerk_now_mps3,
-            status=sol.status,
+            status=str(sol.status),
             solve_ms=ms,
             plan=sol,
         )
@@ -420,21 +383,6 @@ class RideStream:
     def _ground_factor(n_m: float, curvature: float) -> float:
         """1 − nκ: the bike's speed over the reference line's rate of arc length (kept ≥ 0.2)."""
         return max(1.0 - n_m * curvature, 0.2)
-
-    def _brakes(self, sol: PlanSolution, speed_mps: float) -> bool:
-        """Whether the plan decelerates by more than the floor within the window ahead."""
-        ahead = sol.s_m <= max(speed_mps, 1.0) * self.options.brake_window_s
-        return bool(sol.state("accel")[ahead].min() < -self.options.brake_floor_mps2)
-
-    def _must_act(self, road: RoadProfile, speed_mps: float, accel_mps2: float) -> bool:
-        """Whether keeping his speed (his acceleration for ``act_accel_for_s``, a deceleration
-        throughout) meets a curve too fast within ``act_within_s``."""
-        if not math.isfinite(self.options.act_within_s):
-            return True
-        t_over = time_to_overspeed_s(
-            road.s_m, road.curvature, speed_mps, accel_mps2, self.vehicle.ay_max, self.options.act_accel_for_s
-        )
-        return t_over <= self.options.act_within_s
 
     def push_frame(self, time_s: float, frame: NDArray[np.uint8], perception: object) -> FrameResult:
         """One video frame: LNet and RNet (a :class:`~curveguard.perception.infer.Perception`) run

@@ -1,15 +1,15 @@
-"""The curve planner: motorcycle model, optimal control problem, solver and warning levels."""
+"""The curve planner: motorcycle model, optimal control problem, solver and how a solve ended.
+The warning levels a plan gives are :mod:`curveguard.warning`'s."""
 
 from curveguard.planning.ocp import PlannerOptions, PlanProblem, RiderState
 from curveguard.planning.solver import Planner, PlanSolution
-from curveguard.planning.warning import Level, classify
+from curveguard.planning.status import SolveStatus
 
 __all__ = [
-    "Level",
     "PlanProblem",
     "PlanSolution",
     "Planner",
     "PlannerOptions",
     "RiderState",
-    "classify",
+    "SolveStatus",
 ]

@@ -34,7 +34,7 @@ from typing import Any, Literal
 import casadi as ca
 import numpy as np
 
-from curveguard.errors import RoadProfileError, StartStateError
+from curveguard.errors import InputError, RoadProfileError, SolverError, StartStateError
 from curveguard.params import GRAVITY_MPS2, CostWeights, Vehicle
 from curveguard.planning import model
 from curveguard.road.profile import RoadProfile
@@ -110,8 +110,19 @@ class PlannerOptions:
     warm_tol: float = 1e-6
     """Convergence tolerance of warm-started IPOPT re-solves (a receding-horizon loop): one iteration
     fewer; j_x*(0) stays within 5e-4 m/s³ of the tight optimum (tests/planning/test_planner.py)."""
-    violation_tol: float = 1e-3
-    """Slack above which a soft limit counts as violated (m/s, m, or ellipse units)."""
+    deadline_s: float = math.inf
+    """Wall-clock bound on each solve, s (> 0; inf: none). Only a live loop sets one: a solve it cuts
+    short ends with status ``deadline missed``, and how far IPOPT got by then depends on the
+    machine's speed and load. Offline work is bounded by ``max_iter`` alone, so that it gives the
+    same plans on any machine."""
+
+    def __post_init__(self) -> None:
+        if not (self.deadline_s > 0 and self.max_iter >= 1):  # also refuses NaN
+            raise InputError(
+                f"the planner needs a deadline > 0 s and max_iter >= 1, not {self.deadline_s!r}, "
+                f"{self.max_iter!r}"
+            )
+
     extra: dict[str, Any] = field(default_factory=dict, hash=False, compare=False)
     """Further solver options passed through as given (e.g. ``{"ipopt.mu_strategy": "adaptive"}``)."""
 
@@ -340,6 +351,8 @@ class Transcription:
                 "ipopt.tol": o.tol,
                 "ipopt.mu_strategy": "adaptive",
             }
+            if math.isfinite(o.deadline_s):
+                opts["ipopt.max_wall_time"] = o.deadline_s
             if warm:
                 # start close to the central path of the shifted solution: a small barrier and
                 # hardly any push away from the bounds (measured in benchmarks/bench_planner.py)
@@ -367,6 +380,8 @@ class Transcription:
                 "fatrop.max_iter": o.max_iter,
                 "fatrop.tol": o.tol,
             }
+            if math.isfinite(o.deadline_s):
+                raise SolverError("FATROP takes no deadline here: use IPOPT for a live loop")
             opts.update(o.extra)
             return ca.nlpsol("curveguard_ocp", "fatrop", self.nlp, opts)
         raise ValueError(f"unknown solver {o.solver!r}")

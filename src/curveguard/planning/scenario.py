@@ -126,14 +126,15 @@ def parse_scenario(
     return PlanProblem(profile, rider, vehicle, weights), opts
 
 
-def solution_to_json(sol: PlanSolution) -> dict[str, Any]:
-    """The output object of DESIGN §4."""
+def solution_to_json(sol: PlanSolution, level: str) -> dict[str, Any]:
+    """The output object of DESIGN §4, with the plan's warning ``level`` (``curveguard.warning``'s
+    decision: safe, caution, danger, or unknown for a solve cut short)."""
     return {
-        "status": sol.status,
+        "status": str(sol.status),
         "objective": sol.objective,
         "jerk_now": sol.jerk_now_mps3,
         "jerk_min": sol.jerk_min_mps3,
-        "level": str(sol.level),
+        "level": level,
         "travel_time": sol.travel_time_s,
         "solve_time": sol.solve_time_s,
         "iterations": sol.iterations,

@@ -21,7 +21,7 @@ import casadi as ca
 import numpy as np
 
 from curveguard.errors import SolverError
-from curveguard.params import GRAVITY_MPS2, WarningThresholds
+from curveguard.params import GRAVITY_MPS2
 from curveguard.planning import model
 from curveguard.planning.ocp import (
     PlannerOptions,
@@ -30,30 +30,19 @@ from curveguard.planning.ocp import (
     check_start_state,
     limit_excess,
 )
-from curveguard.planning.warning import Level, classify
-
-_IPOPT_STATUS = {"Solve_Succeeded": "optimal", "Solved_To_Acceptable_Level": "acceptable"}
-
-
-def _status(stats: dict[str, Any]) -> str:
-    """ "optimal" for a converged solve (IPOPT's Solve_Succeeded, FATROP's success), else the
-    solver's own word."""
-    raw = str(stats.get("return_status", "unknown"))
-    if raw in _IPOPT_STATUS:
-        return _IPOPT_STATUS[raw]
-    return "optimal" if stats.get("success") else raw
+from curveguard.planning.status import SolveStatus, solve_status
 
 
 @dataclass(frozen=True, eq=False)
 class PlanSolution:
     """The result of one solve. Arrays are over stations ``s_m`` (inputs over the first N)."""
 
-    status: str
-    """"optimal", or the solver's own word for why it stopped (never "optimal" then)."""
+    status: SolveStatus
+    """How the solve ended, whatever the solver (:mod:`curveguard.planning.status`); the plan's
+    warning level is :func:`curveguard.warning.assess`'s."""
     objective: float
     jerk_now_mps3: float
     """j_x*(0), the optimal longitudinal jerk at the rider's position, m/s³."""
-    level: Level
     s_m: np.ndarray
     states: np.ndarray
     """(N+1, 8) states in :data:`~curveguard.planning.model.STATE_NAMES` order."""
@@ -69,9 +58,12 @@ class PlanSolution:
     lam_g: np.ndarray = field(repr=False)
     w: np.ndarray = field(repr=False)
 
+    solver_status: str = ""
+    """The solver's own word for how it stopped (IPOPT's return status), for diagnostics."""
+
     @property
     def solved(self) -> bool:
-        return self.status in ("optimal", "acceptable")
+        return self.status.solved
 
     violations: dict[str, float] = field(default_factory=dict)
     """Largest excess over each soft limit along the plan, start state included (m/s, m, m, g-g
@@ -112,12 +104,8 @@ class Planner:
     'ipopt'
     """
 
-    def __init__(
-        self,
-        options: PlannerOptions = PlannerOptions(),
-        thresholds: WarningThresholds = WarningThresholds(),
-    ) -> None:
-        self.options, self.thresholds = options, thresholds
+    def __init__(self, options: PlannerOptions = PlannerOptions()) -> None:
+        self.options = options
         self._cache: dict[tuple[int, float], Transcription] = {}
 
     def transcription(self, n_steps: int, ds_m: float) -> Transcription:
@@ -163,8 +151,8 @@ class Planner:
         self, problem: PlanProblem, warm_start: PlanSolution | None = None, shift_m: float = 0.0
     ) -> PlanSolution:
         """Solve ``problem``; with ``warm_start``, start from that solution moved ``shift_m`` metres
-        ahead (primal and dual). A failure is returned as a solution with the solver's status and
-        level danger, not raised."""
+        ahead (primal and dual). A solve that does not converge is returned as a solution with its
+        :class:`~curveguard.planning.status.SolveStatus`, not raised."""
         check_start_state(problem, self.options)
         tr = self.transcription(problem.n_steps, problem.ds_m)
         p = tr.parameters(problem)
@@ -217,25 +205,16 @@ class Planner:
     ) -> PlanSolution:
         w = np.asarray(res["x"]).ravel()
         xs, vs = w[tr.wi_x], w[tr.wi_v]
-        status = _status(stats)
+        status = solve_status(self.options.solver, stats)
         kap = problem.road.curvature[:-1]
         dt = problem.ds_m * (1 - xs[:-1, 0] * kap) / (xs[:-1, 3] * np.cos(xs[:-1, 1]))
         slacks = np.vstack([vs[:, model.NU :], w[tr.wi_slack_N]])
         excess = limit_excess(problem, xs, self.options)
         violations = {name: float(e.max()) for name, e in excess.items()}
-        violated = max(violations.values()) > self.options.violation_tol
-        jerk_now = float(vs[0, 0])
-        level = classify(
-            jerk_now,
-            solved=status == "optimal",  # "acceptable" is not optimal: never safe
-            violated=violated,
-            thresholds=self.thresholds,
-        )
         return PlanSolution(
             status=status,
             objective=float(res["f"]),
-            jerk_now_mps3=jerk_now,
-            level=level,
+            jerk_now_mps3=float(vs[0, 0]),
             s_m=np.asarray(problem.road.s_m),
             states=xs,
             inputs=vs[:, : model.NU],
@@ -248,6 +227,7 @@ class Planner:
             lam_g=np.asarray(res["lam_g"]).ravel(),
             w=w,
             violations=violations,
+            solver_status=str(stats.get("return_status", "")),
         )
 
 

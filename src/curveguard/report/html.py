@@ -81,7 +81,8 @@ def write_report(path: str | Path, analysis: Any, title: str = "curveguard ride 
     else:
         parts.append("<p>No warnings on this ride.</p>")
     parts.append("<h2>The ride</h2>")
-    parts.append(f"<img alt='ride over time' src='{_png(ride_figure(timeline))}'>")
+    thresholds = analysis.warning.thresholds
+    parts.append(f"<img alt='ride over time' src='{_png(ride_figure(timeline, thresholds))}'>")
     parts.append("<h2>Route</h2>")
     route_png = _png(route_map_figure(timeline, analysis.route.lat, analysis.route.lon))
     parts.append(f"<img alt='route by level' src='{route_png}'>")
@@ -102,7 +103,8 @@ def write_report(path: str | Path, analysis: Any, title: str = "curveguard ride 
             "roll": timeline["roll"][ahead],
             "n": timeline["n"][ahead],
         }
-        fig = plan_figure(plan, title=f"{w['level']} at t = {w['time']:.1f} s", rider=rider)
+        title = f"{w['level']} at t = {w['time']:.1f} s"
+        fig = plan_figure(plan, thresholds=thresholds, title=title, rider=rider)
         parts.append(f"<h3>{html.escape(str(w['level']).capitalize())} at t = {w['time']:.1f} s</h3>")
         parts.append(f"<img alt='plan at the warning' src='{_png(fig)}'>")
         shown += 1

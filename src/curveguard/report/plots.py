@@ -22,6 +22,7 @@ _LEVEL_COLOURS = {"safe": "#2e7d32", "caution": "#f9a825", "danger": "#c62828"}
 
 def plan_figure(
     sol: PlanSolution,
+    level: str | None = None,
     thresholds: WarningThresholds = WarningThresholds(),
     title: str | None = None,
     others: dict[str, PlanSolution] | None = None,
@@ -29,7 +30,8 @@ def plan_figure(
 ) -> Figure:
     """The four panels of a plan over s; ``others`` adds further plans (ablations) as thin lines;
     ``rider`` (arrays ``s`` relative to the plan's start, ``speed`` m/s, ``roll`` rad, ``n`` m) adds
-    what the rider actually did, to compare with the optimum."""
+    what the rider actually did, to compare with the optimum. ``level``: the plan's warning level
+    (``curveguard.warning.assess``), named in the title where given."""
     road = sol.problem.road
     s = sol.s_m
     fig, axes = plt.subplots(4, 1, figsize=(9, 10), sharex=True, constrained_layout=True)
@@ -69,11 +71,10 @@ def plan_figure(
     for ax in axes:
         ax.grid(True, alpha=0.3)
         ax.legend(loc="best", fontsize=8)
-    level = str(sol.level)
     head = title or "optimal plan"
     fig.suptitle(
-        f"{head}: {sol.status}, j_x*(0) = {sol.jerk_now_mps3:+.2f} m/s³ → {level}",
-        color=_LEVEL_COLOURS.get(level, "black"),
+        f"{head}: {sol.status}, j_x*(0) = {sol.jerk_now_mps3:+.2f} m/s³" + (f" → {level}" if level else ""),
+        color=_LEVEL_COLOURS.get(level or "", "black"),
     )
     return fig
 

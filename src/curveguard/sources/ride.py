@@ -10,6 +10,8 @@ where the rider has one, an accelerometer's ``imu.csv`` (:mod:`curveguard.source
     [lane]
     width_m = 3.5       # overrides the map's lane width
     [vehicle]           # Vehicle fields, e.g. mass = 250
+    [warning]           # WarningConfig fields (curveguard.warning), e.g. danger_mps3 = -0.8,
+    min_speed_kmh = 25  # refractory_s = 8, act_within_s = 6, limits = ["lane_left", "lane_right", "gg"]
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ import datetime as dt
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from curveguard.errors import InputError, RideError
 from curveguard.params import Camera, Vehicle
@@ -34,6 +37,9 @@ class RideConfig:
     else creation times)."""
     lane_width_m: float | None = None
     vehicle: Vehicle = field(default_factory=Vehicle)
+    warning: dict[str, Any] = field(default_factory=dict)
+    """The ``[warning]`` table as written; the analysis reads it as a ``WarningConfig`` over its
+    defaults (``curveguard.warning.WarningConfig.from_dict``)."""
 
 
 @dataclass(frozen=True)
@@ -58,7 +64,7 @@ def read_config(path: Path) -> RideConfig:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise RideError(f"{path}: not valid TOML ({exc})") from None
-    known = {"camera", "time", "lane", "vehicle", "simulation"}
+    known = {"camera", "time", "lane", "vehicle", "simulation", "warning"}
     unknown = sorted(set(data) - known)
     if unknown:
         raise RideError(f"{path}: unknown section(s) {', '.join(unknown)}; known: {', '.join(sorted(known))}")
@@ -67,6 +73,9 @@ def read_config(path: Path) -> RideConfig:
         vehicle = Vehicle.from_dict(data.get("vehicle"))
     except InputError as exc:
         raise RideError(f"{path}: {exc}") from None
+    warning = data.get("warning", {})
+    if not isinstance(warning, dict):
+        raise RideError(f"{path}: [warning] must be a table of named fields")
     offset = data.get("time", {}).get("offset_s")
     width = data.get("lane", {}).get("width_m")
     for name, value in (("time.offset_s", offset), ("lane.width_m", width)):
@@ -77,7 +86,11 @@ def read_config(path: Path) -> RideConfig:
     if camera.height_m != vehicle.camera_height and "camera" in data and "height_m" in data["camera"]:
         vehicle = Vehicle.from_dict({**vehicle.to_dict(), "camera_height": camera.height_m})
     return RideConfig(
-        camera, None if offset is None else float(offset), None if width is None else float(width), vehicle
+        camera,
+        None if offset is None else float(offset),
+        None if width is None else float(width),
+        vehicle,
+        warning,
     )
 
 

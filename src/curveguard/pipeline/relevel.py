@@ -1,0 +1,91 @@
+"""The warning of a ride decided again for another configuration, without planning again.
+
+:func:`log_frames` keeps, per frame of the live path, what the warning decision reads of its plan
+(:class:`~curveguard.warning.PlanFacts`) as plain columns; :func:`relevel` replays the frames
+through the one rule (:func:`~curveguard.warning.plan_level`) and the policy
+(:class:`~curveguard.warning.WarningState`) exactly as :class:`~curveguard.pipeline.stream.RideStream`
+does. The plans do not depend on the warning configuration (only the frames after one that was not
+judged are planned at once rather than held, and that does not depend on it either), so a replay
+under configuration B of a ride run under A gives the levels a run under B shows
+(``tests/pipeline/test_relevel.py``). Benchmarks study policies this way at the cost of a loop.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+
+from curveguard.pipeline.stream import HELD, NO_POSITION, NOT_PLANNED, TOO_SLOW, FrameResult
+from curveguard.planning.ocp import SLACK_NAMES
+from curveguard.planning.status import SolveStatus
+from curveguard.warning import UNKNOWN, Level, PlanFacts, WarningConfig, WarningState, plan_facts, plan_level
+
+LOGGED = ("time", "speed", "level", "raw", "status", "jerk", "min_accel", "t_act",
+          *(f"viol_{k}" for k in SLACK_NAMES))  # fmt: skip
+"""The columns of :func:`log_frames`."""
+
+
+def log_frames(results: list[FrameResult], config: WarningConfig) -> dict[str, NDArray]:
+    """Per frame: time (s), speed (m/s), the shown and raw levels, the status, and of its plan (NaN
+    without one) the facts under ``config`` (its ``brake_window_s`` and ``act_accel_for_s``): j_x*(0)
+    ``jerk``, the lowest acceleration within the brake window ``min_accel``, the time to act
+    ``t_act``, each limit's excess ``viol_<limit>``. Frames must keep their plans (``plan``)."""
+    cols: dict[str, list] = {k: [] for k in LOGGED}
+    for r in results:
+        facts = plan_facts(r.plan, config) if r.plan is not None else None
+        row = {
+            "time": r.time_s, "speed": r.speed_mps, "level": r.level, "raw": r.raw_level,
+            "status": r.status, "jerk": r.jerk_now_mps3,
+            "min_accel": facts.min_accel_mps2 if facts else math.nan,
+            "t_act": facts.time_to_overspeed_s if facts else math.nan,
+            **{f"viol_{k}": facts.violation.get(k, 0.0) if facts else math.nan for k in SLACK_NAMES},
+        }  # fmt: skip
+        for key, value in row.items():
+            cols[key].append(value)
+    return {k: np.asarray(v) for k, v in cols.items()}
+
+
+def relevel(
+    log: dict[str, NDArray],
+    config: WarningConfig,
+    time_to_act_s: NDArray | None = None,
+    extra_danger: NDArray | None = None,
+) -> NDArray:
+    """The shown levels of logged frames (:func:`log_frames`) under ``config``, frame by frame as
+    the live path decides them: a frame between plans holds the last plan's level; one without a
+    position or too slow to plan tells the policy "safe" at a standstill; one not planned or not
+    judged shows :meth:`~curveguard.warning.WarningState.unjudged`. ``time_to_act_s`` (per frame)
+    replaces the logged time to act (e.g. another ``act_accel_for_s``; 0 or inf to open or shut the
+    gate); ``extra_danger`` (per frame) raises a judged frame to danger (another rule's trigger)."""
+    state = WarningState(config.policy)
+    t_act = log["t_act"] if time_to_act_s is None else time_to_act_s
+    extra = np.zeros(log["time"].size, bool) if extra_danger is None else extra_danger
+    shown: list[str] = []
+    last: Level | None = None
+    for i, (t, u, status) in enumerate(zip(log["time"], log["speed"], log["status"], strict=True)):
+        t, u = float(t), float(u) if np.isfinite(u) else 0.0
+        if status in (NO_POSITION, TOO_SLOW):
+            last = None
+            level = str(state.update(t, Level.SAFE, 0.0))
+            shown.append(UNKNOWN if status == NO_POSITION else level)
+        elif status == HELD and last is not None:
+            shown.append(str(state.update(t, last, u)))
+        elif str(status).startswith(NOT_PLANNED):
+            last = None
+            shown.append(UNKNOWN)
+        else:
+            facts = PlanFacts(
+                SolveStatus(status), float(log["jerk"][i]),
+                {k: float(log[f"viol_{k}"][i]) for k in SLACK_NAMES}, float(log["min_accel"][i]),
+                float(t_act[i]),
+            )  # fmt: skip
+            raw = plan_level(facts, config)
+            if raw is None:
+                last = None
+                shown.append(state.unjudged())
+                continue
+            last = Level.DANGER if extra[i] else raw
+            shown.append(str(state.update(t, last, u)))
+    return np.asarray(shown)

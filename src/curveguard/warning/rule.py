@@ -1,0 +1,219 @@
+"""The one warning decision: a plan's level from what the plan says (DESIGN §3, §8).
+
+Every path that turns a plan into a level calls :func:`plan_level` on the :class:`PlanFacts` of
+:func:`plan_facts`, with one :class:`WarningConfig`: the live path (``RideStream``), ``plan``,
+``analyze``, ``demo`` and the benchmarks (which log the facts and re-level them for other
+configurations without planning again). The rule, in order:
+
+1. A solve stopped by its iteration bound or its deadline is **not judged** (``None``): what could
+   not be judged is never shown as safe.
+2. A solve that found no optimum (infeasible, failed) is **danger**.
+3. A plan that only exists by breaking a counted limit (``WarningConfig.limits``: by default the lane
+   and the tyres' grip; riding over the speed limit alone is no curve warning) by more than
+   ``violation_tol`` is **danger**.
+4. Otherwise the paper's jerk rule on j_x*(0) (:func:`~curveguard.warning.levels.level_codes`) …
+5. … where a plan that does not decelerate harder than ``brake_floor_mps2`` within
+   ``brake_window_s`` is **safe** (a negative jerk that only eases off the throttle is no warning),
+6. … and the jerk rule's danger is **caution** until the rider has at most ``act_within_s`` before
+   keeping his speed (an acceleration for ``act_accel_for_s``) would carry him faster than a curve's
+   grip speed (:func:`~curveguard.warning.kinematics.time_to_overspeed_s`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields, replace
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from curveguard.errors import InputError
+from curveguard.params import GRAVITY_MPS2, WarningThresholds
+from curveguard.planning.ocp import SLACK_NAMES
+from curveguard.planning.status import SolveStatus
+from curveguard.warning.kinematics import time_to_overspeed_s
+from curveguard.warning.levels import Level
+from curveguard.warning.policy import WarningPolicy
+
+if TYPE_CHECKING:
+    from curveguard.planning.solver import PlanSolution
+
+
+@dataclass(frozen=True)
+class WarningConfig:
+    """Everything the warning decision depends on; one value of it is used by every path."""
+
+    thresholds: WarningThresholds = field(default_factory=WarningThresholds)
+    """The jerk rule's caution and danger thresholds on j_x*(0), m/s³."""
+    brake_floor_mps2: float = 0.0
+    """A plan warns only if it decelerates harder than this within ``brake_window_s``, m/s² (>= 0)."""
+    brake_window_s: float = 3.0
+    """How far ahead (at the present speed) the plan's deceleration is looked for, s (> 0)."""
+    act_within_s: float = 6.0
+    """The jerk rule's danger is shown once keeping his speed takes the rider faster than a curve's
+    grip speed within this long, s (> 0; inf: always). Chosen by
+    ``benchmarks/study_warning_rules.py`` (BENCHMARKS.md)."""
+    act_accel_for_s: float = 0.0
+    """How long a rider accelerating now is taken to go on accelerating in the time to act, s (>= 0;
+    0: he holds his speed from now; a deceleration always counts)."""
+    limits: tuple[str, ...] = ("lane_left", "lane_right", "gg")
+    """The soft limits whose violation makes a plan danger, of ``speed``, ``lane_left``,
+    ``lane_right``, ``gg`` (``planning.ocp.SLACK_NAMES``)."""
+    violation_tol: float = 1e-3
+    """Excess over a limit above which it counts as broken (m/s, m, or g-g usage)."""
+    policy: WarningPolicy = field(default_factory=WarningPolicy)
+    """How the plans' levels become the shown warning: confirm, clear, refractory, minimum speed."""
+
+    def __post_init__(self) -> None:
+        for name, ok, want in (
+            ("brake_floor_mps2", self.brake_floor_mps2 >= 0, ">= 0 m/s²"),
+            ("brake_window_s", self.brake_window_s > 0, "> 0 s"),
+            ("act_within_s", self.act_within_s > 0, "> 0 s (inf: always warn)"),
+            ("act_accel_for_s", self.act_accel_for_s >= 0, ">= 0 s"),
+            ("violation_tol", self.violation_tol >= 0, ">= 0"),
+        ):
+            if not ok:  # also refuses NaN
+                raise InputError(f"warning.{name} must be {want}, not {getattr(self, name)!r}")
+        unknown = sorted(set(self.limits) - set(SLACK_NAMES))
+        if unknown:
+            raise InputError(
+                f"warning.limits: unknown limit(s) {', '.join(unknown)}; known: {', '.join(SLACK_NAMES)}"
+            )
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any] | None, base: WarningConfig | None = None) -> WarningConfig:
+        """From a flat mapping (``ride.toml``'s ``[warning]``, the command line), over ``base``:
+        ``caution_mps3``, ``danger_mps3``, ``limits`` (a list of names), the policy's fields
+        (``confirm_s``, ``clear_after_s``, ``refractory_s``, ``min_speed_kmh``), and this class's
+        numeric fields; ``act_within_s = 0`` means always.
+
+        >>> WarningConfig.from_dict({"danger_mps3": -0.8, "min_speed_kmh": 30}).thresholds.danger_mps3
+        -0.8
+        """
+        base = base or cls()
+        if not data:
+            return base
+        if not isinstance(data, dict):
+            raise InputError(f"warning must be a table of named fields, got {type(data).__name__}")
+        own = {f.name for f in fields(cls)} - {"thresholds", "policy", "limits"}
+        policy = {f.name for f in fields(WarningPolicy)} - {"min_speed_mps"} | {"min_speed_kmh"}
+        thresholds = {f.name for f in fields(WarningThresholds)}
+        unknown = sorted(set(data) - own - policy - thresholds - {"limits"})
+        if unknown:
+            known = sorted(own | policy | thresholds | {"limits"})
+            raise InputError(f"unknown warning field(s) {', '.join(unknown)}; known: {', '.join(known)}")
+        values: dict[str, dict[str, Any]] = {"own": {}, "policy": {}, "thresholds": {}}
+        for key, value in data.items():
+            if key == "limits":
+                if not (isinstance(value, list | tuple) and all(isinstance(v, str) for v in value)):
+                    raise InputError(f"warning.limits must be a list of limit names, got {value!r}")
+                values["own"]["limits"] = tuple(value)
+                continue
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                raise InputError(f"warning.{key} must be a number, got {value!r}")
+            v = float(value)
+            if key == "act_within_s" and v == 0:
+                v = math.inf
+            if key == "min_speed_kmh":
+                values["policy"]["min_speed_mps"] = v / 3.6
+            else:
+                values["own" if key in own else "policy" if key in policy else "thresholds"][key] = v
+        return replace(
+            base,
+            **values["own"],
+            thresholds=replace(base.thresholds, **values["thresholds"]),
+            policy=replace(base.policy, **values["policy"]),
+        )
+
+
+@dataclass(frozen=True)
+class PlanFacts:
+    """What the rule reads of one plan: plain numbers, so that a benchmark can log them and decide
+    again for another configuration (``min_accel_mps2`` and ``time_to_overspeed_s`` depend on the
+    configuration's ``brake_window_s`` and ``act_accel_for_s``)."""
+
+    status: SolveStatus
+    jerk_now_mps3: float
+    """j_x*(0), m/s³."""
+    violation: dict[str, float]
+    """Largest excess over each soft limit along the plan (``PlanSolution.violations``)."""
+    min_accel_mps2: float
+    """The plan's lowest acceleration within the brake window ahead, m/s²."""
+    time_to_overspeed_s: float
+    """The time to act (:func:`~curveguard.warning.kinematics.time_to_overspeed_s`), s."""
+
+
+def plan_facts(sol: PlanSolution, config: WarningConfig) -> PlanFacts:
+    """The facts of a plan, all from the plan itself: its start state's speed u and acceleration
+    u̇ = a_x − g·grade(0) (DESIGN §3, a_x the forward specific force), its road and trajectory."""
+    problem = sol.problem
+    road, speed = problem.road, problem.state.speed
+    u_dot = problem.state.accel - GRAVITY_MPS2 * float(road.grade[0])
+    ahead = sol.s_m - sol.s_m[0] <= max(speed, 1.0) * config.brake_window_s
+    t_over = time_to_overspeed_s(
+        road.s_m, road.curvature, speed, u_dot, problem.vehicle.ay_max, config.act_accel_for_s
+    )
+    return PlanFacts(
+        status=SolveStatus(sol.status),
+        jerk_now_mps3=float(sol.jerk_now_mps3),
+        violation=dict(sol.violations),
+        min_accel_mps2=float(np.min(sol.state("accel")[ahead])),
+        time_to_overspeed_s=float(t_over),
+    )
+
+
+def plan_level(facts: PlanFacts, config: WarningConfig) -> Level | None:
+    """The level of one plan by the rule of the module docstring; ``None`` where it was not judged.
+
+    >>> f = PlanFacts(SolveStatus.OPTIMAL, -0.8, {"gg": 0.0}, -2.0, 4.0)
+    >>> c = WarningConfig()
+    >>> plan_level(f, c), plan_level(replace(f, time_to_overspeed_s=9.0), c)
+    (<Level.DANGER: 'danger'>, <Level.CAUTION: 'caution'>)
+    >>> plan_level(replace(f, min_accel_mps2=0.3), c), plan_level(replace(f, status="iteration limit"), c)
+    (<Level.SAFE: 'safe'>, None)
+    >>> plan_level(replace(f, jerk_now_mps3=0.0, violation={"gg": 0.2}), c)
+    <Level.DANGER: 'danger'>
+    """
+    status = SolveStatus(facts.status)
+    if status.cut_short:
+        return None
+    if not status.solved:
+        return Level.DANGER
+    if any(facts.violation.get(k, 0.0) > config.violation_tol for k in config.limits):
+        return Level.DANGER
+    j, thr = facts.jerk_now_mps3, config.thresholds
+    if not math.isfinite(j):
+        return Level.DANGER
+    if j >= thr.caution_mps3 or not facts.min_accel_mps2 < -config.brake_floor_mps2:
+        return Level.SAFE
+    if j > thr.danger_mps3 or facts.time_to_overspeed_s > config.act_within_s:
+        return Level.CAUTION
+    return Level.DANGER
+
+
+def assess(sol: PlanSolution, config: WarningConfig) -> Level | None:
+    """:func:`plan_level` of :func:`plan_facts`: the level of a plan."""
+    return plan_level(plan_facts(sol, config), config)
+
+
+def overrides_from_text(items: list[str] | None) -> dict[str, Any]:
+    """``KEY=VALUE`` pairs from the command line as a mapping for :meth:`WarningConfig.from_dict`:
+    numbers, or for ``limits`` names joined by commas (empty: none).
+
+    >>> overrides_from_text(["danger_mps3=-0.8", "limits=lane_left,gg"])
+    {'danger_mps3': -0.8, 'limits': ['lane_left', 'gg']}
+    """
+    out: dict[str, Any] = {}
+    for item in items or []:
+        key, sep, text = item.partition("=")
+        key = key.strip()
+        if not sep or not key:
+            raise InputError(f"--warning wants KEY=VALUE (e.g. danger_mps3=-0.8), got {item!r}")
+        if key == "limits":
+            out[key] = [t.strip() for t in text.split(",") if t.strip()]
+            continue
+        try:
+            out[key] = float(text)
+        except ValueError:
+            raise InputError(f"--warning {key} wants a number, got {text!r}") from None
+    return out

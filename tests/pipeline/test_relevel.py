@@ -1,0 +1,42 @@
+"""One warning decision: the live path, a plan decided on its own (``plan``) and a replay of the
+logged frames (the benchmarks') give the same levels on the same plans, for any configuration."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from curveguard.params import WarningThresholds
+from curveguard.pipeline.relevel import log_frames, relevel
+from curveguard.pipeline.stream import HELD, StreamOptions
+from curveguard.sim.ride import SimRoad
+from curveguard.sim.rider import RiderStyle
+from curveguard.warning import UNKNOWN, WarningConfig, WarningPolicy, assess
+from tests.pipeline.test_stream import _frames, road  # noqa: F401  (the fixture)
+
+STYLE = RiderStyle(danger_share=1.0, overspeed=(1.3, 1.3))
+OTHER = WarningConfig(
+    thresholds=WarningThresholds(caution_mps3=-0.3, danger_mps3=-1.2),
+    brake_floor_mps2=1.0,
+    act_within_s=3.0,
+    policy=WarningPolicy(confirm_s=0.6, clear_after_s=1.0, refractory_s=5.0),
+)
+
+
+def test_a_replay_gives_what_a_run_under_that_configuration_shows(road: SimRoad) -> None:  # noqa: F811
+    times = np.arange(0.0, 24.0, 0.1)
+    default = WarningConfig()
+    _, run_default = _frames(road, STYLE, times, StreamOptions(warning=default))
+    _, run_other = _frames(road, STYLE, times, StreamOptions(warning=OTHER))
+    shown_default = [r.level for r in run_default]
+    shown_other = [r.level for r in run_other]
+    assert shown_default != shown_other  # the two configurations do warn differently here
+    assert "danger" in shown_default
+    log = log_frames(run_default, default)
+    assert relevel(log, default).tolist() == shown_default
+    assert relevel(log, OTHER).tolist() == shown_other  # the plans do not depend on the warning
+    # each planned frame's raw level is the rule's on its plan alone, as `curveguard plan` decides it
+    planned = [r for r in run_other if r.plan is not None and r.status != HELD]
+    assert len(planned) > 50
+    for r in planned:
+        level = assess(r.plan, OTHER)
+        assert (UNKNOWN if level is None else str(level)) == r.raw_level

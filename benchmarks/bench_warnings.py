@@ -36,7 +36,8 @@ import numpy as np
 
 from _common import RESULTS, machine, write_result
 from curveguard._io import atomic_path
-from curveguard.params import CostWeights
+from curveguard.params import CostWeights, Vehicle
+from curveguard.pipeline.measure import measure_ride, read_truth, summarise
 from curveguard.pipeline.quality import false_onsets, read_curves, warning_quality
 from curveguard.pipeline.relevel import log_frames
 from curveguard.pipeline.relevel import relevel as replay
@@ -362,14 +363,14 @@ def relevel(
 
 def one_ride(
     job: tuple[str, int, float, str, Variant],
-) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray], dict[str, np.ndarray]]:
     name, seed, seconds, perception, variant = job
     run = oracle_results if perception == "oracle" else model_results
     with tempfile.TemporaryDirectory() as tmp:
         opts = ride_options(seconds, variant, video=perception == "models")
         map_path, dem = write_benchmark_ride(tmp, name, seed, opts)
         results = run(Path(tmp), map_path, dem, seconds, variant)
-        return features(results, variant.warning_config()), read_curves(tmp)
+        return features(results, variant.warning_config()), read_curves(tmp), read_truth(tmp)
 
 
 CAUSES = (
@@ -505,8 +506,13 @@ def main() -> None:
         ]
         with ProcessPoolExecutor(max_workers=args.jobs) as pool:
             done = list(pool.map(one_ride, jobs))
-        recs, curves = [d[0] for d in done], [d[1] for d in done]
+        recs, curves, truths = [d[0] for d in done], [d[1] for d in done], [d[2] for d in done]
         shown = score(recs, curves, [r["level"] for r in recs])
+        measure = summarise([
+            measure_ride(r["time"], r["level"], tr, c, Vehicle().ay_max)
+            for r, c, tr in zip(recs, curves, truths, strict=True)
+        ])  # fmt: skip
+        print(f"{name:10s} measure (DESIGN §8): {measure}", flush=True)
         print(f"{name:10s} as shown: {shown}", flush=True)
         rows: list[dict] = []
         agree, causes = None, None
@@ -541,6 +547,7 @@ def main() -> None:
             print(f"{name:10s} false dangers by cause: {causes}")
         result["sets"][name] = {  # type: ignore[index]
             "shown": shown,
+            "measure": measure,
             "false_causes": causes,
             "relevel_agreement": agree,
             "rows": rows,

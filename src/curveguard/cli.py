@@ -125,13 +125,17 @@ def demo(
         "out/demo"
     ),
     seconds: Annotated[float, typer.Option(help="Length of the simulated ride, s.")] = 60.0,
+    warning: Annotated[list[str] | None, typer.Option("--warning", help=_WARNING_HELP)] = None,
 ) -> None:
     """The main job on the embedded default: a simulated ride on the bundled Écrins mountain road,
     analysed end to end (video, LNet/RNet, map matching, road profile, planning, warnings)."""
     from curveguard.pipeline.demo import run_demo
+    from curveguard.warning.rule import WarningConfig, overrides_from_text
 
-    result = run_demo(out_dir, seconds=seconds)
-    q = result["quality"]
+    given = overrides_from_text(warning)
+    WarningConfig.from_dict(given)  # bad settings fail here, before any work
+    result = run_demo(out_dir, seconds=seconds, warning=given)
+    q, m = result["quality"], result["measure"]
     analysis = result["analysis"]
     table = Table(
         title="curveguard demo: a simulated ride on the Écrins mountain road (IGN)", show_header=False
@@ -147,10 +151,18 @@ def demo(
     )
     table.add_row(
         "dangerous approaches (truth)",
-        f"{q.dangerous}, warned ≥ 3 s ahead: {q.warned}, at all: {q.warned_any}",
+        f"{m['warnable_dangerous']} warnable ({m['unwarnable_dangerous']} too early to warn); "
+        f"danger in time, while braking at 2 m/s² after 1.5 s still mends them: {m['in_time']}; "
+        f"late: {m['late']}; missed: {m['missed']}",
     )
-    table.add_row("median lead time", f"{q.median_lead_s:.1f} s")
-    table.add_row("false dangers", f"{q.false_dangers} over {q.safe_km:.2f} km of safe riding")
+    lead = m["lead_s_p5_median_p95"]
+    table.add_row("median lead before the point of no return", f"{lead[1]:.1f} s" if lead else "–")
+    table.add_row(
+        "nuisance dangers",
+        f"{m['nuisance']} over {m['clear_km']:.2f} km away from every dangerous or grey approach; "
+        f"clearly safe approaches warned: {m['safe_warned']} of {m['clearly_safe_approaches']}",
+    )
+    table.add_row("earlier measure", f"warned ≥ 3 s before entry: {q.warned} of {q.dangerous}")
     table.add_row("time per stage", ", ".join(f"{k} {v:.1f} s" for k, v in analysis.timings_s.items()))
     out.print(table)
     report, ride = escape(str(result["paths"]["report"])), escape(str(result["ride"]))

@@ -190,6 +190,10 @@ def analyze_cmd(
     out_dir = out_dir or ride_dir / "analysis"
     if not 1.0 <= plan_hz <= 10.0:
         raise InputError(f"--plan-hz must lie in 1 … 10, not {plan_hz:g}")
+    if act_within_s is not None and not act_within_s >= 0:
+        raise InputError(f"--act-within-s must be >= 0 s (0: always), not {act_within_s:g}")
+    if refractory_s is not None and not refractory_s >= 0:
+        raise InputError(f"--refractory-s must be >= 0 s (0: off), not {refractory_s:g}")
     given = overrides_from_text(warning)
     for key, value in (("refractory_s", refractory_s), ("act_within_s", act_within_s)):
         if value is not None:

@@ -43,11 +43,19 @@ def choose_seed(opts: Any) -> int:
 
 
 def run_demo(
-    out_dir: str | Path, seconds: float = 60.0, width_px: int = 480, height_px: int = 270, fps: float = 15.0
+    out_dir: str | Path,
+    seconds: float = 60.0,
+    width_px: int = 480,
+    height_px: int = 270,
+    fps: float = 15.0,
+    warning: dict[str, Any] | None = None,
 ) -> dict[str, Any]:
-    """Simulate, analyse, report; returns paths and the warning quality against the truth."""
-    from curveguard.params import Camera
-    from curveguard.pipeline.analyze import analyze_ride
+    """Simulate, analyse, report; returns paths and the warning quality against the truth: the
+    measure of DESIGN §8 (``measure``, :mod:`curveguard.pipeline.measure`) and the earlier
+    "≥ 3 s before entry" one (``quality``). ``warning``: warning settings over the defaults."""
+    from curveguard.params import Camera, Vehicle
+    from curveguard.pipeline.analyze import AnalyzeOptions, analyze_ride
+    from curveguard.pipeline.measure import measure_ride, read_truth, summarise
     from curveguard.pipeline.output import write_outputs
     from curveguard.pipeline.quality import read_curves, warning_quality
     from curveguard.sim.ride import RideOptions, write_ride
@@ -67,12 +75,16 @@ def run_demo(
     roads, dem = bundled_road()
     write_ride(ride_dir, opts, seed, map_path=roads, dem_path=dem)
     t0 = time.perf_counter()
-    analysis = analyze_ride(ride_dir, roads, dem, overlay_path=analysis_dir / "overlay.mp4")
+    options = AnalyzeOptions(warning=dict(warning or {}))
+    analysis = analyze_ride(ride_dir, roads, dem, options=options, overlay_path=analysis_dir / "overlay.mp4")
     paths = write_outputs(analysis, analysis_dir)
     wall = time.perf_counter() - t0
     tl = analysis.timeline()
-    quality = warning_quality(tl["time"], tl["level"], tl["speed"], read_curves(ride_dir))
+    curves = read_curves(ride_dir)
+    quality = warning_quality(tl["time"], tl["level"], tl["speed"], curves)
+    ay = Vehicle().ay_max
+    measure = summarise([measure_ride(tl["time"], tl["level"], read_truth(ride_dir), curves, ay)])
     return {
-        "seed": seed, "ride": ride_dir, "paths": paths, "quality": quality, "analysis": analysis,
-        "analysis_wall_s": wall,
+        "seed": seed, "ride": ride_dir, "paths": paths, "quality": quality, "measure": measure,
+        "analysis": analysis, "analysis_wall_s": wall,
     }  # fmt: skip

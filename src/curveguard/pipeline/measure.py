@@ -1,0 +1,266 @@
+"""The warning measure of DESIGN §8: does the warning come while the rider can still mend the
+approach with ordinary braking, and how often does it cry wolf? Computed from a simulated ride's
+truth (``truth.parquet``: time, s, speed, accel, curvature per sample; ``curves.parquet``: each
+curve's stations, entry and exit times and peak g-g usage as ridden) and the shown levels.
+
+Definitions (times in s on the ride's clock, D a deceleration in m/s²):
+
+- An approach is the span from ``APPROACH_S`` (20 s) before a curve's entry to its exit. It is
+  **dangerous** when its peak g-g usage as ridden exceeds 1, **clearly safe** below 0.8, **grey**
+  between (counted neither way).
+- **t_PNR(D)**, the point of no return for braking at D: the latest truth sample t, from entry − 20 s
+  on, such that braking from t — the acceleration going linearly from its value at t to −D within
+  ``RAMP_S`` (0.5 s; kept where already below −D), then −D — keeps the speed at or below the grip
+  speed √(a_y,max/|κ(s)|) at every station of the curve ahead of s(t). The exit time where that
+  holds up to the exit (the danger lay inside the curve, not in the approach speed); −inf where it
+  fails from the first sample of the approach on.
+- **Warnable**: t_PNR(2) − 1.5 s lies at least 5 s after the frames begin.
+- **In time**: danger shown at some frame in [entry − 20 s, t_PNR(2) − 1.5 s]; its **lead** is
+  t_PNR(2) − the first danger frame of the approach. **Floor**: danger shown before
+  t_PNR(4) − 1.0 s. **Late**: danger first shown after t_PNR(2) − 1.5 s, by the exit. **Missed**:
+  no danger shown from entry − 20 s to the exit.
+- **Nuisance**: danger onsets outside every dangerous and grey approach, per 100 km and per hour of
+  the riding outside them. **Safe approaches warned**: clearly safe approaches with a danger onset
+  in them. **Precision**: the share of danger onsets inside a dangerous approach.
+
+Shares come with their Wilson 95 % interval (:func:`wilson_interval`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+APPROACH_S = 20.0
+RAMP_S = 0.5
+REACTION_S = 1.5
+FLOOR_MARGIN_S = 1.0
+SETTLE_S = 5.0
+DANGER_USAGE, SAFE_USAGE = 1.0, 0.8
+
+
+def wilson_interval(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
+    """The Wilson score interval of a share k/n (95 % for z = 1.96); (nan, nan) for n = 0.
+
+    >>> [round(x, 3) for x in wilson_interval(4, 10)]
+    [0.168, 0.687]
+    >>> wilson_interval(0, 0)
+    (nan, nan)
+    """
+    if n <= 0:
+        return (math.nan, math.nan)
+    p = k / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return (max(centre - half, 0.0), min(centre + half, 1.0))
+
+
+def braked_speed(
+    s0_m: float, u0_mps: float, a0_mps2: float, decel_mps2: float, stations_m: NDArray
+) -> NDArray[np.float64]:
+    """Speed (m/s) at ``stations_m`` (≥ s0) of a rider who brakes from (s0, u0, a0): his
+    acceleration goes linearly to −D within :data:`RAMP_S` (kept where already below −D), then
+    stays −D, u(s)² = u1² − 2·D·(s − s1) after the ramp; never below 0.
+
+    Steady at 20 m/s, braking at 2 m/s²: after the ramp (0.5 s, 9.92 m, 19.5 m/s) the speed falls as
+    √(19.5² − 4·(s − 9.92)):
+
+    >>> [round(float(v), 2) for v in braked_speed(0.0, 20.0, 0.0, 2.0, np.array([0.0, 9.92, 50.0]))]
+    [20.0, 19.5, 14.83]
+    """
+    a_end = min(a0_mps2, -decel_mps2)
+    tau = np.linspace(0.0, RAMP_S, 51)
+    u = u0_mps + a0_mps2 * tau + 0.5 * (a_end - a0_mps2) * tau**2 / RAMP_S
+    s = s0_m + u0_mps * tau + 0.5 * a0_mps2 * tau**2 + (a_end - a0_mps2) * tau**3 / (6 * RAMP_S)
+    stop = np.nonzero(u <= 0.0)[0]
+    if stop.size:  # stopped within the ramp
+        k = int(stop[0])
+        return np.where(stations_m <= s[k], np.interp(stations_m, s[: k + 1], np.maximum(u[: k + 1], 0)), 0.0)
+    after = np.sqrt(np.maximum(u[-1] ** 2 + 2.0 * a_end * (stations_m - s[-1]), 0.0))
+    return np.where(stations_m <= s[-1], np.interp(stations_m, s, u), after)
+
+
+def no_return_time(
+    truth: dict[str, NDArray], start_m: float, end_m: float, entry_s: float, exit_s: float,
+    decel_mps2: float, ay_max_mps2: float,
+) -> float:  # fmt: skip
+    """t_PNR(D) of one curve (module docstring), from the truth samples (``time``, ``s``, ``speed``,
+    ``accel``, ``curvature``): the curve's stations are the truth samples inside it."""
+    t, s = truth["time"], truth["s"]
+    inside = (s >= start_m) & (s <= end_m)
+    if not inside.any():
+        return math.nan
+    st = s[inside]
+    grip = np.sqrt(ay_max_mps2 / np.maximum(np.abs(truth["curvature"][inside]), 1e-9))
+    last = -math.inf
+    for i in np.nonzero((t >= entry_s - APPROACH_S) & (t <= exit_s))[0]:
+        ahead = st >= s[i]
+        if ahead.any():
+            u = braked_speed(
+                float(s[i]), float(truth["speed"][i]), float(truth["accel"][i]), decel_mps2, st[ahead]
+            )
+            if (u > grip[ahead] + 1e-9).any():
+                return last
+        last = float(t[i])
+    return float(exit_s)
+
+
+def onsets(time_s: NDArray, levels: NDArray, level: str = "danger") -> NDArray[np.float64]:
+    """Times at which the shown level becomes ``level`` (from any other)."""
+    on = np.asarray(levels) == level
+    rise = on & ~np.concatenate([[False], on[:-1]])
+    return np.asarray(time_s)[rise]
+
+
+@dataclass(frozen=True)
+class ApproachScore:
+    """One dangerous approach scored."""
+
+    curve: int
+    entry_s: float
+    t_pnr2_s: float
+    t_pnr4_s: float
+    warnable: bool
+    first_danger_s: float
+    """First danger frame from entry − 20 s to the exit (NaN: none)."""
+
+    @property
+    def in_time(self) -> bool:
+        return self.first_danger_s <= self.t_pnr2_s - REACTION_S
+
+    @property
+    def floor(self) -> bool:
+        return self.first_danger_s < self.t_pnr4_s - FLOOR_MARGIN_S
+
+    @property
+    def missed(self) -> bool:
+        return math.isnan(self.first_danger_s)
+
+    @property
+    def lead_s(self) -> float:
+        return self.t_pnr2_s - self.first_danger_s
+
+
+@dataclass(frozen=True)
+class RideMeasure:
+    """The measure of one ride; add rides with :func:`combine`."""
+
+    approaches: tuple[ApproachScore, ...]
+    safe_approaches: int
+    safe_warned: int
+    grey: int
+    nuisance: int
+    onsets: int
+    onsets_in_danger: int
+    caution_onsets: int
+    clear_km: float
+    """Riding outside every dangerous and grey approach, km."""
+    clear_h: float
+    warned_3s: int = 0
+    """Dangerous approaches with danger shown ≥ 3 s before entry (the earlier measure)."""
+    unscored: tuple[int, ...] = field(default=())
+    """Dangerous approaches whose point of no return comes too early to be warnable."""
+
+
+def measure_ride(
+    time_s: NDArray, levels: NDArray, truth: dict[str, NDArray], curves: dict[str, NDArray],
+    ay_max_mps2: float,
+) -> RideMeasure:  # fmt: skip
+    """The measure of one ride's shown ``levels`` at frame times ``time_s`` (module docstring)."""
+    time_s, levels = np.asarray(time_s, float), np.asarray(levels)
+    t0, t_end = float(time_s[0]), float(time_s[-1])
+    danger = levels == "danger"
+    on = onsets(time_s, levels)
+    usage = np.asarray(curves["peak_grip"], float)
+    entries, exits = np.asarray(curves["entry_time"], float), np.asarray(curves["exit_time"], float)
+    covered = exits <= t_end
+    scored: list[ApproachScore] = []
+    unwarnable: list[ApproachScore] = []
+    warned_3s = 0
+    for k in np.nonzero(covered & (usage > DANGER_USAGE))[0]:
+        args = (float(curves["start_s"][k]), float(curves["end_s"][k]), float(entries[k]), float(exits[k]))
+        t2 = no_return_time(truth, *args, 2.0, ay_max_mps2)
+        t4 = no_return_time(truth, *args, 4.0, ay_max_mps2)
+        window = (time_s >= entries[k] - APPROACH_S) & (time_s <= exits[k]) & danger
+        first = float(time_s[window][0]) if window.any() else math.nan
+        warned_3s += bool(((time_s <= entries[k] - 3.0) & window).any())
+        score = ApproachScore(
+            int(curves["curve"][k]), float(entries[k]), t2, t4, t2 - REACTION_S >= t0 + SETTLE_S, first
+        )
+        (scored if score.warnable else unwarnable).append(score)
+    spans = [(entries[k] - APPROACH_S, exits[k]) for k in np.nonzero(covered & (usage >= SAFE_USAGE))[0]]
+    dangerous_spans = [
+        (entries[k] - APPROACH_S, exits[k]) for k in np.nonzero(covered & (usage > DANGER_USAGE))[0]
+    ]
+    outside = ~_within(on, spans)
+    safe = np.nonzero(covered & (usage < SAFE_USAGE))[0]
+    safe_warned = sum(bool(((on >= entries[k] - APPROACH_S) & (on <= exits[k])).any()) for k in safe)
+    tt = np.asarray(truth["time"], float)
+    keep = (tt >= t0) & (tt <= t_end)
+    step = np.diff(np.asarray(truth["s"], float)[keep], prepend=np.nan)
+    dt = np.diff(tt[keep], prepend=np.nan)
+    clear = ~_within(tt[keep], spans)
+    return RideMeasure(
+        approaches=tuple(scored), safe_approaches=int(safe.size), safe_warned=int(safe_warned),
+        grey=int((covered & (usage >= SAFE_USAGE) & (usage <= DANGER_USAGE)).sum()),
+        nuisance=int(outside.sum()), onsets=int(on.size),
+        onsets_in_danger=int(_within(on, dangerous_spans).sum()),
+        caution_onsets=int(onsets(time_s, levels, "caution").size),
+        clear_km=float(np.nansum(step[clear])) / 1000.0, clear_h=float(np.nansum(dt[clear])) / 3600.0,
+        warned_3s=warned_3s, unscored=tuple(a.curve for a in unwarnable),
+    )  # fmt: skip
+
+
+def _within(times: NDArray, spans: list[tuple[float, float]]) -> NDArray[np.bool_]:
+    out = np.zeros(np.asarray(times).size, bool)
+    for lo, hi in spans:
+        out |= (times >= lo) & (times <= hi)
+    return out
+
+
+def summarise(rides: list[RideMeasure]) -> dict[str, float | int | list[float] | None]:
+    """The figures of DESIGN §8 over rides: counts, shares with Wilson 95 % intervals, rates, and
+    the lead time t_PNR(2) − first danger (p5, median, p95) of the approaches warned."""
+    app = [a for r in rides for a in r.approaches]
+    n = len(app)
+    out: dict[str, float | int | list[float] | None] = {"warnable_dangerous": n}
+    out["unwarnable_dangerous"] = sum(len(r.unscored) for r in rides)
+    for name, k in (
+        ("in_time", sum(a.in_time for a in app)), ("floor", sum(a.floor for a in app)),
+        ("late", sum(not a.in_time and not a.missed for a in app)), ("missed", sum(a.missed for a in app)),
+        ("warned_3s_before_entry", sum(r.warned_3s for r in rides)),
+    ):  # fmt: skip
+        out[name] = k
+        out[f"{name}_share"] = k / n if n else None
+        out[f"{name}_ci95"] = list(wilson_interval(k, n)) if n else None
+    safe, safe_warned = sum(r.safe_approaches for r in rides), sum(r.safe_warned for r in rides)
+    km, hours = sum(r.clear_km for r in rides), sum(r.clear_h for r in rides)
+    nuisance, total = sum(r.nuisance for r in rides), sum(r.onsets for r in rides)
+    in_danger = sum(r.onsets_in_danger for r in rides)
+    leads = np.array([a.lead_s for a in app if not a.missed])
+    out.update({
+        "clearly_safe_approaches": safe, "safe_warned": safe_warned,
+        "safe_warned_share": safe_warned / safe if safe else None,
+        "safe_warned_ci95": list(wilson_interval(safe_warned, safe)) if safe else None,
+        "grey_approaches": sum(r.grey for r in rides), "clear_km": km, "clear_h": hours,
+        "nuisance": nuisance, "nuisance_per_100km": 100 * nuisance / km if km else None,
+        "nuisance_per_h": nuisance / hours if hours else None,
+        "danger_onsets": total, "danger_precision": in_danger / total if total else None,
+        "caution_per_100km": 100 * sum(r.caution_onsets for r in rides) / km if km else None,
+        "lead_s_p5_median_p95": [float(x) for x in np.percentile(leads, [5, 50, 95])] if leads.size else None,
+    })  # fmt: skip
+    return out
+
+
+def read_truth(ride_dir: str | Path) -> dict[str, NDArray]:
+    """The columns of a simulated ride's ``truth.parquet`` that the measure reads."""
+    import pyarrow.parquet as pq
+
+    table = pq.read_table(
+        Path(ride_dir) / "truth.parquet", columns=["time", "s", "speed", "accel", "curvature"]
+    )
+    return {k: np.asarray(v, float) for k, v in table.to_pydict().items()}

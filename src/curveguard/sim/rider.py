@@ -94,6 +94,20 @@ class RiderStyle:
             raise InputError(f"RiderStyle.accel_change_s is in [0, 2] s, not {self.accel_change_s}")
 
 
+RIDER_PROFILES: dict[str, RiderStyle] = {
+    "calm": RiderStyle(lateral_mps2=2.5, brake_mps2=1.5, accel_mps2=1.0, limit_factor=0.95),
+    "sporty": RiderStyle(
+        lateral_mps2=4.5, brake_mps2=3.0, hard_brake_mps2=7.0, accel_mps2=2.5, limit_factor=1.1
+    ),
+    "novice": RiderStyle(
+        lateral_mps2=2.0, brake_mps2=1.2, hard_brake_mps2=5.0, accel_mps2=1.0, limit_factor=0.9, drift_m=0.4
+    ),
+}
+"""Rider profiles of the warning benchmark: the comfortable lateral acceleration, braking and
+acceleration differ (a calm rider, a sporty one who corners and brakes harder and rides over the
+limit, a novice who does everything gently and keeps his line less well)."""
+
+
 @dataclass(frozen=True, eq=False)
 class Curve:
     start_m: float

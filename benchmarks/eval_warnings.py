@@ -1,0 +1,255 @@
+"""The warning evaluation of DESIGN §8, over road families and rider profiles, as tasks on Dask.
+
+Each ride is a task: simulated (``sim.ride``; 40 % of the curves that slow the rider approached too
+fast), map-matched, profiled and fed through the live path at 10 Hz with oracle perception (the
+ride's true lane offset and roll: ``bench_warnings.oracle_results``), then stored as a folder of
+Parquet files — the frames as the warning decision read them (``pipeline.relevel.log_frames``), the
+truth the measure needs, the curves — written under a temporary name and renamed into place, so an
+interrupted run resumes where it stopped and every metric (and another warning configuration, by
+``pipeline.relevel.relevel``) is recomputed from the files without planning again. A ride that fails
+is reported in one line and the rest go on.
+
+Road families: ``procedural`` (country roads), ``ecrins`` (hairpin stacks of the bundled IGN layer
+over its DEM), ``monaco`` (the town streets of ``tests/data/monaco.osm.pbf``, flat). Rider profiles:
+``sim.rider.RIDER_PROFILES``. Seeds: ``--split tuning`` rides 0, 1, …; ``--split test`` rides
+10000, 10001, … of each (family, profile): parameters are chosen on tuning rides only.
+
+    python benchmarks/eval_warnings.py --split tuning [--rides 4] [--seconds 120]
+        [--families procedural,ecrins,monaco] [--profiles calm,sporty,novice]
+        [--workers 2 | --scheduler ADDRESS] [--out warning_eval] [--speedup SECONDS]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import sys
+import tempfile
+import time
+import traceback
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+
+from _common import RESULTS, machine, write_result  # noqa: E402
+
+FAMILIES = ("procedural", "ecrins", "monaco")
+MONACO = HERE.parent / "tests" / "data" / "monaco.osm.pbf"
+TAIL_S = 15.0
+SPLIT_SEED = {"tuning": 0, "test": 10_000}
+SIM_SEED = {"procedural": 200, "ecrins": 100, "monaco": 300}
+
+
+def ride_name(family: str, profile: str, k: int) -> str:
+    return f"{family}-{profile}-{k:05d}"
+
+
+def simulate(out: Path, family: str, profile: str, seed: int, seconds: float) -> tuple[Path, Path | None]:
+    """Ride ``seed`` of a family and profile into ``out``; the map and DEM to analyse it with."""
+    from curveguard.pipeline.demo import bundled_road
+    from curveguard.sim.ride import RideOptions, write_ride
+    from curveguard.sim.rider import RIDER_PROFILES
+
+    rider = replace(RIDER_PROFILES[profile], danger_share=0.4)
+    opts = RideOptions(seconds=seconds + TAIL_S, video=False, rider=rider)
+    sim_seed = SIM_SEED[family] + seed
+    if family == "ecrins":
+        roads, dem = bundled_road()
+        write_ride(out, opts, sim_seed, map_path=roads, dem_path=dem, progress=False)
+        return roads, dem
+    if family == "monaco":
+        write_ride(out, opts, sim_seed, map_path=MONACO, progress=False)
+        return MONACO, None
+    write_ride(out, opts, sim_seed, progress=False)
+    return out / "map.osm", None
+
+
+def run_ride(family: str, profile: str, split: str, k: int, seconds: float, root: str) -> dict[str, Any]:
+    """One task: the ride's folder of results under ``root`` (kept if it is already there)."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    from bench_warnings import Variant, oracle_results
+    from curveguard.pipeline.measure import read_truth
+    from curveguard.pipeline.quality import read_curves
+    from curveguard.pipeline.relevel import log_frames
+
+    name = ride_name(family, profile, k)
+    final = Path(root) / name
+    if final.is_dir():
+        return {"ride": name, "status": "kept"}
+    t0 = time.process_time()
+    try:
+        with tempfile.TemporaryDirectory() as tmp:
+            ride = Path(tmp) / "ride"
+            map_path, dem = simulate(ride, family, profile, SPLIT_SEED[split] + k, seconds)
+            variant = Variant()
+            results = oracle_results(ride, map_path, dem, seconds, variant)
+            part = Path(root) / f".{name}.part"
+            shutil.rmtree(part, ignore_errors=True)
+            part.mkdir(parents=True)
+            log = log_frames(results, variant.warning_config())
+            for fname, table in (("frames", log), ("truth", read_truth(ride)), ("curves", read_curves(ride))):
+                pq.write_table(
+                    pa.table({key: np.asarray(v) for key, v in table.items()}), part / f"{fname}.parquet"
+                )
+            os.replace(part, final)
+    except Exception as exc:  # a failed ride is reported, the rest go on
+        last = traceback.format_exception_only(type(exc), exc)[-1].strip()
+        return {"ride": name, "status": "failed", "error": last}
+    return {"ride": name, "status": "done", "cpu_s": time.process_time() - t0}
+
+
+def read_ride(folder: Path) -> dict[str, dict[str, np.ndarray]]:
+    import pyarrow.parquet as pq
+
+    return {
+        part: {k: np.asarray(v) for k, v in pq.read_table(folder / f"{part}.parquet").to_pydict().items()}
+        for part in ("frames", "truth", "curves")
+    }
+
+
+def run_all(jobs: list[tuple], workers: int, scheduler: str | None, progress: bool = True) -> list[dict]:
+    """The tasks on Dask distributed: a ``LocalCluster`` of ``workers`` single-threaded processes, or
+    the cluster at ``scheduler``; progress as they finish."""
+    from dask.distributed import Client, LocalCluster, as_completed
+    from rich.progress import Progress
+
+    cluster = None if scheduler else LocalCluster(n_workers=workers, threads_per_worker=1, processes=True)
+    with Client(scheduler or cluster) as client:
+        client.run(lambda: sys.path.insert(0, str(HERE)) if str(HERE) not in sys.path else None)
+        futures = [client.submit(run_ride, *job, pure=False) for job in jobs]
+        out = []
+        with Progress(disable=not progress, transient=True) as bar:
+            task = bar.add_task("rides", total=len(futures))
+            for fut in as_completed(futures):
+                row = fut.result()
+                if row["status"] == "failed":
+                    print(f"failed: {row['ride']}: {row['error']}", flush=True)
+                out.append(row)
+                bar.advance(task)
+    if cluster is not None:
+        cluster.close()
+    return out
+
+
+def summary(root: Path, names: list[str], config: Any) -> dict[str, Any]:
+    """The measure per (family, profile), per family and over all, from the stored rides, with the
+    shown levels replayed under ``config`` (the runs' own: the levels as shown)."""
+    from curveguard.params import Vehicle
+    from curveguard.pipeline.measure import measure_ride, summarise
+    from curveguard.pipeline.relevel import relevel
+
+    by_cell: dict[tuple[str, str], list] = {}
+    km_total, seconds_total = 0.0, 0.0
+    for name in names:
+        folder = root / name
+        if not folder.is_dir():
+            continue
+        family, profile, _ = name.split("-")
+        r = read_ride(folder)
+        levels = relevel(r["frames"], config)
+        m = measure_ride(r["frames"]["time"], levels, r["truth"], r["curves"], Vehicle().ay_max)
+        by_cell.setdefault((family, profile), []).append(m)
+        t = r["truth"]
+        keep = t["time"] <= r["frames"]["time"][-1]
+        km_total += float(np.ptp(t["s"][keep])) / 1000
+        seconds_total += float(r["frames"]["time"][-1] - r["frames"]["time"][0])
+    out: dict[str, Any] = {
+        "rides": sum(len(v) for v in by_cell.values()),
+        "km": km_total,
+        "hours": seconds_total / 3600,
+    }
+    out["cells"] = {f"{f}/{p}": {"rides": len(v), **summarise(v)} for (f, p), v in sorted(by_cell.items())}
+    for family in sorted({f for f, _ in by_cell}):
+        rides = [m for (f, _), v in by_cell.items() if f == family for m in v]
+        out["cells"][f"{family}/all"] = {"rides": len(rides), **summarise(rides)}
+    out["all"] = summarise([m for v in by_cell.values() for m in v])
+    return out
+
+
+def speedup(seconds: float, rides: int) -> dict[str, float]:
+    """Wall time of the same rides on 1 and on 2 workers (fresh folders each), s, and their ratio."""
+    jobs = [("procedural", "calm", "tuning", k, seconds) for k in range(rides)]
+    wall = {}
+    for workers in (1, 2):
+        with tempfile.TemporaryDirectory() as tmp:
+            t0 = time.perf_counter()
+            run_all([(*j, tmp) for j in jobs], workers, None, progress=False)
+            wall[workers] = time.perf_counter() - t0
+    return {
+        "rides": rides,
+        "seconds": seconds,
+        "wall_1_s": wall[1],
+        "wall_2_s": wall[2],
+        "speedup": wall[1] / wall[2],
+    }
+
+
+def main() -> None:
+    from curveguard.sim.rider import RIDER_PROFILES
+    from curveguard.warning import WarningConfig
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--split", choices=tuple(SPLIT_SEED), required=True)
+    ap.add_argument("--rides", type=int, default=4, help="Rides per family and profile.")
+    ap.add_argument("--seconds", type=float, default=120.0, help="Analysed seconds per ride.")
+    ap.add_argument("--families", default=",".join(FAMILIES))
+    ap.add_argument("--profiles", default=",".join(RIDER_PROFILES))
+    ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    ap.add_argument("--scheduler", default=None, help="A Dask scheduler's address (default: a LocalCluster).")
+    ap.add_argument("--out", default="warning_eval", help="Name of the ride store and the result.")
+    ap.add_argument(
+        "--speedup", type=float, default=0.0, metavar="SECONDS",
+        help="Also time 4 procedural rides of this many seconds on 1 and on 2 workers (0: no).",
+    )  # fmt: skip
+    args = ap.parse_args()
+    families, profiles = args.families.split(","), args.profiles.split(",")
+    for f in families:
+        if f not in FAMILIES:
+            raise SystemExit(f"unknown family {f!r}; known: {', '.join(FAMILIES)}")
+    for p in profiles:
+        if p not in RIDER_PROFILES:
+            raise SystemExit(f"unknown profile {p!r}; known: {', '.join(RIDER_PROFILES)}")
+    root = RESULTS / args.out / f"{args.split}-{args.seconds:g}s"
+    root.mkdir(parents=True, exist_ok=True)
+    jobs = [
+        (f, p, args.split, k, args.seconds, str(root))
+        for k in range(args.rides)
+        for f in families
+        for p in profiles
+    ]
+    t0 = time.perf_counter()
+    rows = run_all(jobs, args.workers, args.scheduler)
+    wall = time.perf_counter() - t0
+    names = [ride_name(f, p, k) for f, p, _, k, _, _ in jobs]
+    result: dict[str, Any] = {
+        "machine": machine(),
+        "split": args.split,
+        "seconds": args.seconds,
+        "workers": args.workers,
+    }
+    result.update(summary(root, names, WarningConfig()))
+    done = [r for r in rows if r["status"] == "done"]
+    result["failed"] = [r for r in rows if r["status"] == "failed"]
+    result["wall_s"] = wall
+    result["cpu_s_per_km"] = sum(r["cpu_s"] for r in done) / result["km"] if done and result["km"] else None
+    if args.speedup:
+        result["speedup_1_to_2_workers"] = speedup(args.speedup, 4)
+    a = result["all"]
+    print(
+        f"{result['rides']} rides, {result['km']:.1f} km: in time {a['in_time']} of {a['warnable_dangerous']} "
+        f"{a['in_time_ci95']}, nuisance {a['nuisance_per_100km']} per 100 km, safe warned {a['safe_warned_share']}",
+        flush=True,
+    )
+    print("wrote", write_result(f"{args.out}_{args.split}", result))
+
+
+if __name__ == "__main__":
+    main()

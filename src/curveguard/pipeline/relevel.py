@@ -74,7 +74,7 @@ def relevel(
             shown.append(str(state.update(t, last, u)))
         elif str(status).startswith(NOT_PLANNED):
             last = None
-            shown.append(UNKNOWN)
+            shown.append(state.unjudged())
         else:
             facts = PlanFacts(
                 SolveStatus(status), float(log["jerk"][i]),

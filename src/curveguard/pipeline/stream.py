@@ -346,11 +346,11 @@ class RideStream:
                 PlanProblem(road, state, self.vehicle, self.weights), warm_start=warm, shift_m=shift
             )
         except StartStateError as exc:
-            # not judged: never shown as safe
+            # not judged: a warning already shown stays, nothing is shown as safe
             self._last_raw = None
             return FrameResult(
                 **common,
-                level=UNKNOWN,
+                level=self.warning.unjudged(),
                 raw_level=UNKNOWN,
                 jerk_now_mps3=math.nan,
                 status=f"{NOT_PLANNED}: {exc}",

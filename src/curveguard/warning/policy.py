@@ -21,17 +21,18 @@ class WarningPolicy:
     clear_after_s: float = 0.5
     """A level drops only after the plans have stayed below it this long, s (>= 0); it rises at once.
     The warning thus clears as soon as the rider has slowed enough, with no flicker."""
-    refractory_s: float = 0.0
+    refractory_s: float = 12.0
     """Against alarm fatigue: after a danger warning clears, a new one within this many seconds is
-    shown as caution (0: off, every danger is shown; e.g. 8 s warns only for the first of a tight
-    series of curves)."""
-    min_speed_mps: float = 20.0 / 3.6
-    """Below this speed no warning is raised, m/s (>= 0; 20 km/h). That slowly a bike stops within
-    a few metres, and in the tight junction turns taken at such speeds a 2–3 m GPS error spans the
-    whole turn, so its place on the route, and the plan, are at their least sure. On the simulated
-    Écrins rides it removes 12 of 44 false dangers (training) and 2 of 24 (check), with no warning
-    lost, and changes nothing on the country roads (``benchmarks/study_warning_rules.py``, against
-    "none below 10.8 km/h", the 3 m/s of earlier versions)."""
+    shown as caution (0: off, every danger is shown): in a tight series of curves only the first is
+    warned as danger. Chosen with ``min_speed_mps`` on the tuning rides of
+    ``benchmarks/eval_warnings.py`` (``benchmarks/tune_warnings.py``, BENCHMARKS.md "Warnings"):
+    with both, the danger onsets away from every dangerous approach fall from 205 to 94 per 100 km
+    and every warnable dangerous approach is still warned in time."""
+    min_speed_mps: float = 30.0 / 3.6
+    """Below this speed no warning is raised, m/s (>= 0; 30 km/h). That slowly a bike stops within
+    a few metres, and in the tight junction turns and town corners taken at such speeds a 2–3 m GPS
+    error spans the whole turn, so its place on the route, and the plan, are at their least sure.
+    Chosen with ``refractory_s`` (above)."""
 
     def __post_init__(self) -> None:
         for name in ("confirm_s", "clear_after_s", "refractory_s", "min_speed_mps"):

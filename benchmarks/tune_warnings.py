@@ -1,0 +1,75 @@
+"""Warning configurations compared on a stored evaluation (``eval_warnings.py``), without planning
+again: each ride's logged frames replayed under each configuration (``pipeline.relevel``) and
+scored by the measure of DESIGN §8. Choose on the tuning split; report the test split as it comes.
+
+    python benchmarks/tune_warnings.py --store warning_eval/tuning-120s [--out warning_tuning]
+        [--config 'act_within_s=8,brake_floor_mps2=0.5' ...]
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import Any
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+
+from _common import RESULTS, machine, write_result  # noqa: E402
+from eval_warnings import summary  # noqa: E402
+
+GRID = (
+    "",
+    "act_within_s=4",
+    "act_within_s=8",
+    "act_within_s=0",
+    "brake_floor_mps2=0.5",
+    "brake_floor_mps2=1.0",
+    "refractory_s=8",
+    "confirm_s=0.6",
+    "danger_mps3=-0.8",
+    "danger_mps3=-0.3",
+    "min_speed_kmh=30",
+    "act_within_s=8,danger_mps3=-0.3",
+)
+"""The configurations compared by default (over the defaults; "" is the default itself)."""
+
+
+def config_of(text: str) -> Any:
+    from curveguard.warning import WarningConfig
+    from curveguard.warning.rule import overrides_from_text
+
+    return WarningConfig.from_dict(overrides_from_text([t for t in text.split(",") if t]))
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--store", required=True, help="A ride store under benchmarks/results/.")
+    ap.add_argument("--config", action="append", help="KEY=VALUE,… over the defaults (repeatable).")
+    ap.add_argument("--out", default="warning_tuning")
+    args = ap.parse_args()
+    root = RESULTS / args.store
+    names = sorted(p.name for p in root.iterdir() if p.is_dir() and not p.name.startswith("."))
+    if not names:
+        raise SystemExit(f"no rides in {root}")
+    rows = []
+    print(
+        f"{'configuration':36s} {'in time':>14s} {'floor':>6s} {'nuisance/100 km':>16s} {'/h':>6s} {'safe warned':>12s}"
+    )
+    for text in args.config or GRID:
+        out = summary(root, names, config_of(text))
+        a = out["all"]
+        rows.append({"config": text or "default", "km": out["km"], **a, "cells": out["cells"]})
+        n = a["warnable_dangerous"]
+        print(
+            f"{text or 'default':36s} {a['in_time']:>4d} of {n:<3d} ({100 * (a['in_time_share'] or 0):3.0f} %) "
+            f"{a['floor']:>6d} {a['nuisance_per_100km'] or 0:>16.1f} {a['nuisance_per_h'] or 0:>6.1f} "
+            f"{100 * (a['safe_warned_share'] or 0):>10.1f} %",
+            flush=True,
+        )
+    print("wrote", write_result(args.out, {"machine": machine(), "store": args.store, "rows": rows}))
+
+
+if __name__ == "__main__":
+    main()

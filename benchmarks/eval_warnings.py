@@ -22,6 +22,7 @@ over its DEM), ``monaco`` (the town streets of ``tests/data/monaco.osm.pbf``, fl
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import shutil
 import sys
@@ -147,6 +148,7 @@ def summary(root: Path, names: list[str], config: Any) -> dict[str, Any]:
     from curveguard.pipeline.relevel import relevel
 
     by_cell: dict[tuple[str, str], list] = {}
+    rows: list[dict[str, Any]] = []
     km_total, seconds_total = 0.0, 0.0
     for name in names:
         folder = root / name
@@ -157,6 +159,9 @@ def summary(root: Path, names: list[str], config: Any) -> dict[str, Any]:
         levels = relevel(r["frames"], config)
         m = measure_ride(r["frames"]["time"], levels, r["truth"], r["curves"], Vehicle().ay_max)
         by_cell.setdefault((family, profile), []).append(m)
+        rows.extend(
+            {"ride": name, "family": family, "profile": profile, **_approach_row(a)} for a in m.approaches
+        )
         t = r["truth"]
         keep = t["time"] <= r["frames"]["time"][-1]
         km_total += float(np.ptp(t["s"][keep])) / 1000
@@ -171,7 +176,29 @@ def summary(root: Path, names: list[str], config: Any) -> dict[str, Any]:
         rides = [m for (f, _), v in by_cell.items() if f == family for m in v]
         out["cells"][f"{family}/all"] = {"rides": len(rides), **summarise(rides)}
     out["all"] = summarise([m for v in by_cell.values() for m in v])
+    out["approach_rows"] = rows
     return out
+
+
+def _approach_row(a: Any) -> dict[str, Any]:
+    return {
+        "curve": a.curve, "entry_s": a.entry_s, "t_pnr2_s": a.t_pnr2_s, "t_pnr4_s": a.t_pnr4_s,
+        "first_danger_s": a.first_danger_s, "in_time": a.in_time, "floor": a.floor, "missed": a.missed,
+        "lead_s": a.lead_s,
+    }  # fmt: skip
+
+
+def write_approaches(rows: list[dict[str, Any]], path: Path) -> Path:
+    """Every warnable dangerous approach scored, one row each (Parquet, written atomically)."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    from curveguard._io import atomic_path
+
+    cols = list(rows[0]) if rows else ["ride"]
+    with atomic_path(path) as tmp:
+        pq.write_table(pa.table({c: [r[c] for r in rows] for c in cols}), tmp)
+    return path
 
 
 def speedup(seconds: float, rides: int) -> dict[str, float]:
@@ -205,6 +232,7 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     ap.add_argument("--scheduler", default=None, help="A Dask scheduler's address (default: a LocalCluster).")
     ap.add_argument("--out", default="warning_eval", help="Name of the ride store and the result.")
+    ap.add_argument("--no-run", action="store_true", help="Summarise the rides already stored; run none.")
     ap.add_argument(
         "--speedup", type=float, default=0.0, metavar="SECONDS",
         help="Also time 4 procedural rides of this many seconds on 1 and on 2 workers (0: no).",
@@ -226,7 +254,7 @@ def main() -> None:
         for p in profiles
     ]
     t0 = time.perf_counter()
-    rows = run_all(jobs, args.workers, args.scheduler)
+    rows = [] if args.no_run else run_all(jobs, args.workers, args.scheduler)
     wall = time.perf_counter() - t0
     names = [ride_name(f, p, k) for f, p, _, k, _, _ in jobs]
     result: dict[str, Any] = {
@@ -236,12 +264,23 @@ def main() -> None:
         "workers": args.workers,
     }
     result.update(summary(root, names, WarningConfig()))
+    approaches = write_approaches(
+        result.pop("approach_rows"), RESULTS / f"{args.out}_{args.split}_approaches.parquet"
+    )
+    print("wrote", approaches)
     done = [r for r in rows if r["status"] == "done"]
     result["failed"] = [r for r in rows if r["status"] == "failed"]
     result["wall_s"] = wall
     result["cpu_s_per_km"] = sum(r["cpu_s"] for r in done) / result["km"] if done and result["km"] else None
     if args.speedup:
         result["speedup_1_to_2_workers"] = speedup(args.speedup, 4)
+    previous = RESULTS / f"{args.out}_{args.split}.json"
+    if args.no_run and previous.is_file():  # the run's own figures stay those of the run
+        ran = json.loads(previous.read_text())
+        for key in ("workers", "wall_s", "cpu_s_per_km", "failed", "speedup_1_to_2_workers", "ran_on"):
+            if key in ran:
+                result[key] = ran[key]
+        result["ran_on"] = ran.get("ran_on", ran["machine"])
     a = result["all"]
     print(
         f"{result['rides']} rides, {result['km']:.1f} km: in time {a['in_time']} of {a['warnable_dangerous']} "

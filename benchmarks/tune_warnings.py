@@ -19,21 +19,31 @@ sys.path.insert(0, str(HERE))
 from _common import RESULTS, machine, write_result  # noqa: E402
 from eval_warnings import summary  # noqa: E402
 
+PREVIOUS = "refractory_s=0,min_speed_kmh=20"
+"""The defaults before this comparison chose the refractory time and the minimum speed."""
 GRID = (
+    PREVIOUS,
+    *(
+        f"{PREVIOUS},{x}"
+        for x in (
+            "act_within_s=4",
+            "act_within_s=8",
+            "act_within_s=0",
+            "brake_floor_mps2=0.5",
+            "brake_floor_mps2=1.0",
+            "confirm_s=0.6",
+            "danger_mps3=-0.8",
+            "danger_mps3=-0.3",
+        )
+    ),
+    "refractory_s=8,min_speed_kmh=20",
+    "refractory_s=0,min_speed_kmh=30",
+    "refractory_s=8,min_speed_kmh=30",
     "",
-    "act_within_s=4",
-    "act_within_s=8",
-    "act_within_s=0",
-    "brake_floor_mps2=0.5",
-    "brake_floor_mps2=1.0",
-    "refractory_s=8",
-    "confirm_s=0.6",
-    "danger_mps3=-0.8",
-    "danger_mps3=-0.3",
-    "min_speed_kmh=30",
-    "act_within_s=8,danger_mps3=-0.3",
+    "refractory_s=20",
+    "min_speed_kmh=40",
 )
-"""The configurations compared by default (over the defaults; "" is the default itself)."""
+"""The configurations compared by default (over the defaults; "": the default itself)."""
 
 
 def config_of(text: str) -> Any:
@@ -59,6 +69,7 @@ def main() -> None:
     )
     for text in args.config or GRID:
         out = summary(root, names, config_of(text))
+        del out["approach_rows"]
         a = out["all"]
         rows.append({"config": text or "default", "km": out["km"], **a, "cells": out["cells"]})
         n = a["warnable_dangerous"]

@@ -265,12 +265,12 @@ def kinematics(plan: Any, speed_mps: float, accel_mps2: float) -> dict[str, floa
     """What the road ahead of a plan asks of the rider, without the optimisation, from the grip speed
     v(s) = √(a_y,max/|κ(s)|) of each station: the deceleration needed now to meet it,
     max (u0² − v²)/(2s), the time until keeping the present acceleration would exceed it
-    (:func:`~curveguard.planning.warning.time_to_overspeed_s`, the live path's time to act), and the
+    (:func:`~curveguard.warning.time_to_overspeed_s`, the live path's time to act), and the
     same time were the rider to stop accelerating now (the present acceleration where negative, else
     0: a rider who accelerates towards a curve does not go on doing so for seconds) or after 1 or 2 s
     (``t_over_a1``, ``t_over_a2``), and the time he
     may keep his acceleration (or that time with it at most 0) before he must brake at 2 or 3 m/s²
-    (:func:`~curveguard.planning.warning.time_to_brake_s`: 0 once the point of no return for that
+    (:func:`~curveguard.warning.time_to_brake_s`: 0 once the point of no return for that
     braking is behind him)."""
     road, veh = plan.problem.road, plan.problem.vehicle
     s = road.s_m - road.s_m[0]
@@ -333,7 +333,7 @@ def features(results: list[FrameResult], config: WarningConfig) -> dict[str, np.
 def act_feature(rec: dict[str, np.ndarray], accel_for_s: float) -> np.ndarray:
     """The logged time to act (per frame) for an acceleration kept ``accel_for_s`` seconds: the
     rule's own (``t_act``) for the runs' ``act_accel_for_s``."""
-    if accel_for_s == Variant().act_accel_for_s:
+    if "run_act_accel_for_s" in rec and accel_for_s == float(rec["run_act_accel_for_s"][0]):
         return rec["t_act"]
     key = (
         "t_over"

@@ -73,20 +73,22 @@ def simulate(out: Path, family: str, profile: str, seed: int, seconds: float) ->
 
 def run_ride(family: str, profile: str, split: str, k: int, seconds: float, root: str) -> dict[str, Any]:
     """One task: the ride's folder of results under ``root`` (kept if it is already there)."""
-    import pyarrow as pa
-    import pyarrow.parquet as pq
-
-    from bench_warnings import Variant, oracle_results
-    from curveguard.pipeline.measure import read_truth
-    from curveguard.pipeline.quality import read_curves
-    from curveguard.pipeline.relevel import log_frames
-
     name = ride_name(family, profile, k)
     final = Path(root) / name
     if final.is_dir():
         return {"ride": name, "status": "kept"}
     t0 = time.process_time()
     try:
+        if str(HERE) not in sys.path:  # a worker of a cluster started elsewhere
+            sys.path.insert(0, str(HERE))
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        from bench_warnings import Variant, oracle_results
+        from curveguard.pipeline.measure import read_truth
+        from curveguard.pipeline.quality import read_curves
+        from curveguard.pipeline.relevel import log_frames
+
         with tempfile.TemporaryDirectory() as tmp:
             ride = Path(tmp) / "ride"
             map_path, dem = simulate(ride, family, profile, SPLIT_SEED[split] + k, seconds)
@@ -124,13 +126,20 @@ def run_all(jobs: list[tuple], workers: int, scheduler: str | None, progress: bo
 
     cluster = None if scheduler else LocalCluster(n_workers=workers, threads_per_worker=1, processes=True)
     with Client(scheduler or cluster) as client:
-        client.run(lambda: sys.path.insert(0, str(HERE)) if str(HERE) not in sys.path else None)
-        futures = [client.submit(run_ride, *job, pure=False) for job in jobs]
+        futures = {client.submit(run_ride, *job, pure=False): job for job in jobs}
         out = []
         with Progress(disable=not progress, transient=True) as bar:
             task = bar.add_task("rides", total=len(futures))
             for fut in as_completed(futures):
-                row = fut.result()
+                try:
+                    row = fut.result()
+                except Exception as exc:  # a worker lost, …: that ride fails, the rest go on
+                    f, p, _, k, _, _ = futures[fut]
+                    row = {
+                        "ride": ride_name(f, p, k),
+                        "status": "failed",
+                        "error": f"{type(exc).__name__}: {exc}",
+                    }
                 if row["status"] == "failed":
                     print(f"failed: {row['ride']}: {row['error']}", flush=True)
                 out.append(row)
@@ -149,6 +158,7 @@ def summary(root: Path, names: list[str], config: Any) -> dict[str, Any]:
 
     by_cell: dict[tuple[str, str], list] = {}
     rows: list[dict[str, Any]] = []
+    km_by_ride: dict[str, float] = {}
     km_total, seconds_total = 0.0, 0.0
     for name in names:
         folder = root / name
@@ -164,7 +174,8 @@ def summary(root: Path, names: list[str], config: Any) -> dict[str, Any]:
         )
         t = r["truth"]
         keep = t["time"] <= r["frames"]["time"][-1]
-        km_total += float(np.ptp(t["s"][keep])) / 1000
+        km_by_ride[name] = float(np.ptp(t["s"][keep])) / 1000
+        km_total += km_by_ride[name]
         seconds_total += float(r["frames"]["time"][-1] - r["frames"]["time"][0])
     out: dict[str, Any] = {
         "rides": sum(len(v) for v in by_cell.values()),
@@ -177,6 +188,7 @@ def summary(root: Path, names: list[str], config: Any) -> dict[str, Any]:
         out["cells"][f"{family}/all"] = {"rides": len(rides), **summarise(rides)}
     out["all"] = summarise([m for v in by_cell.values() for m in v])
     out["approach_rows"] = rows
+    out["km_by_ride"] = km_by_ride
     return out
 
 
@@ -271,7 +283,8 @@ def main() -> None:
     done = [r for r in rows if r["status"] == "done"]
     result["failed"] = [r for r in rows if r["status"] == "failed"]
     result["wall_s"] = wall
-    result["cpu_s_per_km"] = sum(r["cpu_s"] for r in done) / result["km"] if done and result["km"] else None
+    km_done = sum(result["km_by_ride"][r["ride"]] for r in done if r["ride"] in result["km_by_ride"])
+    result["cpu_s_per_km"] = sum(r["cpu_s"] for r in done) / km_done if km_done else None
     if args.speedup:
         result["speedup_1_to_2_workers"] = speedup(args.speedup, 4)
     previous = RESULTS / f"{args.out}_{args.split}.json"

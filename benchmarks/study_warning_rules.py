@@ -75,8 +75,8 @@ def load(name: str, set_name: str) -> tuple[list[dict[str, np.ndarray]], list[di
             curves.setdefault(i, {})[rest.removeprefix("curve_")] = data[key]
         else:
             recs.setdefault(i, {})[rest] = data[key]
-    if "t_over" not in recs[0]:
-        raise SystemExit(f"{path} predates the kinematic features: rerun bench_warnings.py")
+    if "t_over" not in recs[0] or "t_act" not in recs[0]:
+        raise SystemExit(f"{path} predates the features the warning rule reads: rerun bench_warnings.py")
     return [recs[i] for i in sorted(recs)], [curves.get(i, {"curve": np.zeros(0)}) for i in sorted(recs)]
 
 

@@ -17,6 +17,7 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
 from _common import RESULTS, machine, write_result  # noqa: E402
+from curveguard.errors import InputError  # noqa: E402
 from eval_warnings import summary  # noqa: E402
 
 PREVIOUS = "refractory_s=0,min_speed_kmh=20"
@@ -50,7 +51,13 @@ def config_of(text: str) -> Any:
     from curveguard.warning import WarningConfig
     from curveguard.warning.rule import overrides_from_text
 
-    return WarningConfig.from_dict(overrides_from_text([t for t in text.split(",") if t]))
+    items: list[str] = []
+    for piece in (t for t in text.split(",") if t):  # limits=lane_left,gg keeps its commas
+        if "=" in piece or not items:
+            items.append(piece)
+        else:
+            items[-1] += f",{piece}"
+    return WarningConfig.from_dict(overrides_from_text(items))
 
 
 def main() -> None:
@@ -68,8 +75,12 @@ def main() -> None:
         f"{'configuration':36s} {'in time':>14s} {'floor':>6s} {'nuisance/100 km':>16s} {'/h':>6s} {'safe warned':>12s}"
     )
     for text in args.config or GRID:
-        out = summary(root, names, config_of(text))
-        del out["approach_rows"]
+        try:
+            out = summary(root, names, config_of(text))
+        except InputError as exc:  # a configuration the logged plans cannot tell
+            print(f"{text or 'default':36s} not replayable: {exc}", flush=True)
+            continue
+        del out["approach_rows"], out["km_by_ride"]
         a = out["all"]
         rows.append({"config": text or "default", "km": out["km"], **a, "cells": out["cells"]})
         n = a["warnable_dangerous"]

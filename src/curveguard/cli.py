@@ -76,10 +76,10 @@ def _write_json(data: dict[str, Any], path: Path) -> None:
         fh.write("\n")
 
 
-def _plot(sol: PlanSolution, level: str, path: Path, title: str) -> None:
+def _plot(sol: PlanSolution, level: str, thresholds: Any, path: Path, title: str) -> None:
     from curveguard.report.plots import plan_figure, save_figure
 
-    save_figure(plan_figure(sol, level, title=title), path)
+    save_figure(plan_figure(sol, level, thresholds, title=title), path)
 
 
 _WARNING_HELP = (
@@ -110,7 +110,7 @@ def plan(
     judged = assess(sol, config)
     level = UNKNOWN if judged is None else str(judged)
     if plot is not None:
-        _plot(sol, level, plot, scenario.stem)
+        _plot(sol, level, config.thresholds, plot, scenario.stem)
     if as_json:
         sys.stdout.write(json.dumps(_finite(solution_to_json(sol, level))) + "\n")
     else:

@@ -59,7 +59,33 @@ def test_a_warning_before_the_reaction_margin_is_in_time_and_one_elsewhere_is_a_
     assert out["nuisance_per_100km"] == pytest.approx(100 / 1.6, rel=0.02)
 
 
+def test_an_approach_too_early_to_warn_is_listed_not_scored(truth) -> None:
+    # frames from 10 s on: t_PNR(2) − 1.5 s ≈ 11.75 s is within the first 5 s, nothing could warn it
+    curves = {"curve": np.array([0]), "start_s": np.array([300.0]), "end_s": np.array([400.0]),
+              "entry_time": np.array([15.0]), "exit_time": np.array([20.0]),
+              "peak_grip": np.array([1.4])}  # fmt: skip
+    frames = np.arange(10.0, 60.0, 0.1)
+    m = measure_ride(frames, np.full(frames.size, "danger"), truth, curves, AY)
+    assert m.approaches == () and m.unscored == (0,) and m.warned_3s == 0
+    out = summarise([m])
+    assert (
+        out["warnable_dangerous"] == 0 and out["unwarnable_dangerous"] == 1 and out["in_time_share"] is None
+    )
+
+
+def test_a_danger_before_a_dangerous_curve_beyond_the_frames_is_no_nuisance(truth) -> None:
+    curves = {"curve": np.array([0]), "start_s": np.array([300.0]), "end_s": np.array([400.0]),
+              "entry_time": np.array([15.0]), "exit_time": np.array([20.0]),
+              "peak_grip": np.array([1.4])}  # fmt: skip
+    frames = np.arange(0.0, 12.0, 0.1)  # the frames end before the curve's exit
+    levels = np.where(frames >= 10.0, "danger", "safe")
+    m = measure_ride(frames, levels, truth, curves, AY)
+    assert m.nuisance == 0 and m.approaches == ()
+
+
 def test_wilson_interval_matches_the_closed_form() -> None:
     lo, hi = wilson_interval(95, 100)
     assert (round(lo, 4), round(hi, 4)) == (0.8882, 0.9785)
     assert wilson_interval(10, 10)[1] == 1.0 and math.isnan(wilson_interval(0, 0)[0])
+    with pytest.raises(ValueError, match="needs 0 <= k <= n"):
+        wilson_interval(3, 2)

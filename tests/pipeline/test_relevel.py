@@ -40,3 +40,22 @@ def test_a_replay_gives_what_a_run_under_that_configuration_shows(road: SimRoad)
     for r in planned:
         level = assess(r.plan, OTHER)
         assert (UNKNOWN if level is None else str(level)) == r.raw_level
+
+
+def test_a_replay_refuses_what_the_logged_plans_cannot_tell(road: SimRoad) -> None:  # noqa: F811
+    import pytest
+
+    from curveguard.errors import InputError
+
+    _, run = _frames(road, STYLE, np.arange(8.0, 10.0, 0.1), StreamOptions())
+    log = log_frames(run, WarningConfig())
+    with pytest.raises(InputError, match="planned down to 30 km/h"):
+        relevel(log, WarningConfig(policy=WarningPolicy(min_speed_mps=10 / 3.6)))
+    with pytest.raises(InputError, match="brake window"):
+        relevel(log, WarningConfig(brake_window_s=5.0))
+    with pytest.raises(InputError, match="time to act"):
+        relevel(log, WarningConfig(act_accel_for_s=1.0))
+    relevel(log, WarningConfig(act_accel_for_s=1.0), time_to_act_s=np.zeros(log["time"].size))  # given: fine
+    log["status"][0] = "who knows"
+    with pytest.raises(InputError, match="does not write"):
+        relevel(log, WarningConfig())

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from curveguard.errors import StartStateError
+from curveguard.errors import InputError, StartStateError
 from curveguard.params import GRAVITY_MPS2
 from curveguard.planning import Planner, PlannerOptions, PlanProblem, RiderState, SolveStatus
 from curveguard.planning.ocp import SLACK_NAMES, limit_excess
@@ -236,3 +236,12 @@ def test_no_start_state_in_the_model_domain_is_infeasible(planner, state):
     assert sol.status == "optimal"
     assert assess(sol, WarningConfig(limits=SLACK_NAMES)) is Level.DANGER
     assert max(sol.violations.values()) > 0
+
+
+def test_a_live_deadline_cuts_a_solve_short_and_it_is_not_judged():
+    road, state = case_study(80.0)
+    sol = Planner(PlannerOptions(deadline_s=1e-4)).solve(PlanProblem(road, state))
+    assert sol.status is SolveStatus.DEADLINE and sol.solver_status == "Maximum_WallTime_Exceeded"
+    assert assess(sol, WarningConfig()) is None
+    with pytest.raises(InputError, match="FATROP takes no deadline"):
+        PlannerOptions(solver="fatrop", deadline_s=0.3)

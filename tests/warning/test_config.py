@@ -40,6 +40,7 @@ def test_fields_of_every_part_are_set_from_one_flat_table() -> None:
         ({"limits": ["grip"]}, "unknown limit"),
         ({"confirm_s": -1}, "confirm_s"),
         ({"brake_window_s": 0}, "brake_window_s"),
+        ({"min_speed_kmh": -10}, "min_speed_kmh must be >= 0 km/h"),
     ],
 )
 def test_a_bad_setting_is_refused_in_one_line(table: dict, message: str) -> None:

@@ -53,6 +53,8 @@ def wilson_interval(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
     """
     if n <= 0:
         return (math.nan, math.nan)
+    if not 0 <= k <= n:
+        raise ValueError(f"a share needs 0 <= k <= n, not {k} of {n}")
     p = k / n
     centre = (p + z * z / (2 * n)) / (1 + z * z / n)
     half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
@@ -161,7 +163,7 @@ class RideMeasure:
     """Riding outside every dangerous and grey approach, km."""
     clear_h: float
     warned_3s: int = 0
-    """Dangerous approaches with danger shown ≥ 3 s before entry (the earlier measure)."""
+    """Warnable dangerous approaches with danger shown ≥ 3 s before entry (the earlier measure)."""
     unscored: tuple[int, ...] = field(default=())
     """Dangerous approaches whose point of no return comes too early to be warnable."""
 
@@ -187,15 +189,14 @@ def measure_ride(
         t4 = no_return_time(truth, *args, 4.0, ay_max_mps2)
         window = (time_s >= entries[k] - APPROACH_S) & (time_s <= exits[k]) & danger
         first = float(time_s[window][0]) if window.any() else math.nan
-        warned_3s += bool(((time_s <= entries[k] - 3.0) & window).any())
         score = ApproachScore(
             int(curves["curve"][k]), float(entries[k]), t2, t4, t2 - REACTION_S >= t0 + SETTLE_S, first
         )
         (scored if score.warnable else unwarnable).append(score)
-    spans = [(entries[k] - APPROACH_S, exits[k]) for k in np.nonzero(covered & (usage >= SAFE_USAGE))[0]]
-    dangerous_spans = [
-        (entries[k] - APPROACH_S, exits[k]) for k in np.nonzero(covered & (usage > DANGER_USAGE))[0]
-    ]
+        warned_3s += score.warnable and bool(((time_s <= entries[k] - 3.0) & window).any())
+    # every dangerous and grey approach is kept out of the nuisance, those beyond the frames too
+    spans = [(entries[k] - APPROACH_S, exits[k]) for k in np.nonzero(usage >= SAFE_USAGE)[0]]
+    dangerous_spans = [(entries[k] - APPROACH_S, exits[k]) for k in np.nonzero(usage > DANGER_USAGE)[0]]
     outside = ~_within(on, spans)
     safe = np.nonzero(covered & (usage < SAFE_USAGE))[0]
     safe_warned = sum(bool(((on >= entries[k] - APPROACH_S) & (on <= exits[k])).any()) for k in safe)

@@ -7,7 +7,10 @@ through the one rule (:func:`~curveguard.warning.plan_level`) and the policy
 does. The plans do not depend on the warning configuration (only the frames after one that was not
 judged are planned at once rather than held, and that does not depend on it either), so a replay
 under configuration B of a ride run under A gives the levels a run under B shows
-(``tests/pipeline/test_relevel.py``). Benchmarks study policies this way at the cost of a loop.
+(``tests/pipeline/test_relevel.py``) — as long as B reads the plans as A logged them: the same
+``brake_window_s`` and ``act_accel_for_s`` (or another time to act given per frame), and a minimum
+speed no lower than A's (frames slower than A's were not planned). :func:`relevel` refuses a
+configuration that breaks this. Benchmarks study policies this way at the cost of a loop.
 """
 
 from __future__ import annotations
@@ -17,13 +20,15 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from curveguard.pipeline.stream import HELD, NO_POSITION, NOT_PLANNED, TOO_SLOW, FrameResult
+from curveguard.errors import InputError
+from curveguard.pipeline.stream import HELD, NO_POSITION, NOT_PLANNED, TOO_SLOW, TOO_SLOW_MPS, FrameResult
 from curveguard.planning.ocp import SLACK_NAMES
 from curveguard.planning.status import SolveStatus
 from curveguard.warning import UNKNOWN, Level, PlanFacts, WarningConfig, WarningState, plan_facts, plan_level
 
 LOGGED = ("time", "speed", "level", "raw", "status", "jerk", "min_accel", "t_act",
-          *(f"viol_{k}" for k in SLACK_NAMES))  # fmt: skip
+          *(f"viol_{k}" for k in SLACK_NAMES), "run_min_speed_mps", "run_brake_window_s",
+          "run_act_accel_for_s")  # fmt: skip
 """The columns of :func:`log_frames`."""
 
 
@@ -31,7 +36,9 @@ def log_frames(results: list[FrameResult], config: WarningConfig) -> dict[str, N
     """Per frame: time (s), speed (m/s), the shown and raw levels, the status, and of its plan (NaN
     without one) the facts under ``config`` (its ``brake_window_s`` and ``act_accel_for_s``): j_x*(0)
     ``jerk``, the lowest acceleration within the brake window ``min_accel``, the time to act
-    ``t_act``, each limit's excess ``viol_<limit>``. Frames must keep their plans (``plan``)."""
+    ``t_act``, each limit's excess ``viol_<limit>``; and the run's minimum speed, brake window and
+    time an acceleration is kept (``run_*``, per frame). Frames must keep their plans (``plan``);
+    ``config`` must be the one the frames were run with."""
     cols: dict[str, list] = {k: [] for k in LOGGED}
     for r in results:
         facts = plan_facts(r.plan, config) if r.plan is not None else None
@@ -41,6 +48,8 @@ def log_frames(results: list[FrameResult], config: WarningConfig) -> dict[str, N
             "min_accel": facts.min_accel_mps2 if facts else math.nan,
             "t_act": facts.time_to_overspeed_s if facts else math.nan,
             **{f"viol_{k}": facts.violation.get(k, 0.0) if facts else math.nan for k in SLACK_NAMES},
+            "run_min_speed_mps": max(config.policy.min_speed_mps, TOO_SLOW_MPS),
+            "run_brake_window_s": config.brake_window_s, "run_act_accel_for_s": config.act_accel_for_s,
         }  # fmt: skip
         for key, value in row.items():
             cols[key].append(value)
@@ -59,6 +68,7 @@ def relevel(
     judged shows :meth:`~curveguard.warning.WarningState.unjudged`. ``time_to_act_s`` (per frame)
     replaces the logged time to act (e.g. another ``act_accel_for_s``; 0 or inf to open or shut the
     gate); ``extra_danger`` (per frame) raises a judged frame to danger (another rule's trigger)."""
+    _check_replayable(log, config, time_to_act_s is not None)
     state = WarningState(config.policy)
     t_act = log["t_act"] if time_to_act_s is None else time_to_act_s
     extra = np.zeros(log["time"].size, bool) if extra_danger is None else extra_danger
@@ -75,6 +85,8 @@ def relevel(
         elif str(status).startswith(NOT_PLANNED):
             last = None
             shown.append(state.unjudged())
+        elif status not in _SOLVE_STATUSES:
+            raise InputError(f"frame {i} has status {status!r}, which the live path does not write")
         else:
             facts = PlanFacts(
                 SolveStatus(status), float(log["jerk"][i]),
@@ -89,3 +101,25 @@ def relevel(
             last = Level.DANGER if extra[i] else raw
             shown.append(str(state.update(t, last, u)))
     return np.asarray(shown)
+
+
+_SOLVE_STATUSES = frozenset(str(x) for x in SolveStatus)
+
+
+def _check_replayable(log: dict[str, NDArray], config: WarningConfig, own_time_to_act: bool) -> None:
+    """Refuse a configuration whose levels the logged plans cannot tell (module docstring)."""
+    if "run_brake_window_s" not in log:  # a log of earlier versions: taken as it comes
+        return
+    run = {k: float(log[f"run_{k}"][0]) for k in ("min_speed_mps", "brake_window_s", "act_accel_for_s")}
+    if config.policy.min_speed_mps < run["min_speed_mps"] - 1e-9:
+        raise InputError(
+            f"the frames were planned down to {3.6 * run['min_speed_mps']:g} km/h only: a replay cannot "
+            f"warn down to {3.6 * config.policy.min_speed_mps:g} km/h"
+        )
+    if not math.isclose(config.brake_window_s, run["brake_window_s"]):
+        raise InputError(f"the frames were logged with a brake window of {run['brake_window_s']:g} s")
+    if not own_time_to_act and not math.isclose(config.act_accel_for_s, run["act_accel_for_s"]):
+        raise InputError(
+            f"the frames' time to act keeps an acceleration {run['act_accel_for_s']:g} s: give the time "
+            "to act for another one"
+        )

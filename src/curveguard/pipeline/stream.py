@@ -29,16 +29,21 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from curveguard.errors import InputError, StartStateError
+from curveguard.errors import InputError, SolverError, StartStateError
 from curveguard.params import GRAVITY_MPS2, CostWeights, Vehicle
 from curveguard.pipeline.estimate import AlongTrackFilter, EstimatorOptions, LowPass, RouteProjector
 from curveguard.planning import Planner, PlannerOptions, PlanProblem, PlanSolution, RiderState
+from curveguard.planning.status import SolveStatus
 from curveguard.road.route import RouteProfile
-from curveguard.warning import UNKNOWN, Level, WarningConfig, WarningState, assess
+from curveguard.warning import UNKNOWN, Level, PlanFacts, WarningConfig, WarningState, assess, plan_level
 
 NO_POSITION, TOO_SLOW, NOT_PLANNED = "no position", "too slow to plan", "not planned"
 """Statuses of frames without a plan: no position yet (or a GPS gap), slower than the policy's
 minimum speed, a start state the model cannot plan from (``not planned: why``)."""
+FAILED_FACTS = PlanFacts(SolveStatus.FAILED, math.nan, {}, math.nan, math.nan)
+"""What the rule reads of a solve that raised (no plan): danger."""
+TOO_SLOW_MPS = 2.0
+"""No plan below this speed whatever the policy's minimum, m/s (the model's domain)."""
 HELD = "between plans"
 """The status of a frame that falls between two plans (``plan_period_s``): the last plan's level
 holds, passed through the warning policy with the frame's own speed."""
@@ -304,7 +309,7 @@ class RideStream:
             "gps_valid": gps_ok,
             "vision_valid": vision_ok,
         }
-        if not gps_ok or u < max(self.options.warning.policy.min_speed_mps, 2.0):
+        if not gps_ok or u < max(self.options.warning.policy.min_speed_mps, TOO_SLOW_MPS):
             self._last_raw = None
             level = self.warning.update(time_s, Level.SAFE, 0.0)
             why = NO_POSITION if not gps_ok else TOO_SLOW
@@ -345,6 +350,9 @@ class RideStream:
             sol = self.planner.solve(
                 PlanProblem(road, state, self.vehicle, self.weights), warm_start=warm, shift_m=shift
             )
+        except SolverError:
+            # the solver stopped with an error (a NaN in the model, …): no optimum, by the one rule
+            return self._judged(common, time_s, u, FAILED_FACTS, None, 1000 * (time.perf_counter() - t0))
         except StartStateError as exc:
             # not judged: a warning already shown stays, nothing is shown as safe
             self._last_raw = None
@@ -378,6 +386,21 @@ class RideStream:
             solve_ms=ms,
             plan=sol,
         )
+
+    def _judged(
+        self, common: dict[str, Any], time_s: float, u: float, facts: PlanFacts, plan: PlanSolution | None,
+        ms: float,
+    ) -> FrameResult:  # fmt: skip
+        """A frame judged from ``facts`` alone (a solve that raised): the rule's level through the
+        policy."""
+        self._last_plan = None
+        raw = plan_level(facts, self.options.warning) or Level.DANGER
+        self._last_raw, self._planned_at, self._last_jerk = raw, time_s, facts.jerk_now_mps3
+        level = self.warning.update(time_s, raw, u)
+        return FrameResult(
+            **common, level=str(level), raw_level=str(raw), jerk_now_mps3=facts.jerk_now_mps3,
+            status=str(facts.status), solve_ms=ms, plan=plan,
+        )  # fmt: skip
 
     @staticmethod
     def _ground_factor(n_m: float, curvature: float) -> float:

@@ -34,7 +34,7 @@ from typing import Any, Literal
 import casadi as ca
 import numpy as np
 
-from curveguard.errors import InputError, RoadProfileError, SolverError, StartStateError
+from curveguard.errors import InputError, RoadProfileError, StartStateError
 from curveguard.params import GRAVITY_MPS2, CostWeights, Vehicle
 from curveguard.planning import model
 from curveguard.road.profile import RoadProfile
@@ -122,6 +122,8 @@ class PlannerOptions:
                 f"the planner needs a deadline > 0 s and max_iter >= 1, not {self.deadline_s!r}, "
                 f"{self.max_iter!r}"
             )
+        if self.solver == "fatrop" and math.isfinite(self.deadline_s):
+            raise InputError("FATROP takes no deadline here: use IPOPT for a live loop")
 
     extra: dict[str, Any] = field(default_factory=dict, hash=False, compare=False)
     """Further solver options passed through as given (e.g. ``{"ipopt.mu_strategy": "adaptive"}``)."""
@@ -380,8 +382,6 @@ class Transcription:
                 "fatrop.max_iter": o.max_iter,
                 "fatrop.tol": o.tol,
             }
-            if math.isfinite(o.deadline_s):
-                raise SolverError("FATROP takes no deadline here: use IPOPT for a live loop")
             opts.update(o.extra)
             return ca.nlpsol("curveguard_ocp", "fatrop", self.nlp, opts)
         raise ValueError(f"unknown solver {o.solver!r}")

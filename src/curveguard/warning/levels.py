@@ -31,5 +31,6 @@ def level_codes(
 
 
 UNKNOWN = "unknown"
-"""The shown level of a frame that could not be judged (no position yet, a GPS gap, a start state
-the model cannot plan from, a plan cut short by its deadline or iteration bound): never safe."""
+"""What a frame shows that could not be judged (no position yet, a GPS gap, a start state the model
+cannot plan from, a plan cut short by its deadline or iteration bound) where no warning was being
+shown; a warning already shown stays (``WarningState.unjudged``). Never safe."""

@@ -115,6 +115,8 @@ class WarningConfig:
             if key == "act_within_s" and v == 0:
                 v = math.inf
             if key == "min_speed_kmh":
+                if not v >= 0:
+                    raise InputError(f"warning.min_speed_kmh must be >= 0 km/h, not {v:g}")
                 values["policy"]["min_speed_mps"] = v / 3.6
             else:
                 values["own" if key in own else "policy" if key in policy else "thresholds"][key] = v

@@ -173,9 +173,15 @@ def matched_route(
 
 
 def oracle_results(
-    ride: Path, map_path: Path, dem: Path | None, seconds: float, v: Variant
+    ride: Path,
+    map_path: Path,
+    dem: Path | None,
+    seconds: float,
+    v: Variant,
+    warning: WarningConfig | None = None,
 ) -> list[FrameResult]:
-    """The live path over the first ``seconds`` of a simulated ride, perception being the truth."""
+    """The live path over the first ``seconds`` of a simulated ride, perception being the truth, with
+    the variant's warning configuration (or ``warning``)."""
     import pyarrow.parquet as pq
 
     net, trace, route = matched_route(ride, map_path, dem, v.route_jitter_m)
@@ -183,7 +189,7 @@ def oracle_results(
         route, net.to_xy, offline_planner(slope=v.slope, roll_lane_limits=v.lane_limits),
         weights=CostWeights(time=v.time_weight, accel=v.accel_weight, jerk_yaw=v.jerk_yaw_weight),
         options=StreamOptions(
-            horizon_m=v.horizon_m, plan_period_s=v.plan_period_s, warning=v.warning_config(),
+            horizon_m=v.horizon_m, plan_period_s=v.plan_period_s, warning=warning or v.warning_config(),
         ),
     )  # fmt: skip
     truth = pq.read_table(ride / "truth.parquet").to_pydict()

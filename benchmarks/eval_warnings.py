@@ -71,8 +71,11 @@ def simulate(out: Path, family: str, profile: str, seed: int, seconds: float) ->
     return out / "map.osm", None
 
 
-def run_ride(family: str, profile: str, split: str, k: int, seconds: float, root: str) -> dict[str, Any]:
-    """One task: the ride's folder of results under ``root`` (kept if it is already there)."""
+def run_ride(
+    family: str, profile: str, split: str, k: int, seconds: float, root: str, warning: dict[str, Any]
+) -> dict[str, Any]:
+    """One task: the ride's folder of results under ``root`` (kept if it is already there), run with
+    the warning settings ``warning`` over the defaults."""
     name = ride_name(family, profile, k)
     final = Path(root) / name
     if final.is_dir():
@@ -88,16 +91,17 @@ def run_ride(family: str, profile: str, split: str, k: int, seconds: float, root
         from curveguard.pipeline.measure import read_truth
         from curveguard.pipeline.quality import read_curves
         from curveguard.pipeline.relevel import log_frames
+        from curveguard.warning import WarningConfig
 
         with tempfile.TemporaryDirectory() as tmp:
             ride = Path(tmp) / "ride"
             map_path, dem = simulate(ride, family, profile, SPLIT_SEED[split] + k, seconds)
-            variant = Variant()
-            results = oracle_results(ride, map_path, dem, seconds, variant)
+            config = WarningConfig.from_dict(warning, base=Variant().warning_config())
+            results = oracle_results(ride, map_path, dem, seconds, Variant(), config)
             part = Path(root) / f".{name}.part"
             shutil.rmtree(part, ignore_errors=True)
             part.mkdir(parents=True)
-            log = log_frames(results, variant.warning_config())
+            log = log_frames(results, config)
             for fname, table in (("frames", log), ("truth", read_truth(ride)), ("curves", read_curves(ride))):
                 pq.write_table(
                     pa.table({key: np.asarray(v) for key, v in table.items()}), part / f"{fname}.parquet"
@@ -134,7 +138,7 @@ def run_all(jobs: list[tuple], workers: int, scheduler: str | None, progress: bo
                 try:
                     row = fut.result()
                 except Exception as exc:  # a worker lost, …: that ride fails, the rest go on
-                    f, p, _, k, _, _ = futures[fut]
+                    f, p, _, k, *_ = futures[fut]
                     row = {
                         "ride": ride_name(f, p, k),
                         "status": "failed",
@@ -220,7 +224,7 @@ def speedup(seconds: float, rides: int) -> dict[str, float]:
     for workers in (1, 2):
         with tempfile.TemporaryDirectory() as tmp:
             t0 = time.perf_counter()
-            run_all([(*j, tmp) for j in jobs], workers, None, progress=False)
+            run_all([(*j, tmp, {}) for j in jobs], workers, None, progress=False)
             wall[workers] = time.perf_counter() - t0
     return {
         "rides": rides,
@@ -234,6 +238,7 @@ def speedup(seconds: float, rides: int) -> dict[str, float]:
 def main() -> None:
     from curveguard.sim.rider import RIDER_PROFILES
     from curveguard.warning import WarningConfig
+    from curveguard.warning.rule import overrides_from_text
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--split", choices=tuple(SPLIT_SEED), required=True)
@@ -245,6 +250,11 @@ def main() -> None:
     ap.add_argument("--scheduler", default=None, help="A Dask scheduler's address (default: a LocalCluster).")
     ap.add_argument("--out", default="warning_eval", help="Name of the ride store and the result.")
     ap.add_argument("--no-run", action="store_true", help="Summarise the rides already stored; run none.")
+    ap.add_argument(
+        "--warning", action="append", metavar="KEY=VALUE",
+        help="A warning setting the rides are run with (e.g. min_speed_kmh=20, to plan slower frames "
+        "for replays); the summary is of the default configuration.",
+    )  # fmt: skip
     ap.add_argument(
         "--speedup", type=float, default=0.0, metavar="SECONDS",
         help="Also time 4 procedural rides of this many seconds on 1 and on 2 workers (0: no).",
@@ -259,8 +269,10 @@ def main() -> None:
             raise SystemExit(f"unknown profile {p!r}; known: {', '.join(RIDER_PROFILES)}")
     root = RESULTS / args.out / f"{args.split}-{args.seconds:g}s"
     root.mkdir(parents=True, exist_ok=True)
+    run_warning = overrides_from_text(args.warning)
+    WarningConfig.from_dict(run_warning)  # bad settings fail here
     jobs = [
-        (f, p, args.split, k, args.seconds, str(root))
+        (f, p, args.split, k, args.seconds, str(root), run_warning)
         for k in range(args.rides)
         for f in families
         for p in profiles
@@ -268,7 +280,7 @@ def main() -> None:
     t0 = time.perf_counter()
     rows = [] if args.no_run else run_all(jobs, args.workers, args.scheduler)
     wall = time.perf_counter() - t0
-    names = [ride_name(f, p, k) for f, p, _, k, _, _ in jobs]
+    names = [ride_name(f, p, k) for f, p, _, k, *_ in jobs]
     result: dict[str, Any] = {
         "machine": machine(),
         "split": args.split,
@@ -290,8 +302,8 @@ def main() -> None:
     previous = RESULTS / f"{args.out}_{args.split}.json"
     if args.no_run and previous.is_file():  # the run's own figures stay those of the run
         ran = json.loads(previous.read_text())
-        for key in ("workers", "wall_s", "cpu_s_per_km", "failed", "speedup_1_to_2_workers", "ran_on"):
-            if key in ran:
+        for key in ("workers", "wall_s", "cpu_s_per_km", "failed", "speedup_1_to_2_workers"):
+            if key in ran and not (key == "speedup_1_to_2_workers" and key in result):
                 result[key] = ran[key]
         result["ran_on"] = ran.get("ran_on", ran["machine"])
     a = result["all"]

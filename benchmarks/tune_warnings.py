@@ -37,14 +37,20 @@ GRID = (
             "danger_mps3=-0.3",
         )
     ),
+    "refractory_s=4,min_speed_kmh=20",
     "refractory_s=8,min_speed_kmh=20",
+    "refractory_s=0,min_speed_kmh=25",
     "refractory_s=0,min_speed_kmh=30",
+    "refractory_s=0,min_speed_kmh=40",
+    "refractory_s=4,min_speed_kmh=30",
     "refractory_s=8,min_speed_kmh=30",
     "",
     "refractory_s=20",
     "min_speed_kmh=40",
 )
-"""The configurations compared by default (over the defaults; "": the default itself)."""
+"""The configurations compared by default (over the defaults; "": the default itself). The rule
+of choice, fixed before the comparison: the lowest nuisance per 100 km among the configurations that
+warn at least as many tuning approaches in time as the previous defaults (no approach given up)."""
 
 
 def config_of(text: str) -> Any:
@@ -90,7 +96,22 @@ def main() -> None:
             f"{100 * (a['safe_warned_share'] or 0):>10.1f} %",
             flush=True,
         )
-    print("wrote", write_result(args.out, {"machine": machine(), "store": args.store, "rows": rows}))
+    chosen = choose(rows)
+    print(f"chosen by the rule of GRID: {chosen}")
+    print(
+        "wrote",
+        write_result(args.out, {"machine": machine(), "store": args.store, "rows": rows, "chosen": chosen}),
+    )
+
+
+def choose(rows: list[dict[str, Any]]) -> str | None:
+    """The rule of :data:`GRID`'s docstring over the rows compared (None without the previous
+    defaults among them)."""
+    base = [r for r in rows if r["config"] == PREVIOUS]
+    if not base:
+        return None
+    keep = [r for r in rows if r["in_time"] >= base[0]["in_time"] and r["nuisance_per_100km"] is not None]
+    return str(min(keep, key=lambda r: r["nuisance_per_100km"])["config"])
 
 
 if __name__ == "__main__":

@@ -161,7 +161,7 @@ def analyze_cmd(
     ] = False,
     refractory_s: Annotated[
         float | None,
-        typer.Option(help="Show a danger within this long of the last as caution (0: off; default 12)."),
+        typer.Option(help="Show a danger within this long of the last as caution (0: off; default 4)."),
     ] = None,
     act_within_s: Annotated[
         float | None,

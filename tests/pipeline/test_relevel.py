@@ -49,7 +49,7 @@ def test_a_replay_refuses_what_the_logged_plans_cannot_tell(road: SimRoad) -> No
 
     _, run = _frames(road, STYLE, np.arange(8.0, 10.0, 0.1), StreamOptions())
     log = log_frames(run, WarningConfig())
-    with pytest.raises(InputError, match="planned down to 30 km/h"):
+    with pytest.raises(InputError, match="planned down to 20 km/h"):
         relevel(log, WarningConfig(policy=WarningPolicy(min_speed_mps=10 / 3.6)))
     with pytest.raises(InputError, match="brake window"):
         relevel(log, WarningConfig(brake_window_s=5.0))

@@ -44,10 +44,10 @@ def test_refractory_turns_a_quick_second_danger_into_caution() -> None:
 
 def test_no_warning_when_stopped_and_bad_policy_refused() -> None:
     assert run(WarningPolicy(), [D, D], speed=1.0) == ["safe", "safe"]
-    # none below 30 km/h by default: 29 km/h stays safe, 31 km/h is warned
+    # none below 20 km/h by default: 19 km/h stays safe, 21 km/h is warned
     confirm_now = WarningPolicy(confirm_s=0.0)
-    assert run(confirm_now, [D, D], speed=29.0 / 3.6) == ["safe", "safe"]
-    assert run(confirm_now, [D, D], speed=31.0 / 3.6) == ["danger", "danger"]
+    assert run(confirm_now, [D, D], speed=19.0 / 3.6) == ["safe", "safe"]
+    assert run(confirm_now, [D, D], speed=21.0 / 3.6) == ["danger", "danger"]
     with pytest.raises(InputError, match="clear_after_s"):
         WarningPolicy(clear_after_s=-1.0)
 

@@ -21,18 +21,21 @@ class WarningPolicy:
     clear_after_s: float = 0.5
     """A level drops only after the plans have stayed below it this long, s (>= 0); it rises at once.
     The warning thus clears as soon as the rider has slowed enough, with no flicker."""
-    refractory_s: float = 12.0
+    refractory_s: float = 4.0
     """Against alarm fatigue: after a danger warning clears, a new one within this many seconds is
-    shown as caution (0: off, every danger is shown): in a tight series of curves only the first is
-    warned as danger. Chosen with ``min_speed_mps`` on the tuning rides of
-    ``benchmarks/eval_warnings.py`` (``benchmarks/tune_warnings.py``, BENCHMARKS.md "Warnings"):
-    with both, the danger onsets away from every dangerous approach fall from 205 to 94 per 100 km
-    and every warnable dangerous approach is still warned in time."""
-    min_speed_mps: float = 30.0 / 3.6
-    """Below this speed no warning is raised, m/s (>= 0; 30 km/h). That slowly a bike stops within
-    a few metres, and in the tight junction turns and town corners taken at such speeds a 2–3 m GPS
-    error spans the whole turn, so its place on the route, and the plan, are at their least sure.
-    Chosen with ``refractory_s`` (above)."""
+    shown as caution (0: off, every danger is shown): a danger that flickers off and on again on the
+    approach to one curve is shown once. Chosen on the tuning rides of
+    ``benchmarks/eval_warnings.py`` by ``benchmarks/tune_warnings.py``'s rule (the least nuisance
+    among the configurations that give up no approach warned in time; BENCHMARKS.md "Warnings"):
+    the danger onsets away from every dangerous approach fall from 184 to 145 per 100 km, 92 of 96
+    approaches warned in time either way. Longer times, and a higher minimum speed, cost
+    approaches."""
+    min_speed_mps: float = 20.0 / 3.6
+    """Below this speed no warning is raised, m/s (>= 0; 20 km/h). That slowly a bike stops within
+    a few metres, and in the tight junction turns taken at such speeds a 2–3 m GPS error spans the
+    whole turn, so its place on the route, and the plan, are at their least sure. 25, 30 or 40 km/h
+    remove nuisance dangers but cost approaches warned in time on the tuning rides
+    (``benchmarks/tune_warnings.py``)."""
 
     def __post_init__(self) -> None:
         for name in ("confirm_s", "clear_after_s", "refractory_s", "min_speed_mps"):

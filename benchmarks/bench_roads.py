@@ -36,13 +36,13 @@ from scipy.spatial import cKDTree
 
 from _common import machine, write_result
 from curveguard.params import Vehicle
+from curveguard.road.curves import find_curves
 from curveguard.road.elevation import bilinear, smoothed_grade
 from curveguard.road.geometry import chord_length, curvature_three_point, node_jitter_m, smooth_centreline
 from curveguard.road.maps import load_map
 from curveguard.road.osm import read_osm
 from curveguard.road.route import profile_along, way_chains
 from curveguard.sim.mapfile import mapper_picks
-from curveguard.sim.rider import find_curves
 from curveguard.sim.roads import Segment, centreline_xy, osm_like_nodes, random_road, road_from_segments
 
 MONACO = Path(__file__).resolve().parents[1] / "tests" / "data" / "monaco.osm.pbf"

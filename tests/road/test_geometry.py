@@ -7,6 +7,7 @@ from scipy.spatial import cKDTree
 
 from curveguard.errors import RoadProfileError
 from curveguard.params import Vehicle
+from curveguard.road.curves import find_curves
 from curveguard.road.geometry import (
     JITTER_RANGE_M,
     curvature_three_point,
@@ -15,7 +16,6 @@ from curveguard.road.geometry import (
     smooth_centreline,
 )
 from curveguard.sim.mapfile import mapper_picks
-from curveguard.sim.rider import find_curves
 from curveguard.sim.roads import Segment, centreline_xy, osm_like_nodes, random_road, road_from_segments
 
 

@@ -29,8 +29,8 @@ from curveguard.pipeline.stream import (
     offline_planner,
 )
 from curveguard.planning import Planner
+from curveguard.road.curves import find_curves
 from curveguard.road.route import RouteProfile
-from curveguard.sim.rider import find_curves
 from curveguard.warning import UNKNOWN, WarningConfig
 
 if TYPE_CHECKING:

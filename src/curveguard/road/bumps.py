@@ -15,6 +15,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from curveguard.road.curves import CURVE_KAPPA
+
 FloatArray = NDArray[np.float64]
 
 BUMP_MIN_CURVATURE = 1.0 / 250.0
@@ -23,8 +25,9 @@ BUMP_MIN_CURVATURE = 1.0 / 250.0
 BUMP_MIN_TURN_RAD = 0.15
 """... and whose turning over its width at half height is above this, rad (8.6°): a spike of the
 nodes' noise is narrow, and turns the road little."""
-CURVE_MIN_CURVATURE = 1.0 / 400.0
-"""Where |κ| is above this (radius 400 m) the road is in a curve, for :func:`curve_bumps`."""
+CURVE_MIN_CURVATURE = CURVE_KAPPA
+"""Where |κ| is above this (radius 400 m) the road is in a curve (``road.curves``), for
+:func:`curve_bumps`."""
 
 
 def parametric_curvature(fx: Any, fy: Any, t: FloatArray) -> FloatArray:

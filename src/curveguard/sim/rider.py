@@ -39,13 +39,11 @@ from scipy.ndimage import gaussian_filter1d, maximum_filter1d, minimum_filter1d
 
 from curveguard.errors import InputError
 from curveguard.params import GRAVITY_MPS2, Vehicle
+from curveguard.road.curves import Curve, find_curves
 from curveguard.road.profile import RoadProfile
 
 FloatArray = NDArray[np.float64]
 
-CURVE_KAPPA = 1 / 400.0
-"""A stretch with |κ| above this (radius below 400 m) for at least ``MIN_CURVE_M`` is a curve."""
-MIN_CURVE_M = 15.0
 LANE_MARGIN_M = 0.15
 """How far inside the lane's roll-dependent limits the rider keeps his line, m."""
 
@@ -109,18 +107,6 @@ limit, a novice who does everything gently and keeps his line less well)."""
 
 
 @dataclass(frozen=True, eq=False)
-class Curve:
-    start_m: float
-    end_m: float
-    peak_curvature: float
-    """Signed curvature of largest magnitude, 1/m."""
-    allowed_mps: float
-    """√(a_y,max/|κ_peak|): the speed the curve allows at the vehicle's lateral limit."""
-    too_fast: bool
-    """Approached too fast: the rider meant to and was above ``allowed_mps`` at the entry."""
-
-
-@dataclass(frozen=True, eq=False)
 class RiderMotion:
     """The ride on the reference line's grid s (m): per sample the time, lateral offset of the contact
     point, local heading, speed, roll and yaw rate."""
@@ -139,31 +125,6 @@ class RiderMotion:
         """Every quantity interpolated at times ``t``."""
         names = ("s_m", "n_m", "heading_rad", "speed_mps", "roll_rad", "yaw_rate_rps", "accel_mps2")
         return {k: np.interp(t, self.time_s, getattr(self, k)) for k in names}
-
-
-def find_curves(
-    road: RoadProfile, vehicle: Vehicle, too_fast: NDArray[np.bool_] | None = None
-) -> list[Curve]:
-    """Curves of a road: runs of |κ| > 1/400 m⁻¹ at least 15 m long (neighbours closer than 10 m merge)."""
-    s, k = road.s_m, road.curvature
-    inside = np.abs(k) > CURVE_KAPPA
-    edges = np.diff(np.concatenate([[0], inside.astype(np.int8), [0]]))
-    starts, ends = np.nonzero(edges == 1)[0], np.nonzero(edges == -1)[0] - 1
-    runs: list[list[int]] = []
-    for first, last in zip(starts.tolist(), ends.tolist(), strict=True):
-        if runs and s[first] - s[runs[-1][1]] < 10.0 and np.sign(k[first]) == np.sign(k[runs[-1][1]]):
-            runs[-1][1] = last
-        else:
-            runs.append([first, last])
-    curves: list[Curve] = []
-    for run in runs:
-        a, b = run
-        if s[b] - s[a] < MIN_CURVE_M:
-            continue
-        peak = float(k[a + int(np.argmax(np.abs(k[a : b + 1])))])
-        flag = bool(too_fast[len(curves)]) if too_fast is not None and len(curves) < too_fast.size else False
-        curves.append(Curve(float(s[a]), float(s[b]), peak, math.sqrt(vehicle.ay_max / abs(peak)), flag))
-    return curves
 
 
 def grip_usage(motion: RiderMotion, vehicle: Vehicle) -> FloatArray:

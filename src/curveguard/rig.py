@@ -28,7 +28,7 @@ from PIL import Image
 
 from curveguard._io import atomic_path
 from curveguard.errors import InputError
-from curveguard.sim.dataset import PAPER_SPLIT, assign_splits
+from curveguard.manifest import PAPER_SPLIT, assign_splits
 
 
 class RigError(InputError):

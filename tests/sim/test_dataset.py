@@ -10,8 +10,8 @@ import pytest
 from PIL import Image
 
 from curveguard.errors import InputError
-from curveguard.manifest import ManifestError, read_manifest, write_manifest
-from curveguard.sim.dataset import RIG_OFFSETS_M, DatasetOptions, assign_splits, sequence_rows
+from curveguard.manifest import ManifestError, assign_splits, read_manifest, write_manifest
+from curveguard.sim.dataset import RIG_OFFSETS_M, DatasetOptions, sequence_rows
 
 
 def test_manifest_has_the_design_columns_and_rig_offsets(tiny_dataset: Path) -> None:

@@ -19,6 +19,7 @@ from PIL import Image
 
 from curveguard._io import atomic_path
 from curveguard.errors import InputError
+from curveguard.manifest import PAPER_SPLIT, assign_splits
 from curveguard.params import Camera
 from curveguard.sim.camera import lean_pose
 from curveguard.sim.render import render
@@ -28,8 +29,6 @@ from curveguard.sim.scene import RoadScene, make_world, random_style
 #: The paper's rig: 7 cameras from −0.9 to +0.9 m (index 0 … 6, left to right).
 RIG_OFFSETS_M = tuple(round(-0.9 + 0.3 * k, 1) for k in range(7))
 #: The paper's split sizes (1.5 M / 100 k / 400 k images) as shares.
-PAPER_SPLIT = (0.75, 0.05, 0.20)
-
 MANIFEST_COLUMNS = (
     "path",
     "camera",
@@ -79,26 +78,6 @@ class DatasetOptions:
             raise InputError(f"image format must be jpg or png, got {self.image_format!r}")
         if not 0 <= self.max_roll_rad <= math.radians(70):
             raise InputError("the largest roll must be within 0 … 70°")
-
-
-def assign_splits(n_sequences: int, shares: tuple[float, float, float], seed: int) -> list[str]:
-    """``train``/``val``/``test`` per sequence: counts by largest remainder, order shuffled by seed;
-    every split with a positive share gets a sequence where there are enough.
-
-    >>> assign_splits(20, PAPER_SPLIT, 0).count("train"), assign_splits(20, PAPER_SPLIT, 0).count("test")
-    (15, 4)
-    """
-    raw = np.asarray(shares) * n_sequences
-    counts = np.floor(raw).astype(int)
-    for k in np.argsort(-(raw - counts))[: n_sequences - counts.sum()]:
-        counts[k] += 1
-    for k in range(3):  # a split with a share should not end up empty when it can be fed
-        if shares[k] > 0 and counts[k] == 0 and counts.max() > 1:
-            counts[int(np.argmax(counts))] -= 1
-            counts[k] += 1
-    names = ["train"] * counts[0] + ["val"] * counts[1] + ["test"] * counts[2]
-    order = np.random.default_rng(seed).permutation(n_sequences)
-    return [names[i] for i in order]
 
 
 def random_camera(rng: np.random.Generator, width_px: int, height_px: int) -> Camera:

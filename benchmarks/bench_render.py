@@ -17,7 +17,7 @@ import numpy as np
 
 from _common import machine, write_result
 from curveguard.params import Camera
-from curveguard.sim.camera import lean_pose
+from curveguard.perception.camera import lean_pose
 from curveguard.sim.render import render
 from curveguard.sim.roads import random_road
 from curveguard.sim.scene import RoadScene, make_world, random_style

@@ -13,8 +13,8 @@ from PIL import Image
 
 from curveguard.manifest import read_manifest
 from curveguard.params import Camera
+from curveguard.perception.camera import lean_pose
 from curveguard.rig import RigError, RigOptions, lag_by_correlation, synchronise, write_rig_dataset
-from curveguard.sim.camera import lean_pose
 from curveguard.sim.render import render
 from curveguard.sim.roads import random_road
 from curveguard.sim.scene import RoadScene, make_world, random_style

@@ -103,7 +103,10 @@ def eval_cmd(
 
     loaded = _load(_task(task), model)
     if sweep:
-        result = run_sweep(loaded, "lane" if task == "lnet" else "roll", plot)
+        from curveguard.sim.sweep import render_sweep
+
+        kind = "lane" if task == "lnet" else "roll"
+        result = run_sweep(loaded, kind, *render_sweep(kind), plot)
     else:
         if data is None:
             raise InputError("give --data DIR (a learning dataset), or --sweep")

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from curveguard.params import Camera
-from curveguard.sim.camera import lean_pose
+from curveguard.perception.camera import lean_pose
 from curveguard.sim.render import render
 from curveguard.sim.roads import Segment, random_road, road_from_segments
 from curveguard.sim.scene import RoadScene, Style, make_world, random_style

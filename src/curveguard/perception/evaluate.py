@@ -97,60 +97,16 @@ def evaluate_dataset(
     return out
 
 
-def _sweep_world(seed: int, lane_m: float):  # type: ignore[no-untyped-def]
-    from curveguard.sim.roads import Segment, road_from_segments
-    from curveguard.sim.scene import RoadScene, make_world, random_style
-
-    rng = np.random.default_rng(seed)
-    road = road_from_segments([Segment(300.0), Segment(200.0, 1 / 400.0), Segment(400.0)], width_m=lane_m)
-    scene = RoadScene.from_profile(road)
-    return scene, make_world(scene, random_style(rng), rng)
-
-
-def render_sweep(
-    kind: str,
-    *,
-    seed: int = 7,
-    frames: int = 126,
-    lane_m: float = 3.2,
-    width_px: int = 640,
-    height_px: int = 360,
-) -> tuple[list[NDArray[np.uint8]], NDArray[np.float64]]:
-    """The frames and true values of a sweep: ``lane`` (camera offset from −lane/2 to +lane/2 while
-    riding on, m) or ``roll`` (−50° … +50°, rad, camera in the lane centre)."""
-    from curveguard.params import Camera
-    from curveguard.sim.camera import lean_pose
-    from curveguard.sim.render import render
-
-    scene, world = _sweep_world(seed, lane_m)
-    cam = Camera(
-        width_px=width_px,
-        height_px=height_px,
-        hfov_rad=math.radians(100),
-        distortion=-0.1,
-        pitch_rad=math.radians(4),
-    )
-    truth = (
-        np.linspace(-lane_m / 2, lane_m / 2, frames)
-        if kind == "lane"
-        else np.radians(np.linspace(-50, 50, frames))
-    )
-    images = []
-    for k, value in enumerate(truth):
-        s = 80.0 + 1.5 * k
-        offset, roll = (value, 0.0) if kind == "lane" else (0.0, value)
-        n = lane_m / 2 + offset - cam.height_m * math.sin(roll)
-        x, y = scene.point(s, n)
-        pose = lean_pose((float(x), float(y)), float(scene.heading_at(s)), roll, cam)
-        images.append(render(world, cam, pose, np.random.default_rng([seed, k]), s_cam_m=s))
-    return images, truth
-
-
 def run_sweep(
-    loaded: LoadedModel, kind: str, plot: str | Path | None = None, **kwargs: Any
+    loaded: LoadedModel,
+    kind: str,
+    frames: list[NDArray[np.uint8]],
+    truth: NDArray[np.float64],
+    plot: str | Path | None = None,
 ) -> dict[str, Any]:
-    """Predict along a sweep; metrics, and a plot of prediction against truth where asked."""
-    frames, truth = render_sweep(kind, **kwargs)
+    """Predict along a sweep (``lane``: true camera offsets, m; ``roll``: true rolls, rad; the frames
+    from ``sim.sweep.render_sweep`` or a recorded rig); metrics, and a plot of prediction against
+    truth where asked."""
     with torch.inference_mode():
         pred = loaded.model(batch_inputs(frames, loaded)).float().numpy().ravel().astype(np.float64)
     out = metrics(loaded.spec.task, pred, truth)

@@ -15,9 +15,9 @@ from PIL import Image, ImageDraw
 
 from curveguard._io import atomic_path
 from curveguard.params import Camera
+from curveguard.perception.camera import lean_pose, project
 from curveguard.pipeline.stream import HELD
-from curveguard.sim.camera import lean_pose, project
-from curveguard.sim.roads import centreline_xy
+from curveguard.road.geometry import centreline_xy
 
 LEVEL_RGB = {
     "safe": (40, 170, 70),

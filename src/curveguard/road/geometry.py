@@ -344,3 +344,18 @@ def _fit(t: FloatArray, x: FloatArray, y: FloatArray, weights: FloatArray, h_m: 
         make_smoothing_spline(t, x, w=weights, lam=lam),
         make_smoothing_spline(t, y, w=weights, lam=lam),
     )
+
+
+def centreline_xy(
+    curvature: np.ndarray, ds_m: float, heading0_rad: float = 0.0
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Plane coordinates (x east, y north, m) and heading (rad, counter-clockwise from east) of the
+    line whose signed curvature (DESIGN §2: right-hand > 0) is ``curvature`` every ``ds_m`` metres.
+    Integrates heading and position with the trapezoidal rule, starting at the origin."""
+    kappa = np.asarray(curvature, dtype=np.float64)
+    turn = -0.5 * (kappa[1:] + kappa[:-1]) * ds_m  # right-hand curvature turns clockwise
+    heading = heading0_rad + np.concatenate([[0.0], np.cumsum(turn)])
+    c, s = np.cos(heading), np.sin(heading)
+    x = np.concatenate([[0.0], np.cumsum(0.5 * (c[1:] + c[:-1]) * ds_m)])
+    y = np.concatenate([[0.0], np.cumsum(0.5 * (s[1:] + s[:-1]) * ds_m)])
+    return x, y, heading

@@ -21,7 +21,7 @@ from curveguard._io import atomic_path
 from curveguard.errors import InputError
 from curveguard.manifest import PAPER_SPLIT, assign_splits
 from curveguard.params import Camera
-from curveguard.sim.camera import lean_pose
+from curveguard.perception.camera import lean_pose
 from curveguard.sim.render import render
 from curveguard.sim.roads import random_road
 from curveguard.sim.scene import RoadScene, make_world, random_style

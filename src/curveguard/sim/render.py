@@ -1,7 +1,7 @@
 """Render a forward camera's view of a :class:`~curveguard.sim.scene.World`: vectorised ray casting.
 
-Every pixel's ray (from :func:`~curveguard.sim.camera.pixel_rays`) is turned into the world and cut with
-the ground, taken as the plane under the tyre (the road is locally flat: grade changes over the
+Every pixel's ray (from :func:`~curveguard.perception.camera.pixel_rays`) is turned into the world
+and cut with the ground, taken as the plane under the tyre (the road is locally flat: grade changes over the
 visible stretch are not drawn). The hit point's road coordinates (s, n) from the scene's k-d tree
 give the surface: asphalt, markings, shoulder, verge, terrain. Markings are box-filtered over the
 pixel's footprint on the ground (t/f across, t/(f·sin γ) along the view, γ the grazing angle), which
@@ -23,7 +23,7 @@ from PIL import Image, ImageDraw
 from scipy.ndimage import gaussian_filter, uniform_filter1d
 
 from curveguard.params import Camera
-from curveguard.sim.camera import Pose, pixel_rays, project
+from curveguard.perception.camera import Pose, pixel_rays, project
 from curveguard.sim.scene import World
 
 FAR_M = 600.0

@@ -28,9 +28,9 @@ from numpy.typing import NDArray
 from curveguard._io import atomic_open, atomic_path
 from curveguard.errors import InputError
 from curveguard.params import Camera, Vehicle
+from curveguard.perception.camera import lean_pose
 from curveguard.road.network import local_projection
 from curveguard.road.profile import RoadProfile
-from curveguard.sim.camera import lean_pose
 from curveguard.sim.imu import ImuOptions, imu_samples, write_imu_csv
 from curveguard.sim.render import render
 from curveguard.sim.rider import RiderMotion, RiderStyle, grip_usage, no_return_s, ride_motion

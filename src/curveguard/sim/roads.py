@@ -14,6 +14,7 @@ import numpy as np
 
 from curveguard.errors import RoadProfileError
 from curveguard.planning.ocp import RiderState
+from curveguard.road.geometry import centreline_xy
 from curveguard.road.profile import RoadProfile
 
 
@@ -114,21 +115,6 @@ def random_road(length_m: float, seed: int, ds_m: float = 1.0, width_m: float = 
     starts = np.concatenate([[0.0], np.cumsum([seg.length_m for seg in segments])[:-1]])
     idx = np.searchsorted(starts, road.s_m, side="right") - 1
     return road.with_(speed_limit_mps=limits[idx])
-
-
-def centreline_xy(
-    curvature: np.ndarray, ds_m: float, heading0_rad: float = 0.0
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Plane coordinates (x east, y north, m) and heading (rad, counter-clockwise from east) of the
-    line whose signed curvature (DESIGN §2: right-hand > 0) is ``curvature`` every ``ds_m`` metres.
-    Integrates heading and position with the trapezoidal rule, starting at the origin."""
-    kappa = np.asarray(curvature, dtype=np.float64)
-    turn = -0.5 * (kappa[1:] + kappa[:-1]) * ds_m  # right-hand curvature turns clockwise
-    heading = heading0_rad + np.concatenate([[0.0], np.cumsum(turn)])
-    c, s = np.cos(heading), np.sin(heading)
-    x = np.concatenate([[0.0], np.cumsum(0.5 * (c[1:] + c[:-1]) * ds_m)])
-    y = np.concatenate([[0.0], np.cumsum(0.5 * (s[1:] + s[:-1]) * ds_m)])
-    return x, y, heading
 
 
 def osm_like_nodes(

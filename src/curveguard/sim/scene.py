@@ -17,8 +17,8 @@ from scipy.ndimage import gaussian_filter
 from scipy.spatial import cKDTree
 
 from curveguard.errors import InputError
+from curveguard.road.geometry import centreline_xy
 from curveguard.road.profile import RoadProfile
-from curveguard.sim.roads import centreline_xy
 
 FloatArray = NDArray[np.float64]
 RGB = tuple[float, float, float]

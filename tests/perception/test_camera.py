@@ -9,7 +9,7 @@ import pytest
 
 from curveguard.errors import InputError
 from curveguard.params import Camera
-from curveguard.sim.camera import camera_rotation, horizon_angle_rad, lean_pose, pixel_rays, project
+from curveguard.perception.camera import camera_rotation, horizon_angle_rad, lean_pose, pixel_rays, project
 
 
 def test_ground_point_projects_where_the_pinhole_says() -> None:

@@ -352,7 +352,7 @@ class RideStream:
             )
         except SolverError:
             # the solver stopped with an error (a NaN in the model, …): no optimum, by the one rule
-            return self._judged(common, time_s, u, FAILED_FACTS, None, 1000 * (time.perf_counter() - t0))
+            return self._failed(common, time_s, u, 1000 * (time.perf_counter() - t0))
         except StartStateError as exc:
             # not judged: a warning already shown stays, nothing is shown as safe
             self._last_raw = None
@@ -387,19 +387,16 @@ class RideStream:
             plan=sol,
         )
 
-    def _judged(
-        self, common: dict[str, Any], time_s: float, u: float, facts: PlanFacts, plan: PlanSolution | None,
-        ms: float,
-    ) -> FrameResult:  # fmt: skip
-        """A frame judged from ``facts`` alone (a solve that raised): the rule's level through the
-        policy."""
+    def _failed(self, common: dict[str, Any], time_s: float, u: float, ms: float) -> FrameResult:
+        """A frame whose solve raised: no plan, judged by the one rule on :data:`FAILED_FACTS`
+        (danger) and passed through the policy."""
         self._last_plan = None
-        raw = plan_level(facts, self.options.warning) or Level.DANGER
-        self._last_raw, self._planned_at, self._last_jerk = raw, time_s, facts.jerk_now_mps3
+        raw = plan_level(FAILED_FACTS, self.options.warning) or Level.DANGER
+        self._last_raw, self._planned_at, self._last_jerk = raw, time_s, math.nan
         level = self.warning.update(time_s, raw, u)
         return FrameResult(
-            **common, level=str(level), raw_level=str(raw), jerk_now_mps3=facts.jerk_now_mps3,
-            status=str(facts.status), solve_ms=ms, plan=plan,
+            **common, level=str(level), raw_level=str(raw), jerk_now_mps3=math.nan,
+            status=str(FAILED_FACTS.status), solve_ms=ms,
         )  # fmt: skip
 
     @staticmethod

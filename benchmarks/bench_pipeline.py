@@ -20,7 +20,7 @@ from typing import Any
 from _common import machine, write_result
 from curveguard.pipeline.analyze import Analysis, AnalyzeOptions, analyze_ride
 from curveguard.pipeline.demo import bundled_road, run_demo
-from curveguard.pipeline.output import write_outputs
+from curveguard.pipeline.output import save_analysis
 from curveguard.pipeline.quality import read_curves, warning_quality
 from curveguard.pipeline.stream import StreamOptions
 
@@ -83,7 +83,7 @@ def main() -> None:
             base = analyze_ride(
                 ride_dir, roads, dem, options=options, overlay_path=Path(tmp) / "base" / "overlay.mp4"
             )
-            write_outputs(base, Path(tmp) / "base")
+            save_analysis(base, Path(tmp) / "base")
             runs[name] = summary(base, time.perf_counter() - t1, ride_dir)
     for name, run in runs.items():
         print(f"== {name}: {run['solves']} solves, {run['solves_over_250ms']} over 250 ms")

@@ -6,8 +6,10 @@ non-zero exit status (2 for bad input, 3 for a solver that could not run).
 
 from __future__ import annotations
 
+import csv
 import json
 import math
+import signal
 import sys
 from pathlib import Path
 from typing import Annotated, Any
@@ -18,7 +20,7 @@ from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
-from curveguard._io import atomic_open
+from curveguard._io import OutputFolder, atomic_open
 from curveguard.errors import CurveguardError, InputError
 from curveguard.planning import Planner, PlannerOptions, PlanSolution
 from curveguard.planning.scenario import load_scenario_file, parse_scenario, solution_to_json
@@ -38,6 +40,25 @@ app.add_typer(dataset_app, name="dataset")
 _register_learning(app)
 err = Console(stderr=True)
 out = Console()
+
+
+def _version(value: bool) -> None:
+    if value:
+        from importlib.metadata import version
+
+        out.print(f"curveguard {version('curveguard')}", markup=False, highlight=False)
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(
+    _show_version: Annotated[
+        bool,
+        typer.Option("--version", callback=_version, is_eager=True, help="Print the version and exit."),
+    ] = False,
+) -> None:
+    """Curve warning for motorcycles: plan the road ahead and warn when it needs hard braking now."""
+
 
 _LEVEL_STYLE = {"safe": "bold green", "caution": "bold yellow", "danger": "bold red"}
 
@@ -162,10 +183,11 @@ def demo(
         f"{m['nuisance']} over {m['clear_km']:.2f} km away from every dangerous or grey approach; "
         f"clearly safe approaches warned: {m['safe_warned']} of {m['clearly_safe_approaches']}",
     )
+    table.add_row("judged", analysis.coverage.line())
     table.add_row("earlier measure", f"warned ≥ 3 s before entry: {q.warned} of {q.dangerous}")
     table.add_row("time per stage", ", ".join(f"{k} {v:.1f} s" for k, v in analysis.timings_s.items()))
     out.print(table)
-    report, ride = escape(str(result["paths"]["report"])), escape(str(result["ride"]))
+    report, ride = escape(str(result["paths"]["report.html"])), escape(str(result["ride"]))
     out.print(f"report: [bold]{report}[/]  (ride folder: {ride})")
 
 
@@ -271,42 +293,68 @@ def match_cmd(
     ] = None,
     radius: Annotated[float, typer.Option(help="Search radius for candidate roads, m.")] = 50.0,
 ) -> None:
-    """Map-match GPS traces: per trace the matched edge of every fix and the route in travel order."""
+    """Map-match GPS traces: per trace the matched edge of every fix and the route in travel order.
+    Traces that share a stem are written under their whole file names; no output replaces an input."""
     from curveguard.matching.hmm import MatchParams
-    from curveguard.matching.output import write_match
+    from curveguard.matching.output import MATCH_SUFFIXES, output_names, write_match
     from curveguard.road.maps import load_map
 
-    net = load_map(map_file, country=country)
-    params = MatchParams(radius_m=radius, sigma_m=sigma)
-    failures = 0
-    summary = [("trace", "status", "fixes", "matched", "message")]
-    for path in gps_files:
-        try:
-            fixes, matched, note = write_match(net, path, out_dir, params)
-            summary.append((path.name, "ok", str(fixes), str(matched), note))
-            said = f"{path.name}: {matched} of {fixes} fixes matched; {note} → {out_dir / path.stem}.csv"
-            out.print(said, markup=False)
-        except CurveguardError as exc:
-            failures += 1
-            summary.append((path.name, "failed", "", "", str(exc)))
-            err.print(f"curveguard: error: {exc}", markup=False, highlight=False, soft_wrap=True)
-    if len(gps_files) > 1:
-        import csv as _csv
-
-        with atomic_open(out_dir / "summary.csv") as fh:
-            _csv.writer(fh, lineterminator="\n").writerows(summary)
+    names = output_names(gps_files)
+    files = [f"{n}{suffix}" for n in names for suffix in MATCH_SUFFIXES]
+    files += ["summary.csv"] if len(gps_files) > 1 else []
+    with OutputFolder(out_dir, protect=(*gps_files, map_file)) as folder:
+        for name in files:
+            folder.check_name(name)  # refused before any work where it would replace an input
+        net = load_map(map_file, country=country)
+        params = MatchParams(radius_m=radius, sigma_m=sigma)
+        failures = 0
+        summary = [("trace", "status", "fixes", "matched", "message")]
+        for path, name in zip(gps_files, names, strict=True):
+            targets = tuple(folder.stage(f"{name}{suffix}") for suffix in MATCH_SUFFIXES)
+            try:
+                fixes, matched, note = write_match(net, path, targets, params)  # type: ignore[arg-type]
+                folder.commit()
+                summary.append((path.name, "ok", str(fixes), str(matched), note))
+                said = f"{path.name}: {matched} of {fixes} fixes matched; {note} → {out_dir / name}.csv"
+                out.print(said, markup=False)
+            except CurveguardError as exc:
+                failures += 1
+                summary.append((path.name, "failed", "", "", str(exc)))
+                err.print(f"curveguard: error: {exc}", markup=False, highlight=False, soft_wrap=True)
+                folder.discard()
+        if len(gps_files) > 1:
+            with atomic_open(folder.stage("summary.csv")) as fh:
+                csv.writer(fh, lineterminator="\n").writerows(summary)
+            folder.commit()
     if failures:
         raise typer.Exit(2)
 
 
+INTERRUPTED = {130: "interrupted (SIGINT)", 143: "stopped (SIGTERM)"}
+
+
+def _terminate(_signum: int, _frame: object) -> None:
+    """SIGTERM as an orderly exit (status 143): the blocks that write outputs clean up behind it."""
+    raise SystemExit(143)
+
+
 def main() -> None:
     """Entry point: run the app, turning every user-facing error into one line and an exit code.
-    (Usage errors are reported by the command-line parser itself, with exit status 2.)"""
+    (Usage errors are reported by the command-line parser itself, with exit status 2.) Ctrl-C
+    exits 130 and SIGTERM 143, each with one line; neither leaves anything under an output's name
+    that was not finished."""
+    if signal.getsignal(signal.SIGTERM) is signal.SIG_DFL:
+        signal.signal(signal.SIGTERM, _terminate)
     try:
         app()
     except CurveguardError as exc:
         err.print(f"curveguard: error: {exc}", markup=False, highlight=False, soft_wrap=True)
         sys.exit(exc.exit_code)
+    except SystemExit as exc:
+        if exc.code in INTERRUPTED:
+            said = f"curveguard: {INTERRUPTED[exc.code]}; outputs not finished were not written"
+            err.print(said, markup=False, highlight=False, soft_wrap=True)
+        raise
 
 
 if __name__ == "__main__":

@@ -182,13 +182,21 @@ def analyze_cmd(
             "min_speed_kmh, limits=lane_left,lane_right,gg, … (DESIGN §5).",
         ),
     ] = None,
+    strict: Annotated[
+        bool,
+        typer.Option(
+            "--strict",
+            help="Exit with an error (status 2, outputs kept) when most of the ride was not judged.",
+        ),
+    ] = False,
 ) -> None:
     """Analyse a recorded ride: timeline.parquet/.csv, warnings.csv, report.html, overlay.mp4."""
     from dataclasses import replace
 
     from curveguard.pipeline.analyze import AnalyzeOptions, analyze_ride
-    from curveguard.pipeline.output import write_outputs
+    from curveguard.pipeline.output import analysis_folder, write_outputs
     from curveguard.pipeline.stream import StreamOptions
+    from curveguard.sources.ride import find_ride
     from curveguard.warning.rule import WarningConfig, overrides_from_text
 
     out_dir = out_dir or ride_dir / "analysis"
@@ -205,14 +213,38 @@ def analyze_cmd(
     WarningConfig.from_dict(given)  # bad settings fail here, before any work
     stream = replace(StreamOptions(), horizon_m=horizon_m, plan_period_s=1.0 / plan_hz)
     opts = AnalyzeOptions(stream=stream, use_imu=not no_imu, align_by_roll=not no_align, warning=given)
-    overlay = None if no_overlay else out_dir / "overlay.mp4"
-    analysis = analyze_ride(ride_dir, map_path, dem, options=opts, overlay_path=overlay)
-    paths = write_outputs(analysis, out_dir)
+    with analysis_folder(out_dir, find_ride(ride_dir)) as folder:  # checked and locked before any work
+        overlay = None if no_overlay else folder.stage("overlay.mp4")
+        analysis = analyze_ride(ride_dir, map_path, dem, options=opts, overlay_path=overlay)
+        write_outputs(analysis, folder)
+        paths = folder.commit()
+    say_coverage(analysis, paths, strict)
+
+
+def say_coverage(analysis: Any, paths: dict[str, Path], strict: bool = False) -> None:
+    """The terminal's summary of an analysis: warnings, the share of the ride judged, one line per
+    problem; a ride mostly not judged is said on stderr (and is an error with ``strict``)."""
+    from curveguard.errors import CoverageError
+
+    cov = analysis.coverage
     danger = sum(1 for w in analysis.warnings if w["level"] == "danger")
     out.print(
         f"{len(analysis.results)} frames, {len(analysis.warnings)} warnings ({danger} danger); "
-        f"report: {paths['report']}"
+        f"{cov.line()}; report: {paths['report.html']}",
+        soft_wrap=True,
     )
+    for problem in cov.problems:
+        out.print(f"  {problem}", soft_wrap=True)
+    if cov.mostly_unknown:
+        message = (
+            f"{100 * cov.unknown_share:.0f} % of the ride could not be judged: its warnings do not "
+            "say that the rest was safe"
+        )
+        if strict:
+            raise CoverageError(f"{message} (--strict; outputs written to {paths['report.html'].parent})")
+        Console(stderr=True, markup=False, highlight=False).print(
+            f"curveguard: warning: {message}", style="bold red"
+        )
 
 
 def align_cmd(

@@ -77,3 +77,12 @@ class VideoError(InputError):
 
 class RideError(InputError):
     """A ride folder that lacks a video or GPS file, or has a malformed ride.toml."""
+
+
+class OutputError(InputError):
+    """An output folder or file that cannot be used: a file where a folder is wanted, no write
+    permission, in use by another run, or an output that would replace an input."""
+
+
+class CoverageError(InputError):
+    """A ride most of which could not be judged, where the run was asked to be strict about it."""

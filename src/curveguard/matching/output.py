@@ -1,5 +1,6 @@
-"""Files of a match (DESIGN §5): per trace ``<stem>.csv`` (one row per fix:
-``point_index,way_id,from_node,to_node,lat,lon``, empty where a fix is unmatched), ``<stem>.route.csv``
+"""Files of a match (DESIGN §5): per trace ``<stem>.csv`` (one row per fix of the file:
+``point_index,way_id,from_node,to_node,lat,lon``, empty where a fix is unmatched or was dropped as
+unusable), ``<stem>.route.csv``
 (``way_id,from_node,to_node`` in travel order) and ``<stem>.geojson`` (fixes, matched positions and
 the route, for viewing). All written atomically."""
 
@@ -17,31 +18,46 @@ from curveguard.matching.matcher import MatchResult, match
 from curveguard.road.network import RoadNetwork
 from curveguard.sources.gps import GpsTrace, clean, read_gps
 
+MATCH_SUFFIXES = (".csv", ".route.csv", ".geojson")
+"""The files of one trace's match: ``<name>`` + each suffix."""
 
-def write_match(net: RoadNetwork, gps_path: Path, out_dir: Path, params: MatchParams) -> tuple[int, int, str]:
-    """Read, clean, match and write one trace; returns (fixes kept, fixes matched, clean-up summary)."""
+
+def output_names(gps_paths: list[Path]) -> list[str]:
+    """The output name of each trace: its stem, or its whole file name where two traces share a
+    stem (``ride.gpx`` and ``ride.csv`` give ``ride.gpx`` and ``ride.csv``, so ``ride.gpx.csv`` …)."""
+    stems = [p.stem for p in gps_paths]
+    return [p.stem if stems.count(p.stem) == 1 else p.name for p in gps_paths]
+
+
+def write_match(
+    net: RoadNetwork, gps_path: Path, targets: tuple[Path, Path, Path], params: MatchParams
+) -> tuple[int, int, str]:
+    """Read, clean, match and write one trace to ``targets`` (the fixes', the route's and the
+    GeoJSON's paths); returns (fixes kept, fixes matched, clean-up summary). ``point_index`` counts
+    the file's fixes: a fix the clean-up dropped has a row of its own, empty like an unmatched one."""
     trace, report = clean(read_gps(gps_path))
     result = match(net, trace, params)
-    stem = gps_path.stem
-    out_dir.mkdir(parents=True, exist_ok=True)
-    with atomic_open(out_dir / f"{stem}.csv") as fh:
+    row_of = {int(k): i for i, k in enumerate(report.kept)}
+    with atomic_open(targets[0]) as fh:
         w = csv.writer(fh, lineterminator="\n")
         w.writerow(["point_index", "way_id", "from_node", "to_node", "lat", "lon"])
-        for i, seg in enumerate(result.seg):
+        for k in range(report.n_in):
+            i = row_of.get(k, -1)
+            seg = int(result.seg[i]) if i >= 0 else -1
             if seg < 0:
-                w.writerow([i, "", "", "", "", ""])
+                w.writerow([k, "", "", "", "", ""])
                 continue
             way = net.ways[int(net.seg_way[seg])]
-            w.writerow([i, way.way_id, int(net.node_id[net.seg_from[seg]]), int(net.node_id[net.seg_to[seg]]),
+            w.writerow([k, way.way_id, int(net.node_id[net.seg_from[seg]]), int(net.node_id[net.seg_to[seg]]),
                         f"{result.lat[i]:.7f}", f"{result.lon[i]:.7f}"])  # fmt: skip
-    with atomic_open(out_dir / f"{stem}.route.csv") as fh:
+    with atomic_open(targets[1]) as fh:
         w = csv.writer(fh, lineterminator="\n")
         w.writerow(["way_id", "from_node", "to_node"])
         for seg in result.route:
             w.writerow([net.ways[int(net.seg_way[seg])].way_id, int(net.node_id[net.seg_from[seg]]),
                         int(net.node_id[net.seg_to[seg]])])  # fmt: skip
-    with atomic_open(out_dir / f"{stem}.geojson") as fh:
-        json.dump(geojson(net, trace, result), fh)
+    with atomic_open(targets[2]) as fh:
+        json.dump(geojson(net, trace, result, report.kept), fh)
     return len(trace), int(result.matched.sum()), report.summary()
 
 
@@ -53,15 +69,20 @@ def _point(lon: float, lat: float) -> dict[str, object]:
     return {"type": "Point", "coordinates": [float(lon), float(lat)]}
 
 
-def geojson(net: RoadNetwork, trace: GpsTrace, result: MatchResult) -> dict[str, object]:
-    """Fixes (points), matched positions (points) and the route (a line) as a FeatureCollection."""
+def geojson(
+    net: RoadNetwork, trace: GpsTrace, result: MatchResult, index: np.ndarray | None = None
+) -> dict[str, object]:
+    """Fixes (points), matched positions (points) and the route (a line) as a FeatureCollection;
+    ``index``: each fix's index in its file (default: its place in ``trace``)."""
     features: list[dict[str, object]] = []
+    index = np.arange(len(trace)) if index is None else index
     for i in range(len(trace)):
+        k = int(index[i])
         features.append(
-            _feature("fix", _point(trace.lon[i], trace.lat[i]), index=i, time_s=float(trace.time_s[i]))
+            _feature("fix", _point(trace.lon[i], trace.lat[i]), index=k, time_s=float(trace.time_s[i]))
         )
         if result.seg[i] >= 0:
-            features.append(_feature("matched", _point(result.lon[i], result.lat[i]), index=i))
+            features.append(_feature("matched", _point(result.lon[i], result.lat[i]), index=k))
     if result.route.size:
         nodes = np.r_[net.seg_from[result.route[:1]], net.seg_to[result.route]]
         line: dict[str, object] = {

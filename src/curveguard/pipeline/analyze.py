@@ -20,6 +20,7 @@ from numpy.typing import NDArray
 
 from curveguard.errors import InputError, VideoError
 from curveguard.params import GRAVITY_MPS2, Vehicle
+from curveguard.pipeline.coverage import Coverage, ride_coverage
 from curveguard.pipeline.stream import (
     TOO_SLOW,
     FrameResult,
@@ -75,6 +76,8 @@ class Analysis:
     """Frame index → PlanSolution kept for the report."""
     warning: WarningConfig = field(default_factory=WarningConfig)
     """The warning configuration the levels were decided with."""
+    coverage: Coverage | None = None
+    """How much of the ride was judged, and why not the rest."""
 
     def timeline(self) -> dict[str, np.ndarray]:
         r = self.results
@@ -239,8 +242,10 @@ def analyze_ride(
     info = video_info(ride.video)
     t0 = time.perf_counter()
     trace, report = clean(read_gps(ride.gps))
+    problems: list[str] = []
     if report.gaps:
-        notes.append(f"GPS: {len(report.gaps)} gap(s) longer than 5 s")
+        longest = max(b - a for a, b in report.gaps)
+        problems.append(f"GPS: {len(report.gaps)} gap(s) longer than 5 s (the longest {longest:.0f} s)")
     net = load_map(map_path)
     dem = Dem.read(dem_path) if dem_path is not None else None
     timings["matching"] += time.perf_counter() - t0
@@ -292,6 +297,7 @@ def analyze_ride(
     last_kept = -math.inf
 
     change_pending = False
+    broken = ""
 
     def flush() -> None:
         nonlocal last_kept, change_pending
@@ -333,8 +339,10 @@ def analyze_ride(
             except VideoError as exc:
                 if not results and not batch:
                     raise
-                notes.append(f"video: {exc}; analysed up to there")
+                broken = str(exc)
             flush()
+            if broken:
+                problems.append(f"video: {broken}; analysed up to {results[-1].time_s:.0f} s")
     except BaseException:
         if overlay is not None:
             overlay.abort()
@@ -348,8 +356,17 @@ def analyze_ride(
     if not results:
         raise InputError(f"{ride.video}: no frames to analyse")
     warnings = warning_events(results, route, vehicle)
-    notes.append(unjudged_note(results))
-    return Analysis(results, route, warnings, timings, notes, plans, warning)
+    unjudged = unjudged_note(results)
+    problems += [] if unjudged == JUDGED_ALL else [unjudged]
+    coverage = ride_coverage(
+        (0.0, info.duration_s if info.duration_s > 0 else results[-1].time_s),
+        (float(trace.time_s[0]) - offset, float(trace.time_s[-1]) - offset),
+        np.array([r.level for r in results]),
+        1.0 / options.rate_hz,
+        tuple(problems),
+    )
+    notes = [*coverage.problems, *notes]
+    return Analysis(results, route, warnings, timings, notes, plans, warning, coverage)
 
 
 def warning_config(ride: RideFolder, options: AnalyzeOptions) -> WarningConfig:
@@ -364,13 +381,16 @@ def warning_config(ride: RideFolder, options: AnalyzeOptions) -> WarningConfig:
     return WarningConfig.from_dict(options.warning, base=base)
 
 
+JUDGED_ALL = "every frame judged"
+
+
 def unjudged_note(results: list[FrameResult]) -> str:
     """How many frames could not be judged (shown ``unknown``, or a warning held), and why."""
     from collections import Counter
 
     why = Counter(r.status.split(":")[0] for r in results if r.raw_level == UNKNOWN and r.status != TOO_SLOW)
     if not why:
-        return "every frame judged"
+        return JUDGED_ALL
     total = sum(why.values())
     return f"{total} of {len(results)} frames not judged: " + ", ".join(
         f"{k} {v}" for k, v in why.most_common()

@@ -53,16 +53,25 @@ def run_demo(
     """Simulate, analyse, report; returns paths and the warning quality against the truth: the
     measure of DESIGN §8 (``measure``, :mod:`curveguard.pipeline.measure`) and the earlier
     "≥ 3 s before entry" one (``quality``). ``warning``: warning settings over the defaults."""
+    from curveguard._io import OutputFolder
+
+    out = OutputFolder(out_dir, owned=("ride", "analysis"))
+    with out:  # checked and locked before any work; the ride and its analysis land together
+        return _demo(out, seconds, width_px, height_px, fps, warning)
+
+
+def _demo(
+    out: Any, seconds: float, width_px: int, height_px: int, fps: float, warning: dict[str, Any] | None
+) -> dict[str, Any]:
     from curveguard.params import Camera, Vehicle
     from curveguard.pipeline.analyze import AnalyzeOptions, analyze_ride
     from curveguard.pipeline.measure import measure_ride, read_truth, summarise
-    from curveguard.pipeline.output import write_outputs
+    from curveguard.pipeline.output import ANALYSIS_OUTPUTS, analysis_folder, write_outputs
     from curveguard.pipeline.quality import read_curves, warning_quality
     from curveguard.sim.ride import RideOptions, write_ride
     from curveguard.sim.rider import RiderStyle
 
-    out = Path(out_dir)
-    ride_dir, analysis_dir = out / "ride", out / "analysis"
+    ride_dir, analysis_dir = out.stage("ride", directory=True), out.stage("analysis", directory=True)
     cam = Camera(
         width_px=width_px,
         height_px=height_px,
@@ -76,15 +85,20 @@ def run_demo(
     write_ride(ride_dir, opts, seed, map_path=roads, dem_path=dem)
     t0 = time.perf_counter()
     options = AnalyzeOptions(warning=dict(warning or {}))
-    analysis = analyze_ride(ride_dir, roads, dem, options=options, overlay_path=analysis_dir / "overlay.mp4")
-    paths = write_outputs(analysis, analysis_dir)
+    with analysis_folder(analysis_dir) as folder:
+        overlay = folder.stage("overlay.mp4")
+        analysis = analyze_ride(ride_dir, roads, dem, options=options, overlay_path=overlay)
+        write_outputs(analysis, folder)
+        folder.commit()
     wall = time.perf_counter() - t0
     tl = analysis.timeline()
     curves = read_curves(ride_dir)
     quality = warning_quality(tl["time"], tl["level"], tl["speed"], curves)
     ay = Vehicle().ay_max
     measure = summarise([measure_ride(tl["time"], tl["level"], read_truth(ride_dir), curves, ay)])
+    final = out.commit()
+    paths = {name: final["analysis"] / name for name in ANALYSIS_OUTPUTS}
     return {
-        "seed": seed, "ride": ride_dir, "paths": paths, "quality": quality, "measure": measure,
+        "seed": seed, "ride": final["ride"], "paths": paths, "quality": quality, "measure": measure,
         "analysis": analysis, "analysis_wall_s": wall,
     }  # fmt: skip

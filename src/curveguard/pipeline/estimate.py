@@ -182,6 +182,8 @@ class AlongTrackFilter:
         self.P = np.diag([opts.gps_sigma_m**2, 25.0, 4.0, opts.imu_bias_sigma_mps2**2])
         self.t = -np.inf
         self.last_fix_t = -np.inf
+        self.fix_interval_s = math.inf
+        """Time between the last two fixes used, s."""
         self.n_fixes = 0
         self._bias = (0.0, opts.imu_bias_sigma_mps2**2)
         """The bias and its variance at the last update: a property of the mounting, it survives
@@ -237,6 +239,7 @@ class AlongTrackFilter:
             r.append(self.opts.speed_sigma_mps**2)
         if rows:
             self._fuse(x, P, rows, z, r)
+            self.fix_interval_s = t - self.last_fix_t
             self.last_fix_t = t
         else:  # an outlier without a speed: not a fix
             self.x, self.P = x, P

@@ -44,6 +44,9 @@ FAILED_FACTS = PlanFacts(SolveStatus.FAILED, math.nan, {}, math.nan, math.nan)
 """What the rule reads of a solve that raised (no plan): danger."""
 TOO_SLOW_MPS = 2.0
 """No plan below this speed whatever the policy's minimum, m/s (the model's domain)."""
+DEAD_RECKONING = "dead reckoning"
+"""The status of a frame whose plan starts from a position dead-reckoned too long past the last fix
+(:attr:`StreamOptions.judged_fix_age_s`) and reads safe: not judged."""
 HELD = "between plans"
 """The status of a frame that falls between two plans (``plan_period_s``): the last plan's level
 holds, passed through the warning policy with the frame's own speed."""
@@ -78,6 +81,12 @@ class StreamOptions:
     plan's level (status ``between plans``): at 10 Hz frames the default plans at 5 Hz, which
     halves the planning time; a plan is 300 m of road, so 0.1 s more of age moves its start by
     about 2 m at 20 m/s."""
+
+    judged_fix_age_s: float = 1.5
+    """A plan from a position dead-reckoned longer than this past the last fix, s (or 1.5 of the
+    receiver's intervals between fixes, where it logs more slowly) may warn but cannot call the road
+    safe: such a frame shows the warning already shown or unknown (status ``dead reckoning``). The
+    position itself stays valid up to the estimator's ``max_fix_age_s``."""
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.plan_period_s <= 1.0:
@@ -321,7 +330,12 @@ class RideStream:
                 status=why,
                 solve_ms=0.0,
             )
+        stale = time_s - self.track.last_fix_t > max(
+            self.options.judged_fix_age_s, 1.5 * self.track.fix_interval_s
+        )
         if self._last_raw is not None and time_s - self._planned_at < self.options.plan_period_s - 1e-3:
+            if stale and self._last_raw == Level.SAFE:
+                return self._unjudged(common, DEAD_RECKONING, self._last_jerk, 0.0)
             level = self.warning.update(time_s, self._last_raw, u)
             return FrameResult(
                 **common, level=str(level), raw_level=str(self._last_raw),
@@ -355,26 +369,15 @@ class RideStream:
             return self._failed(common, time_s, u, 1000 * (time.perf_counter() - t0))
         except StartStateError as exc:
             # not judged: a warning already shown stays, nothing is shown as safe
-            self._last_raw = None
-            return FrameResult(
-                **common,
-                level=self.warning.unjudged(),
-                raw_level=UNKNOWN,
-                jerk_now_mps3=math.nan,
-                status=f"{NOT_PLANNED}: {exc}",
-                solve_ms=0.0,
-            )
+            return self._unjudged(common, f"{NOT_PLANNED}: {exc}", math.nan, 0.0)
         ms = 1000 * (time.perf_counter() - t0)
         self._last_plan, self._last_plan_s = (sol, s_clip) if sol.solved else (None, math.nan)
         raw = assess(sol, self.options.warning)
         if raw is None:
-            # cut short by the deadline or the iteration bound: not judged. A warning already shown
-            # stays; nothing is shown as safe. The next frame plans anew.
-            self._last_raw = None
-            return FrameResult(
-                **common, level=self.warning.unjudged(), raw_level=UNKNOWN,
-                jerk_now_mps3=sol.jerk_now_mps3, status=str(sol.status), solve_ms=ms, plan=sol,
-            )  # fmt: skip
+            # cut short by the deadline or the iteration bound: not judged. The next frame plans anew.
+            return self._unjudged(common, str(sol.status), sol.jerk_now_mps3, ms, sol)
+        if stale and raw == Level.SAFE:
+            return self._unjudged(common, DEAD_RECKONING, sol.jerk_now_mps3, ms, sol)
         self._last_raw, self._planned_at, self._last_jerk = raw, time_s, sol.jerk_now_mps3
         level = self.warning.update(time_s, raw, u)
         return FrameResult(
@@ -386,6 +389,17 @@ class RideStream:
             solve_ms=ms,
             plan=sol,
         )
+
+    def _unjudged(
+        self, common: dict[str, Any], status: str, jerk: float, ms: float, plan: PlanSolution | None = None
+    ) -> FrameResult:
+        """A frame that could not be judged: a warning already shown stays, nothing is shown as
+        safe (:meth:`~curveguard.warning.WarningState.unjudged`)."""
+        self._last_raw = None
+        return FrameResult(
+            **common, level=self.warning.unjudged(), raw_level=UNKNOWN, jerk_now_mps3=jerk,
+            status=status, solve_ms=ms, plan=plan,
+        )  # fmt: skip
 
     def _failed(self, common: dict[str, Any], time_s: float, u: float, ms: float) -> FrameResult:
         """A frame whose solve raised: no plan, judged by the one rule on :data:`FAILED_FACTS`

@@ -11,7 +11,9 @@ from __future__ import annotations
 
 import contextlib
 import os
+import signal
 import sys
+import threading
 import time
 from collections.abc import Iterator
 from dataclasses import dataclass, field
@@ -167,7 +169,7 @@ class Planner:
         solver = tr.solver(warm)
         t0 = time.perf_counter()
         try:
-            with _native_stdout_to_stderr(self.options.solver == "fatrop"):
+            with _native_stdout_to_stderr(self.options.solver == "fatrop"), _interruptible():
                 res = solver(**args)
         except RuntimeError as exc:  # CasADi raises on evaluation errors (NaN in the model, …)
             raise SolverError(f"the NLP solver stopped with an error: {_last_line(exc)}") from None
@@ -234,6 +236,40 @@ class Planner:
 def _last_line(exc: Exception) -> str:
     lines = [ln.strip() for ln in str(exc).splitlines() if ln.strip()]
     return lines[-1] if lines else type(exc).__name__
+
+
+_HELD_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+
+@contextlib.contextmanager
+def _interruptible() -> Iterator[None]:
+    """Pass SIGINT and SIGTERM through a solve. CasADi turns a Python exception raised while IPOPT
+    runs (Ctrl-C's KeyboardInterrupt) into a failed solve and returns: without this, an interrupt
+    would read as a plan that found no optimum (a danger) and the run would go on. Here a signal
+    during the solve is noted (and still stops IPOPT at its next check); once the solver returns,
+    the signal is raised again under the handlers that were in place. A signal that was ignored
+    stays ignored; outside the main thread, where Python delivers no signals, it does nothing."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    caught: list[int] = []
+
+    def note(signum: int, _frame: object) -> None:
+        caught.append(signum)
+        raise KeyboardInterrupt  # stops IPOPT at its next check of the interpreter
+
+    watched = [sig for sig in _HELD_SIGNALS if signal.getsignal(sig) is not signal.SIG_IGN]
+    previous = {sig: signal.signal(sig, note) for sig in watched}
+    try:
+        yield
+    except KeyboardInterrupt:
+        if not caught:
+            raise
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+    for signum in dict.fromkeys(caught):
+        signal.raise_signal(signum)  # under the previous handler: KeyboardInterrupt, exit, …
 
 
 @contextlib.contextmanager

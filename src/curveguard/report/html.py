@@ -54,6 +54,12 @@ def write_report(path: str | Path, analysis: Any, title: str = "curveguard ride 
         + ", ".join(f"{k} {100 * v:.0f} %" for k, v in share.items())
         + ".</p>"
     )
+    cov = getattr(analysis, "coverage", None)
+    if cov is not None:
+        style = " class='danger'" if cov.mostly_unknown else ""
+        parts.append(f"<p{style}><b>{html.escape(cov.line()[0].upper() + cov.line()[1:])}.</b>"
+                     + (" Its warnings do not say that the rest was safe." if cov.mostly_unknown else "")
+                     + "</p>")  # fmt: skip
     if analysis.notes:
         parts.append("<ul>" + "".join(f"<li>{html.escape(n)}</li>" for n in analysis.notes) + "</ul>")
     parts.append("<h2>Warnings</h2>")

@@ -57,6 +57,8 @@ def read_gis(path: str | Path, country: str | None = None, layer: str | int | No
     p = Path(path)
     if not p.exists():
         raise MapError(f"map file not found: {p}")
+    if p.is_file() and p.stat().st_size == 0:
+        raise MapError(f"map file {p} is empty")
     try:
         meta, _, geometry, fields = pyogrio.raw.read(p, layer=layer)
     except Exception as exc:  # pyogrio raises its own DataSourceError/DataLayerError

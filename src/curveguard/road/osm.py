@@ -119,6 +119,8 @@ def read_osm(path: str | Path, country: str | None = None) -> RoadNetwork:
     p = Path(path)
     if not p.is_file():
         raise MapError(f"map file not found: {p}")
+    if p.stat().st_size == 0:
+        raise MapError(f"map file {p} is empty")
     chains: list[tuple[int, dict[str, str], list[int]]] = []
     refs, lons, lats = array("q"), array("d"), array("d")
     boundaries: list[tuple[str, shapely.Geometry]] = []

@@ -410,6 +410,8 @@ class CleanReport:
     """Fixes earlier than the previous kept one."""
     gaps: list[tuple[float, float]]
     """(start, end) times, s, of gaps longer than the limit between kept fixes."""
+    kept: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    """Indices of the kept fixes among the file's, in order."""
 
     @property
     def n_out(self) -> int:
@@ -456,8 +458,13 @@ def clean(trace: GpsTrace, max_hdop: float = 20.0, gap_s: float = 5.0) -> tuple[
             f"{trace.source}: no usable GPS fix "
             f"({int(invalid.sum())} invalid, {int(bad.sum())} without a fix)"
         )
+    if back > int(keep.sum()):
+        raise GpsError(
+            f"{trace.source}: the fixes' times run backwards ({back} of {len(trace)} earlier than the "
+            "one before): the file is reversed or its clock is broken"
+        )
     out = trace.take(keep)
     dt_s = np.diff(out.time_s)
     gaps = [(float(out.time_s[i]), float(out.time_s[i + 1])) for i in np.nonzero(dt_s > gap_s)[0]]
-    report = CleanReport(len(trace), int(invalid.sum()), int(bad.sum()), dup, back, gaps)
+    report = CleanReport(len(trace), int(invalid.sum()), int(bad.sum()), dup, back, gaps, np.nonzero(keep)[0])
     return out, report

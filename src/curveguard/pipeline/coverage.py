@@ -8,8 +8,8 @@ not judged never reads as a safe ride.
 >>> c = ride_coverage((0.0, 100.0), (0.0, 30.0), np.array(["safe"] * 200 + ["unknown"] * 100), 0.1)
 >>> round(c.judged_share, 2), round(c.unknown_share, 2), c.mostly_unknown
 (0.2, 0.8, True)
->>> c.problems
-('the GPS covers only 0–30 s of the video's 0–100 s',)
+>>> print(*c.problems)
+the GPS covers only 0–30 s of the video's 0–100 s
 """
 
 from __future__ import annotations

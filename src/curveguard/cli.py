@@ -23,6 +23,7 @@ from rich.table import Table
 from curveguard._io import OutputFolder, atomic_open
 from curveguard.errors import CurveguardError, InputError
 from curveguard.planning import Planner, PlannerOptions, PlanSolution
+from curveguard.planning.backends import backend, names
 from curveguard.planning.scenario import load_scenario_file, parse_scenario, solution_to_json
 
 app = typer.Typer(
@@ -116,17 +117,16 @@ def plan(
     plot: Annotated[
         Path | None, typer.Option("--plot", help="Write the plan's figure (PNG, SVG, PDF).")
     ] = None,
-    solver: Annotated[str, typer.Option(help="NLP solver: ipopt or fatrop.")] = "ipopt",
+    solver: Annotated[str, typer.Option(help=f"NLP solver: {' or '.join(names())}.")] = "ipopt",
     warning: Annotated[list[str] | None, typer.Option("--warning", help=_WARNING_HELP)] = None,
 ) -> None:
     """Solve one optimal control problem and class its warning level."""
     from curveguard.warning import UNKNOWN, WarningConfig, assess
     from curveguard.warning.rule import overrides_from_text
 
-    if solver not in ("ipopt", "fatrop"):
-        raise InputError(f"unknown solver {solver!r}; choose ipopt or fatrop")
+    backend(solver)  # an unknown name fails here, with the choices
     config = WarningConfig.from_dict(overrides_from_text(warning))
-    problem, options = parse_scenario(load_scenario_file(scenario), PlannerOptions(solver=solver))  # type: ignore[arg-type]
+    problem, options = parse_scenario(load_scenario_file(scenario), PlannerOptions(solver=solver))
     sol = Planner(options).solve(problem)
     judged = assess(sol, config)
     level = UNKNOWN if judged is None else str(judged)

@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -37,6 +37,7 @@ import numpy as np
 from curveguard.errors import InputError, RoadProfileError, StartStateError
 from curveguard.params import GRAVITY_MPS2, CostWeights, Vehicle
 from curveguard.planning import model
+from curveguard.planning.backends import backend
 from curveguard.road.profile import RoadProfile
 
 SLACK_NAMES = ("speed", "lane_left", "lane_right", "gg")
@@ -79,8 +80,9 @@ class PlannerOptions:
     """Model the road grade (off: the paper's ablation without slope)."""
     roll_lane_limits: bool = True
     """Lane limits depend on roll through the rider's head (off: plain 0 ≤ n ≤ b_r)."""
-    solver: Literal["ipopt", "fatrop"] = "ipopt"
-    """NLP solver: IPOPT with MUMPS, or FATROP (both ship in the CasADi wheel)."""
+    solver: str = "ipopt"
+    """NLP solver, by its backend's name (:func:`curveguard.planning.backends.names`): ``ipopt``
+    (IPOPT with MUMPS) or ``fatrop`` (both ship in the CasADi wheel)."""
     penalty_speed: float = 10.0
     """L1 weight of speed over the limit, per (m/s) per metre; far above the limit's multiplier."""
     penalty_lane: float = 1000.0
@@ -122,8 +124,7 @@ class PlannerOptions:
                 f"the planner needs a deadline > 0 s and max_iter >= 1, not {self.deadline_s!r}, "
                 f"{self.max_iter!r}"
             )
-        if self.solver == "fatrop" and math.isfinite(self.deadline_s):
-            raise InputError("FATROP takes no deadline here: use IPOPT for a live loop")
+        backend(self.solver).check(self)
 
     extra: dict[str, Any] = field(default_factory=dict, hash=False, compare=False)
     """Further solver options passed through as given (e.g. ``{"ipopt.mu_strategy": "adaptive"}``)."""
@@ -335,53 +336,13 @@ class Transcription:
 
     def solver(self, warm: bool) -> ca.Function:
         """The CasADi NLP solver (built on first use; IPOPT keeps a second one tuned for warm starts)."""
-        if self.options.solver == "fatrop":
-            warm = False
+        if not backend(self.options.solver).warm_duals:
+            warm = False  # one solver: a primal warm start needs no options of its own
         if warm not in self._solvers:
             self._solvers[warm] = self._make_solver(warm)
         return self._solvers[warm]
 
     def _make_solver(self, warm: bool) -> ca.Function:
-        o = self.options
-        if o.solver == "ipopt":
-            opts: dict[str, Any] = {
-                "print_time": False,
-                "ipopt.print_level": 0,
-                "ipopt.sb": "yes",
-                "ipopt.linear_solver": "mumps",
-                "ipopt.max_iter": o.max_iter,
-                "ipopt.tol": o.tol,
-                "ipopt.mu_strategy": "adaptive",
-            }
-            if math.isfinite(o.deadline_s):
-                opts["ipopt.max_wall_time"] = o.deadline_s
-            if warm:
-                # start close to the central path of the shifted solution: a small barrier and
-                # hardly any push away from the bounds (measured in benchmarks/bench_planner.py)
-                opts.update({
-                    "ipopt.warm_start_init_point": "yes",
-                    "ipopt.warm_start_bound_push": 1e-9,
-                    "ipopt.warm_start_slack_bound_push": 1e-9,
-                    "ipopt.warm_start_mult_bound_push": 1e-9,
-                    "ipopt.mu_init": 1e-6,
-                    "ipopt.mu_strategy": "monotone",
-                    "ipopt.tol": o.warm_tol,
-                })  # fmt: skip
-            opts.update(o.extra)
-            return ca.nlpsol("curveguard_ocp", "ipopt", self.nlp, opts)
-        if o.solver == "fatrop":
-            N = self.N
-            opts = {
-                "print_time": False,
-                "structure_detection": "manual",
-                "N": N,
-                "nx": [model.NX] * (N + 1),
-                "nu": [NV] * N + [len(SLACK_NAMES)],
-                "ng": [model.NX] + [self.n_path] * (N - 1) + [self.n_path + N_TERMINAL],
-                "fatrop.print_level": 0,
-                "fatrop.max_iter": o.max_iter,
-                "fatrop.tol": o.tol,
-            }
-            opts.update(o.extra)
-            return ca.nlpsol("curveguard_ocp", "fatrop", self.nlp, opts)
-        raise ValueError(f"unknown solver {o.solver!r}")
+        chosen = backend(self.options.solver)
+        opts = {**chosen.nlp_options(self, warm), **self.options.extra}
+        return ca.nlpsol("curveguard_ocp", chosen.name, self.nlp, opts)

@@ -25,6 +25,7 @@ import numpy as np
 from curveguard.errors import SolverError
 from curveguard.params import GRAVITY_MPS2
 from curveguard.planning import model
+from curveguard.planning.backends import backend
 from curveguard.planning.ocp import (
     PlannerOptions,
     PlanProblem,
@@ -32,7 +33,7 @@ from curveguard.planning.ocp import (
     check_start_state,
     limit_excess,
 )
-from curveguard.planning.status import SolveStatus, solve_status
+from curveguard.planning.status import SolveStatus
 
 
 @dataclass(frozen=True, eq=False)
@@ -169,7 +170,7 @@ class Planner:
         solver = tr.solver(warm)
         t0 = time.perf_counter()
         try:
-            with _native_stdout_to_stderr(self.options.solver == "fatrop"), _interruptible():
+            with _native_stdout_to_stderr(backend(self.options.solver).native_stdout), _interruptible():
                 res = solver(**args)
         except RuntimeError as exc:  # CasADi raises on evaluation errors (NaN in the model, …)
             raise SolverError(f"the NLP solver stopped with an error: {_last_line(exc)}") from None
@@ -207,7 +208,7 @@ class Planner:
     ) -> PlanSolution:
         w = np.asarray(res["x"]).ravel()
         xs, vs = w[tr.wi_x], w[tr.wi_v]
-        status = solve_status(self.options.solver, stats)
+        status = backend(self.options.solver).status(stats)
         kap = problem.road.curvature[:-1]
         dt = problem.ds_m * (1 - xs[:-1, 0] * kap) / (xs[:-1, 3] * np.cos(xs[:-1, 1]))
         slacks = np.vstack([vs[:, model.NU :], w[tr.wi_slack_N]])

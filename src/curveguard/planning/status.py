@@ -1,15 +1,12 @@
 """How a solve ended, in one vocabulary whatever the solver: :class:`SolveStatus`.
 
-The warning rule (:mod:`curveguard.warning.rule`) reads only this enum, never a solver's own words,
-so a new solver needs only its mapping here. IPOPT's return statuses are those of its
-``ApplicationReturnStatus`` (Ipopt's ``IpReturnCodes_inc.h``, as CasADi reports them in
-``stats()["return_status"]``); FATROP reports ``success`` and a return status of its own.
+The warning rule (:mod:`curveguard.warning.rule`) reads only this enum, never a solver's own words;
+each solver backend (:mod:`curveguard.planning.backends`) maps its own return status onto it.
 """
 
 from __future__ import annotations
 
 from enum import StrEnum
-from typing import Any
 
 
 class SolveStatus(StrEnum):
@@ -43,33 +40,3 @@ class SolveStatus(StrEnum):
         (True, False)
         """
         return self in (SolveStatus.ITERATION_LIMIT, SolveStatus.DEADLINE)
-
-
-_IPOPT = {
-    "Solve_Succeeded": SolveStatus.OPTIMAL,
-    "Solved_To_Acceptable_Level": SolveStatus.ACCEPTABLE,
-    "Maximum_Iterations_Exceeded": SolveStatus.ITERATION_LIMIT,
-    "Maximum_CpuTime_Exceeded": SolveStatus.DEADLINE,
-    "Maximum_WallTime_Exceeded": SolveStatus.DEADLINE,
-    "Infeasible_Problem_Detected": SolveStatus.INFEASIBLE,
-}
-
-
-def solve_status(solver: str, stats: dict[str, Any]) -> SolveStatus:
-    """The normalised status of a CasADi ``nlpsol`` run from its ``stats()``.
-
-    >>> solve_status("ipopt", {"return_status": "Maximum_WallTime_Exceeded"})
-    <SolveStatus.DEADLINE: 'deadline missed'>
-    >>> solve_status("fatrop", {"success": True, "return_status": "Success"})
-    <SolveStatus.OPTIMAL: 'optimal'>
-    >>> solve_status("ipopt", {"return_status": "Restoration_Failed"})
-    <SolveStatus.FAILED: 'failed'>
-    """
-    raw = str(stats.get("return_status", ""))
-    if solver == "ipopt":
-        return _IPOPT.get(raw, SolveStatus.FAILED)
-    if stats.get("success"):
-        return SolveStatus.OPTIMAL
-    if "iter" in raw.lower():
-        return SolveStatus.ITERATION_LIMIT
-    return SolveStatus.FAILED

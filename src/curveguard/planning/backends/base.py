@@ -1,0 +1,47 @@
+"""What a solver backend is: the one seam between the transcribed problem and a solver.
+
+As in rockit, the problem (:mod:`curveguard.planning.ocp`) is declared apart from the solver; a
+backend owns everything solver-specific — its options, what it can honour (a deadline, a dual warm
+start), where it prints, and how its own return status maps to :class:`SolveStatus` — so that a
+third solver is one new module and one line in the registry (:mod:`curveguard.planning.backends`).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any, Protocol
+
+from curveguard.planning.status import SolveStatus
+
+if TYPE_CHECKING:
+    from curveguard.planning.ocp import PlannerOptions, Transcription
+
+
+class SolverBackend(Protocol):
+    """A CasADi ``nlpsol`` plugin behind the planner."""
+
+    @property
+    def name(self) -> str:
+        """The name users choose it by (``--solver NAME``, ``PlannerOptions.solver``)."""
+        ...
+
+    @property
+    def warm_duals(self) -> bool:
+        """Whether a warm start may pass the previous solution's multipliers (else the primal only)."""
+        ...
+
+    @property
+    def native_stdout(self) -> bool:
+        """Whether its native code prints to stdout (the planner sends that to stderr)."""
+        ...
+
+    def check(self, options: PlannerOptions) -> None:
+        """Raise :class:`~curveguard.errors.InputError` for options it cannot honour."""
+        ...
+
+    def nlp_options(self, tr: Transcription, warm: bool) -> dict[str, Any]:
+        """The ``nlpsol`` options for this transcription (cold, or tuned for warm starts)."""
+        ...
+
+    def status(self, stats: dict[str, Any]) -> SolveStatus:
+        """How a solve ended, from CasADi's ``stats()`` of the run."""
+        ...

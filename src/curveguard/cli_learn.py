@@ -24,7 +24,8 @@ def _task(task: str) -> str:
 
 
 def _load(task: str, model: Path | None):  # type: ignore[no-untyped-def]
-    from curveguard.perception.models import ModelError, load_checkpoint, shipped_model_path
+    from curveguard.errors import ModelError
+    from curveguard.perception.models import load_checkpoint, shipped_model_path
 
     loaded = load_checkpoint(model or shipped_model_path(task))
     if loaded.spec.task != task:

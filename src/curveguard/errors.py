@@ -86,3 +86,15 @@ class OutputError(InputError):
 
 class CoverageError(InputError):
     """A ride most of which could not be judged, where the run was asked to be strict about it."""
+
+
+class RigError(InputError):
+    """Rig videos that cannot be read or aligned, or contradictory options."""
+
+
+class ModelError(InputError):
+    """A model name, checkpoint or weight file is unknown, missing or unreadable."""
+
+
+class ManifestError(InputError):
+    """A learning dataset's manifest is missing, unreadable or malformed."""

@@ -19,15 +19,11 @@ import pyarrow.parquet as pq
 from numpy.typing import NDArray
 
 from curveguard._io import atomic_path
-from curveguard.errors import InputError
+from curveguard.errors import ManifestError
 
 REQUIRED = ("path", "camera", "offset_m", "sequence", "frame", "time", "split")
 OPTIONAL = ("roll_deg", "lane_width_m", "camera_height_m")
 SPLITS = ("train", "val", "test")
-
-
-class ManifestError(InputError):
-    """A learning dataset's manifest is missing, unreadable or malformed."""
 
 
 @dataclass(frozen=True, eq=False)

@@ -27,12 +27,8 @@ from numpy.typing import NDArray
 from PIL import Image
 
 from curveguard._io import atomic_path
-from curveguard.errors import InputError
+from curveguard.errors import InputError, RigError
 from curveguard.manifest import PAPER_SPLIT, assign_splits
-
-
-class RigError(InputError):
-    """Rig videos that cannot be read or aligned, or contradictory options."""
 
 
 @dataclass(frozen=True)

@@ -315,7 +315,7 @@ class OnlineMatcher:
 
     def __init__(self, net: RoadNetwork, params: MatchParams = MatchParams(), lag: int = 5) -> None:
         if lag < 0:
-            raise ValueError("lag must be >= 0")
+            raise MatchError(f"the matcher's lag must be >= 0 fixes, not {lag}")
         self.net, self.params, self.lag = net, params, lag
         self.sigma = params.sigma_m if params.sigma_m is not None else 5.0
         self._count = 0

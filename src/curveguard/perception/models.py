@@ -21,15 +21,11 @@ from typing import Any
 import torch
 from torch import nn
 
-from curveguard.errors import InputError
+from curveguard.errors import ModelError
 
 TASKS = ("lnet", "rnet")
 IMAGENET_MEAN = (0.485, 0.456, 0.406)
 IMAGENET_STD = (0.229, 0.224, 0.225)
-
-
-class ModelError(InputError):
-    """A model name, checkpoint or weight file is unknown, missing or unreadable."""
 
 
 @dataclass(frozen=True)

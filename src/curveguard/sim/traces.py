@@ -8,6 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from curveguard.errors import MapError
 from curveguard.road.network import RoadNetwork
 from curveguard.sources.gps import GpsTrace
 
@@ -53,7 +54,7 @@ def random_route(
             length += float(dist[leg[-1]])
             if length >= min_m:
                 return np.asarray(nodes, dtype=np.int64)
-    raise RuntimeError(f"no route of {min_m:.0f}–{max_m:.0f} m found in {tries} tries")
+    raise MapError(f"no route of {min_m:.0f}–{max_m:.0f} m found in {tries} tries")
 
 
 def drive(

@@ -149,7 +149,7 @@ def window_means(
     ([0.1, 0.2, 0.4], [2.0, 5.0, 7.0], [2, 1, 1])
     """
     if not period_s > 0:
-        raise ValueError("period_s must be positive")
+        raise ImuError(f"the averaging period must be positive, not {period_s} s")
     keep = np.isfinite(values)
     time_s, values = time_s[keep], values[keep]
     k = np.floor(time_s / period_s + 1e-9).astype(np.int64)

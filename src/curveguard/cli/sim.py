@@ -1,4 +1,4 @@
-"""``curveguard sim …``: simulated learning datasets and rides (thin: parse, call the library)."""
+"""``curveguard sim dataset | ride``: simulated learning datasets and rides with ground truth."""
 
 from __future__ import annotations
 
@@ -7,15 +7,14 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.console import Console
+
+from curveguard.cli._common import out, parse_shares
 
 sim_app = typer.Typer(
     help="Simulated world: 7-camera learning datasets and rides with ground truth.", no_args_is_help=True
 )
-out = Console(markup=False)  # user paths may hold brackets
 
 
-@sim_app.command("dataset")
 def dataset_cmd(
     out_dir: Annotated[Path, typer.Option("--out", help="Folder to write images and manifest.parquet into.")],
     sequences: Annotated[
@@ -38,12 +37,7 @@ def dataset_cmd(
     from curveguard.errors import InputError
     from curveguard.sim.dataset import DatasetOptions, write_sim_dataset
 
-    try:
-        shares = tuple(float(v) for v in split.split(","))
-    except ValueError:
-        raise InputError(f"--split must be three numbers like 0.75,0.05,0.2, got {split!r}") from None
-    if len(shares) != 3:
-        raise InputError(f"--split must be three numbers like 0.75,0.05,0.2, got {split!r}")
+    shares = parse_shares(split)
     if cameras < 1:
         raise InputError("--cameras must be at least 1")
     offsets = tuple(round(0.3 * (k - (cameras - 1) / 2), 3) for k in range(cameras))
@@ -54,7 +48,7 @@ def dataset_cmd(
         width_px=width,
         height_px=height,
         offsets_m=offsets,
-        split=(shares[0], shares[1], shares[2]),
+        split=shares,
         max_roll_rad=math.radians(max_roll_deg),
         image_format=image_format,
     )
@@ -62,7 +56,6 @@ def dataset_cmd(
     out.print(f"{sequences * frames * cameras} images; manifest: {manifest}")
 
 
-@sim_app.command("ride")
 def ride_cmd(
     out_dir: Annotated[
         Path, typer.Option("--out", help="Ride folder to write (DESIGN §5, plus the ground truth).")
@@ -116,65 +109,7 @@ def ride_cmd(
     )
 
 
-dataset_app = typer.Typer(help="Learning datasets from real recordings.", no_args_is_help=True)
-
-
-@dataset_app.command("from-rig")
-def from_rig_cmd(
-    videos: Annotated[list[Path], typer.Argument(help="One video per camera, left to right.")],
-    out_dir: Annotated[
-        Path, typer.Option("--out", help="Dataset folder (images, manifest.parquet, sync.json).")
-    ],
-    offsets: Annotated[
-        str | None,
-        typer.Option(help="Camera offsets from the lane centre, m, comma-separated, left to right."),
-    ] = None,
-    spacing: Annotated[
-        float | None, typer.Option(help="Or: the rig's camera spacing, m (centred on the lane).")
-    ] = None,
-    rate_hz: Annotated[float, typer.Option(help="Frames extracted per second.")] = 10.0,
-    image_format: Annotated[str, typer.Option("--format", help="jpg or png.")] = "jpg",
-    size: Annotated[str | None, typer.Option(help="Resize to WxH (default: keep).")] = None,
-    sequence_s: Annotated[float, typer.Option(help="Sequence length, s (also split at gaps).")] = 60.0,
-    split: Annotated[str, typer.Option(help="Shares of sequences in train,val,test.")] = "0.75,0.05,0.2",
-    seed: Annotated[int, typer.Option(help="Seed of the split.")] = 0,
-    gps: Annotated[Path | None, typer.Option(help="GPS track of the rig (for --min-speed).")] = None,
-    gps_offset_s: Annotated[float, typer.Option(help="GPS time = camera 0's video time + this, s.")] = 0.0,
-    min_speed: Annotated[float, typer.Option(help="With --gps: drop frames slower than this, m/s.")] = 0.0,
-) -> None:
-    """Synchronise a camera rig's videos, extract frames at common instants and write the manifest
-    (resumable: run the same command again after an interruption)."""
-    from curveguard.errors import InputError
-    from curveguard.rig import RigOptions, write_rig_dataset
-
-    if (offsets is None) == (spacing is None):
-        raise InputError("give the cameras' positions as --offsets or as --spacing (one of the two)")
-    try:
-        if offsets is not None:
-            offs = [float(v) for v in offsets.split(",")]
-        else:
-            offs = [round(float(spacing) * (k - (len(videos) - 1) / 2), 4) for k in range(len(videos))]  # type: ignore[arg-type]
-        shares = tuple(float(v) for v in split.split(","))
-        wh = tuple(int(v) for v in size.lower().split("x")) if size else None
-    except ValueError:
-        raise InputError(
-            "--offsets, --split and --size must be numbers (e.g. -0.9,-0.6 / 0.75,0.05,0.2 / 640x360)"
-        ) from None
-    if len(shares) != 3 or (wh is not None and len(wh) != 2):
-        raise InputError("--split takes three shares and --size one WxH")
-    opts = RigOptions(
-        rate_hz=rate_hz,
-        sequence_s=sequence_s,
-        split=shares,
-        seed=seed,
-        image_format=image_format,
-        size=wh,
-        min_speed_mps=min_speed,
-    )
-    summary = write_rig_dataset(videos, offs, out_dir, opts, gps=gps, gps_offset_s=gps_offset_s)
-    sync = summary["sync"]
-    for k, (o, c) in enumerate(zip(sync.offsets_s, sync.confidence, strict=True)):  # type: ignore[attr-defined]
-        out.print(f"camera {k}: {videos[k].name}  offset {o:+.3f} s  confidence {c:.2f}")
-    method = sync.method  # type: ignore[attr-defined]
-    out.print(f"synchronised by {method}; {summary['images']} images in {summary['sequences']} sequences")
-    out.print(f"manifest: {out_dir / 'manifest.parquet'}")
+def register(app: typer.Typer, panel: str) -> None:
+    sim_app.command("dataset")(dataset_cmd)
+    sim_app.command("ride")(ride_cmd)
+    app.add_typer(sim_app, name="sim", rich_help_panel=panel)

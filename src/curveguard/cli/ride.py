@@ -1,137 +1,18 @@
-"""``curveguard train|eval|export``: LNet and RNet on learning datasets (thin: parse, call the library)."""
+"""``curveguard analyze | align | demo``: a ride in, its warnings out (the product's main commands).
+Heavy libraries (torch, PyAV, CasADi) are imported inside the commands, so that ``--help`` and
+argument errors answer at once."""
 
 from __future__ import annotations
 
-import json
-import math
 from pathlib import Path
 from typing import Annotated, Any
 
 import typer
-from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
+from curveguard.cli._common import WARNING_HELP, err, out
 from curveguard.errors import InputError
-
-out = Console(markup=False)  # user paths may hold brackets
-TASK_HELP = "lnet (lane offset) or rnet (roll)."
-
-
-def _task(task: str) -> str:
-    if task not in ("lnet", "rnet"):
-        raise InputError(f"the network must be lnet or rnet, got {task!r}")
-    return task
-
-
-def _load(task: str, model: Path | None):  # type: ignore[no-untyped-def]
-    from curveguard.errors import ModelError
-    from curveguard.perception.models import load_checkpoint, shipped_model_path
-
-    loaded = load_checkpoint(model or shipped_model_path(task))
-    if loaded.spec.task != task:
-        raise ModelError(f"{model}: this checkpoint is a {loaded.spec.task}, not a {task}")
-    return loaded
-
-
-def _show(title: str, result: dict[str, Any]) -> None:
-    table = Table(title=title, show_header=False)
-    for key, value in result.items():
-        table.add_row(key, f"{value:.4g}" if isinstance(value, float) else str(value))
-    out.print(table)
-
-
-def train_cmd(
-    task: Annotated[str, typer.Argument(help=TASK_HELP)],
-    data: Annotated[Path, typer.Option("--data", help="Learning dataset folder (DESIGN §5 manifest).")],
-    out_path: Annotated[Path, typer.Option("--out", help="Checkpoint to write (the best on val).")],
-    model: Annotated[
-        str | None, typer.Option(help="Registry name (default: the task's CPU default).")
-    ] = None,
-    epochs: Annotated[int, typer.Option()] = 10,
-    batch_size: Annotated[int, typer.Option()] = 32,
-    lr: Annotated[float, typer.Option(help="Adam learning rate (the paper's: 1e-5).")] = 1e-5,
-    workers: Annotated[int, typer.Option(help="DataLoader workers.")] = 2,
-    device: Annotated[str, typer.Option(help="auto, cpu or cuda.")] = "auto",
-    seed: Annotated[int, typer.Option()] = 0,
-    resume: Annotated[bool, typer.Option(help="Continue from OUT's .last.pt checkpoint.")] = False,
-    max_minutes: Annotated[
-        float, typer.Option(help="Stop after the epoch that passes this budget (0: none).")
-    ] = 0.0,
-    max_images: Annotated[
-        int, typer.Option(help="Training images per epoch, drawn anew each epoch (0: all).")
-    ] = 0,
-    threads: Annotated[int, typer.Option(help="torch CPU threads (0: default).")] = 0,
-    scratch: Annotated[bool, typer.Option(help="Start from random weights, not ImageNet.")] = False,
-) -> None:
-    """Train LNet or RNet (Adam; L1 loss for RNet, smooth L1 for LNet)."""
-    from curveguard.perception.train import TrainConfig, train
-
-    cfg = TrainConfig(
-        model=model or _task(task),
-        epochs=epochs,
-        batch_size=batch_size,
-        lr=lr,
-        workers=workers,
-        seed=seed,
-        device=device,
-        pretrained=not scratch,
-        max_minutes=max_minutes,
-        max_train_images=max_images,
-        threads=threads,
-    )
-    result = train(data, out_path, cfg, resume=resume)
-    out.print(f"best val MAE {result['best_val_mae']:.4f} {result.get('unit', '')}; checkpoint: {out_path}")
-
-
-def eval_cmd(
-    task: Annotated[str, typer.Argument(help=TASK_HELP)],
-    data: Annotated[
-        Path | None, typer.Option("--data", help="Learning dataset folder (DESIGN §5 manifest).")
-    ] = None,
-    model: Annotated[Path | None, typer.Option(help="Checkpoint (default: the shipped model).")] = None,
-    split: Annotated[
-        str, typer.Option(help="train, val, test or all (a folder without that split: all rows).")
-    ] = "test",
-    sweep: Annotated[
-        bool, typer.Option(help="Run the paper-style sweep instead: lane crossing (lnet) or roll (rnet).")
-    ] = False,
-    plot: Annotated[Path | None, typer.Option(help="PNG for the sweep's plot.")] = None,
-    as_json: Annotated[bool, typer.Option("--json", help="Print the metrics as JSON.")] = False,
-    workers: Annotated[int, typer.Option()] = 0,
-) -> None:
-    """Evaluate LNet (MAE in m and camera units) or RNet (MAE in degrees, AUC at 1°, 5°, 10°)."""
-    from curveguard.perception.evaluate import evaluate_dataset, run_sweep
-
-    loaded = _load(_task(task), model)
-    if sweep:
-        from curveguard.sim.sweep import render_sweep
-
-        kind = "lane" if task == "lnet" else "roll"
-        result = run_sweep(loaded, kind, *render_sweep(kind), plot)
-    else:
-        if data is None:
-            raise InputError("give --data DIR (a learning dataset), or --sweep")
-        result = evaluate_dataset(loaded, data, split=None if split == "all" else split, workers=workers)
-    if as_json:
-        print(
-            json.dumps(
-                {k: (v if not isinstance(v, float) or math.isfinite(v) else None) for k, v in result.items()}
-            )
-        )
-    else:
-        _show(f"{task} evaluation", result)
-
-
-def export_cmd(
-    task: Annotated[str, typer.Argument(help=TASK_HELP)],
-    out_path: Annotated[Path, typer.Option("--out", help="ONNX file to write.")],
-    model: Annotated[Path | None, typer.Option(help="Checkpoint (default: the shipped model).")] = None,
-) -> None:
-    """Export LNet or RNet to ONNX (dynamic batch; input 'frames', normalised as the checkpoint says)."""
-    from curveguard.perception.infer import export_onnx
-
-    export_onnx(_load(_task(task), model), out_path)
-    out.print(f"wrote {out_path}")
 
 
 def analyze_cmd(
@@ -243,17 +124,17 @@ def say_coverage(analysis: Any, paths: dict[str, Path], strict: bool = False) ->
         )
         if strict:
             raise CoverageError(f"{message} (--strict; outputs written to {paths['report.html'].parent})")
-        Console(stderr=True, markup=False, highlight=False).print(
-            f"curveguard: warning: {message}", style="bold red"
-        )
+        err.print(f"curveguard: warning: {message}", style="bold red")
 
 
 def align_cmd(
     ride_dir: Annotated[Path, typer.Argument(help="Ride folder: video and one GPS file (DESIGN §5).")],
 ) -> None:
-    """Read the video–GPS offset from the ride: the camera's roll (RNet) against the lean the GPS
-    track asks for. Prints it beside what ride.toml, a GoPro container or the creation times say, and
-    the line that puts it in ride.toml."""
+    """Read the video–GPS offset from the ride's camera roll against its GPS track's lean.
+
+    The camera's roll (RNet) is correlated with the lean the GPS track asks for; the offset is printed
+    beside what ride.toml, a GoPro container or the creation times say, with the line that puts it in
+    ride.toml."""
     from curveguard.perception.infer import Perception
     from curveguard.pipeline.align import offset_from_roll
     from curveguard.sources.gps import clean, read_gps
@@ -277,9 +158,59 @@ def align_cmd(
     out.print(f"to keep it, put in {ride.root / 'ride.toml'}:  [time]  offset_s = {est.offset_s:.2f}")
 
 
-def register(app: typer.Typer) -> None:
-    app.command("train")(train_cmd)
-    app.command("eval")(eval_cmd)
-    app.command("export")(export_cmd)
-    app.command("analyze")(analyze_cmd)
-    app.command("align")(align_cmd)
+def demo_cmd(
+    out_dir: Annotated[Path, typer.Option("--out", help="Folder for the ride and its analysis.")] = Path(
+        "out/demo"
+    ),
+    seconds: Annotated[float, typer.Option(help="Length of the simulated ride, s.")] = 60.0,
+    warning: Annotated[list[str] | None, typer.Option("--warning", help=WARNING_HELP)] = None,
+) -> None:
+    """The main job on the embedded default: a simulated ride on the bundled Écrins road, analysed.
+
+    The ride is analysed end to end (video, LNet/RNet, map matching, road profile, planning,
+    warnings) and scored against the simulation's truth."""
+    from curveguard.pipeline.demo import run_demo
+    from curveguard.warning.rule import WarningConfig, overrides_from_text
+
+    given = overrides_from_text(warning)
+    WarningConfig.from_dict(given)  # bad settings fail here, before any work
+    result = run_demo(out_dir, seconds=seconds, warning=given)
+    q, m = result["quality"], result["measure"]
+    analysis = result["analysis"]
+    table = Table(
+        title="curveguard demo: a simulated ride on the Écrins mountain road (IGN)", show_header=False
+    )
+    table.add_row(
+        "ride",
+        f"{analysis.results[-1].time_s:.0f} s, {analysis.route.profile.length_m / 1000:.2f} km, "
+        f"seed {result['seed']}",
+    )
+    table.add_row(
+        "warnings shown",
+        f"{len(analysis.warnings)} ({sum(w['level'] == 'danger' for w in analysis.warnings)} danger)",
+    )
+    table.add_row(
+        "dangerous approaches (truth)",
+        f"{m['warnable_dangerous']} warnable ({m['unwarnable_dangerous']} too early to warn); "
+        f"danger in time, while braking at 2 m/s² after 1.5 s still mends them: {m['in_time']}; "
+        f"late: {m['late']}; missed: {m['missed']}",
+    )
+    lead = m["lead_s_p5_median_p95"]
+    table.add_row("median lead before the point of no return", f"{lead[1]:.1f} s" if lead else "–")
+    table.add_row(
+        "nuisance dangers",
+        f"{m['nuisance']} over {m['clear_km']:.2f} km away from every dangerous or grey approach; "
+        f"clearly safe approaches warned: {m['safe_warned']} of {m['clearly_safe_approaches']}",
+    )
+    table.add_row("judged", analysis.coverage.line())
+    table.add_row("earlier measure", f"warned ≥ 3 s before entry: {q.warned} of {q.dangerous}")
+    table.add_row("time per stage", ", ".join(f"{k} {v:.1f} s" for k, v in analysis.timings_s.items()))
+    out.print(table)
+    report, ride = escape(str(result["paths"]["report.html"])), escape(str(result["ride"]))
+    out.print(f"report: [bold]{report}[/]  (ride folder: {ride})")
+
+
+def register(app: typer.Typer, panel: str) -> None:
+    app.command("analyze", rich_help_panel=panel)(analyze_cmd)
+    app.command("align", rich_help_panel=panel)(align_cmd)
+    app.command("demo", rich_help_panel=panel)(demo_cmd)

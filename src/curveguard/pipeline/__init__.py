@@ -1,0 +1,24 @@
+"""The chain of a ride: the live path (:class:`RideStream`), the offline analysis of a ride folder,
+its outputs and how much of it was judged; imported on first use."""
+
+from curveguard._lazy import lazy_exports
+
+_WHERE = {
+    "RideStream": "stream",
+    "StreamOptions": "stream",
+    "FrameResult": "stream",
+    "SensorFeed": "stream",
+    "offline_planner": "stream",
+    "live_planner": "stream",
+    "Analysis": "analyze",
+    "AnalyzeOptions": "analyze",
+    "analyze_ride": "analyze",
+    "Coverage": "coverage",
+    "ride_coverage": "coverage",
+    "analysis_folder": "output",
+    "write_outputs": "output",
+    "save_analysis": "output",
+    "run_demo": "demo",
+}
+__all__ = sorted(_WHERE)
+__getattr__, __dir__ = lazy_exports(__name__, _WHERE)

@@ -10,6 +10,8 @@ from enum import StrEnum
 
 
 class SolveStatus(StrEnum):
+    """How a solve ended, in one vocabulary whatever the solver."""
+
     OPTIMAL = "optimal"
     """Converged to the requested tolerance."""
     ACCEPTABLE = "acceptable"

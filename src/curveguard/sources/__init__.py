@@ -1,1 +1,7 @@
-"""Inputs of a ride: GPS files, GoPro telemetry (and, later, video and ride folders)."""
+"""Inputs of a ride: GPS files (GPX, FIT, NMEA, CSV, GoPro telemetry), the accelerometer, the video
+and the ride folder that holds them."""
+
+from curveguard.sources.gps import CleanReport, GpsTrace, clean, read_gps
+from curveguard.sources.ride import RideConfig, RideFolder, find_ride
+
+__all__ = ["CleanReport", "GpsTrace", "RideConfig", "RideFolder", "clean", "find_ride", "read_gps"]

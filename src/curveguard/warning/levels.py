@@ -12,6 +12,9 @@ from curveguard.params import WarningThresholds
 
 
 class Level(StrEnum):
+    """A plan's warning level, in rising order: safe, caution, danger (what could not be judged is
+    :data:`UNKNOWN`, never a level)."""
+
     SAFE = "safe"
     CAUTION = "caution"
     DANGER = "danger"

@@ -1,0 +1,86 @@
+"""The declared public surface (as httpx locks its own): each package's ``__all__``, every name in
+it importable and documented. A change here is a change of the API, made on purpose."""
+
+from __future__ import annotations
+
+import importlib
+import subprocess
+import sys
+
+import pytest
+
+PUBLIC = {
+    "curveguard": [
+        "CostWeights", "CurveguardError", "Level", "PlanProblem", "PlanSolution", "Planner",
+        "PlannerOptions", "RiderState", "RoadProfile", "Vehicle", "WarningConfig", "WarningThresholds",
+        "__version__",
+    ],
+    "curveguard.matching": [
+        "MatchParams", "MatchResult", "MatchedFix", "OnlineMatcher", "emission_log", "match",
+        "profile_along_trace", "transition_log",
+    ],
+    "curveguard.perception": [
+        "LoadedModel", "ModelSpec", "Perception", "TrainConfig", "evaluate_dataset", "export_onnx",
+        "get_spec", "load_checkpoint", "shipped_model_path",
+    ],
+    "curveguard.pipeline": [
+        "Analysis", "AnalyzeOptions", "Coverage", "FrameResult", "RideStream", "SensorFeed",
+        "StreamOptions", "analysis_folder", "analyze_ride", "live_planner", "offline_planner",
+        "ride_coverage", "run_demo", "save_analysis", "write_outputs",
+    ],
+    "curveguard.planning": [
+        "PlanProblem", "PlanSolution", "Planner", "PlannerOptions", "RiderState", "SolveStatus",
+    ],
+    "curveguard.planning.backends": ["SolverBackend", "backend", "names"],
+    "curveguard.report": [
+        "plan_figure", "profile_figure", "ride_figure", "route_map_figure", "save_figure", "write_report",
+    ],
+    "curveguard.road": [
+        "Dem", "RoadNetwork", "RoadProfile", "RouteProfile", "find_curves", "load_map", "profile_along",
+        "route_via",
+    ],
+    "curveguard.sim": [
+        "DatasetOptions", "RIDER_PROFILES", "RideOptions", "RiderStyle", "write_ride", "write_sim_dataset",
+    ],
+    "curveguard.sources": [
+        "CleanReport", "GpsTrace", "RideConfig", "RideFolder", "clean", "find_ride", "read_gps",
+    ],
+    "curveguard.warning": [
+        "Level", "PlanFacts", "UNKNOWN", "WarningConfig", "WarningPolicy", "WarningState", "assess",
+        "level_codes", "plan_facts", "plan_level", "time_to_brake_s", "time_to_overspeed_s",
+    ],
+}  # fmt: skip
+
+
+@pytest.mark.parametrize("package", sorted(PUBLIC))
+def test_the_declared_surface_is_locked_and_every_name_resolves(package: str) -> None:
+    module = importlib.import_module(package)
+    assert sorted(module.__all__) == sorted(PUBLIC[package])
+    for name in module.__all__:
+        value = getattr(module, name)
+        if callable(value) and not isinstance(value, type(len)):
+            assert (value.__doc__ or "").strip(), f"{package}.{name} has no docstring"
+
+
+def test_every_package_declares_its_surface() -> None:
+    import curveguard
+
+    root = curveguard.__path__[0]
+    from pathlib import Path
+
+    packages = sorted(
+        "curveguard." + ".".join(p.parent.relative_to(root).parts)
+        for p in Path(root).rglob("__init__.py")
+        if p.parent != Path(root) and p.parent.name != "cli"
+    )
+    assert sorted(set(packages) - set(PUBLIC)) == []
+
+
+def test_the_camera_geometry_and_the_road_load_without_torch_or_matplotlib() -> None:
+    code = (
+        "import sys, curveguard.perception.camera, curveguard.road, curveguard.pipeline, curveguard.sim;"
+        "print(sorted(m for m in ('torch', 'matplotlib') if m in sys.modules))"
+    )
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0, res.stderr
+    assert res.stdout.strip() == "[]"

@@ -87,6 +87,8 @@ def test_an_output_never_replaces_an_input_and_a_failed_run_leaves_no_folder(tmp
     with replace, OutputFolder(tmp_path, owned=("good.csv",), protect=(trace,)):
         pass
     assert trace.read_text() == "time,lat,lon"
+    with OutputFolder(tmp_path):  # the refused run let go of its lock
+        pass
     with pytest.raises(RuntimeError), OutputFolder(tmp_path / "new") as folder:
         folder.stage("x.csv").write_text("half")
         raise RuntimeError("failed")

@@ -102,8 +102,12 @@ class OutputFolder:
         os.ftruncate(fd, 0)
         os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
         self._lock_fd = fd
-        for name in self.owned:
-            self.check_name(name)
+        try:
+            for name in self.owned:
+                self.check_name(name)
+        except OutputError:
+            self.__exit__(None, None, None)  # not entered: release the lock here
+            raise
         return self
 
     def check_name(self, name: str) -> Path:

@@ -20,9 +20,10 @@ from typing import Any
 from _common import machine, write_result
 from curveguard.pipeline.analyze import Analysis, AnalyzeOptions, analyze_ride
 from curveguard.pipeline.demo import bundled_road, run_demo
-from curveguard.pipeline.output import save_analysis
 from curveguard.pipeline.quality import read_curves, warning_quality
 from curveguard.pipeline.stream import StreamOptions
+from curveguard.report.outputs import save_analysis
+from curveguard.report.overlay import overlay_to
 
 
 def summary(analysis: Analysis, wall_s: float, ride_dir: Path) -> dict[str, Any]:
@@ -81,7 +82,11 @@ def main() -> None:
         if options is not None:
             t1 = time.perf_counter()
             base = analyze_ride(
-                ride_dir, roads, dem, options=options, overlay_path=Path(tmp) / "base" / "overlay.mp4"
+                ride_dir,
+                roads,
+                dem,
+                options=options,
+                frame_sink=overlay_to(Path(tmp) / "base" / "overlay.mp4"),
             )
             save_analysis(base, Path(tmp) / "base")
             runs[name] = summary(base, time.perf_counter() - t1, ride_dir)

@@ -25,15 +25,16 @@ PUBLIC = {
     ],
     "curveguard.pipeline": [
         "Analysis", "AnalyzeOptions", "Coverage", "FrameResult", "RideStream", "SensorFeed",
-        "StreamOptions", "analysis_folder", "analyze_ride", "live_planner", "offline_planner",
-        "ride_coverage", "run_demo", "save_analysis", "write_outputs",
+        "StreamOptions", "analyze_ride", "live_planner", "offline_planner", "ride_coverage", "run_demo",
     ],
     "curveguard.planning": [
         "PlanProblem", "PlanSolution", "Planner", "PlannerOptions", "RiderState", "SolveStatus",
     ],
     "curveguard.planning.backends": ["SolverBackend", "backend", "names"],
     "curveguard.report": [
-        "plan_figure", "profile_figure", "ride_figure", "route_map_figure", "save_figure", "write_report",
+        "ANALYSIS_OUTPUTS", "OverlayWriter", "analysis_folder", "overlay_to", "plan_figure",
+        "profile_figure", "ride_figure", "route_map_figure", "save_analysis", "save_figure",
+        "write_outputs", "write_report",
     ],
     "curveguard.road": [
         "Dem", "RoadNetwork", "RoadProfile", "RouteProfile", "find_curves", "load_map", "profile_along",

@@ -108,7 +108,13 @@ def eval_cmd(
         from curveguard.sim.sweep import render_sweep
 
         kind = "lane" if task == "lnet" else "roll"
-        result = run_sweep(loaded, kind, *render_sweep(kind), plot)
+        frames, truth = render_sweep(kind)
+        result, pred = run_sweep(loaded, kind, frames, truth)
+        if plot is not None:
+            from curveguard.report.plots import save_figure, sweep_figure
+
+            scale = 1.0 if kind == "lane" else 180 / math.pi  # the plot in m, or degrees
+            save_figure(sweep_figure(truth * scale, pred * scale, kind), plot)
     else:
         if data is None:
             raise InputError("give --data DIR (a learning dataset), or --sweep")

@@ -76,8 +76,9 @@ def analyze_cmd(
     from dataclasses import replace
 
     from curveguard.pipeline.analyze import AnalyzeOptions, analyze_ride
-    from curveguard.pipeline.output import analysis_folder, write_outputs
     from curveguard.pipeline.stream import StreamOptions
+    from curveguard.report.outputs import analysis_folder, write_outputs
+    from curveguard.report.overlay import overlay_to
     from curveguard.sources.ride import find_ride
     from curveguard.warning.rule import WarningConfig, overrides_from_text
 
@@ -96,8 +97,8 @@ def analyze_cmd(
     stream = replace(StreamOptions(), horizon_m=horizon_m, plan_period_s=1.0 / plan_hz)
     opts = AnalyzeOptions(stream=stream, use_imu=not no_imu, align_by_roll=not no_align, warning=given)
     with analysis_folder(out_dir, find_ride(ride_dir)) as folder:  # checked and locked before any work
-        overlay = None if no_overlay else folder.stage("overlay.mp4")
-        analysis = analyze_ride(ride_dir, map_path, dem, options=opts, overlay_path=overlay)
+        overlay = None if no_overlay else overlay_to(folder.stage("overlay.mp4"))
+        analysis = analyze_ride(ride_dir, map_path, dem, options=opts, frame_sink=overlay)
         write_outputs(analysis, folder)
         paths = folder.commit()
     say_coverage(analysis, paths, strict)

@@ -8,7 +8,6 @@ camera crossing a 3.2 m lane in 126 frames, and a roll from −50° to +50°.
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 from typing import Any
 
@@ -102,18 +101,12 @@ def run_sweep(
     kind: str,
     frames: list[NDArray[np.uint8]],
     truth: NDArray[np.float64],
-    plot: str | Path | None = None,
-) -> dict[str, Any]:
+) -> tuple[dict[str, Any], NDArray[np.float64]]:
     """Predict along a sweep (``lane``: true camera offsets, m; ``roll``: true rolls, rad; the frames
-    from ``sim.sweep.render_sweep`` or a recorded rig); metrics, and a plot of prediction against
-    truth where asked."""
+    from ``sim.sweep.render_sweep`` or a recorded rig): the metrics and the predictions (the unit of
+    ``truth``), for :func:`curveguard.report.plots.sweep_figure`."""
     with torch.inference_mode():
         pred = loaded.model(batch_inputs(frames, loaded)).float().numpy().ravel().astype(np.float64)
     out = metrics(loaded.spec.task, pred, truth)
     out.update(model=loaded.spec.name, sweep=kind, frames=len(frames))
-    if plot is not None:
-        from curveguard.report.plots import save_figure, sweep_figure
-
-        scale = 1.0 if kind == "lane" else 180 / math.pi
-        save_figure(sweep_figure(truth * scale, pred * scale, kind), plot)
-    return out
+    return out, pred

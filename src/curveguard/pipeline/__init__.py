@@ -15,9 +15,6 @@ _WHERE = {
     "analyze_ride": "analyze",
     "Coverage": "coverage",
     "ride_coverage": "coverage",
-    "analysis_folder": "output",
-    "write_outputs": "output",
-    "save_analysis": "output",
     "run_demo": "demo",
 }
 __all__ = sorted(_WHERE)

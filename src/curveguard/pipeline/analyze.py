@@ -11,9 +11,10 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -37,12 +38,32 @@ from curveguard.warning import UNKNOWN, WarningConfig
 if TYPE_CHECKING:
     from curveguard.sources.gps import GpsTrace
     from curveguard.sources.ride import RideFolder
+    from curveguard.sources.video import VideoInfo
 
 TIMELINE_COLUMNS = (
     "time", "lat", "lon", "s", "way_id", "curvature", "grade", "lane_width", "speed_limit", "speed",
     "accel", "lane_offset", "roll", "n", "level", "raw_level", "jerk_now", "status", "solve_ms",
     "gps_valid", "vision_valid",
 )  # fmt: skip
+
+
+class FrameSink(Protocol):
+    """Takes each analysed frame with its result (an overlay video, a live view)."""
+
+    def write(self, frame: NDArray[np.uint8], result: FrameResult) -> None: ...
+
+    def close(self) -> None:
+        """The ride is done: finish the output."""
+        ...
+
+    def abort(self) -> None:
+        """The analysis failed or was interrupted: leave nothing behind."""
+        ...
+
+
+FrameSinkFactory = Callable[["VideoInfo", "RideFolder", float], FrameSink]
+"""Makes a :class:`FrameSink` for a ride from its video's info, its folder and the analysed frame
+rate, Hz."""
 
 
 @dataclass(frozen=True)
@@ -220,11 +241,12 @@ def analyze_ride(
     options: AnalyzeOptions = AnalyzeOptions(),
     perception: Any = None,
     planner: Planner | None = None,
-    overlay_path: str | Path | None = None,
+    frame_sink: FrameSinkFactory | None = None,
     progress: bool = True,
 ) -> Analysis:
     """Analyse a ride folder end to end (see the module docstring). ``perception`` defaults to the
-    shipped LNet and RNet; ``overlay_path`` writes the overlay video while analysing."""
+    shipped LNet and RNet; ``frame_sink`` makes what each analysed frame and its result are handed
+    to while analysing (the overlay video: :func:`curveguard.report.overlay.overlay_to`)."""
     from rich.progress import Progress
 
     from curveguard.matching.along import profile_along_trace
@@ -279,18 +301,7 @@ def analyze_ride(
     feed = SensorFeed(trace.time_s - offset, trace.lat, trace.lon, trace.speed_mps, *means)
     results: list[FrameResult] = []
     plans: dict[int, Any] = {}
-    overlay = None
-    if overlay_path is not None and options.overlay:
-        from curveguard.report.overlay import OverlayWriter
-
-        overlay = OverlayWriter(
-            overlay_path,
-            info.width_px,
-            info.height_px,
-            options.rate_hz,
-            vehicle.camera_height,
-            ride.config.camera,
-        )
+    overlay = frame_sink(info, ride, options.rate_hz) if frame_sink is not None and options.overlay else None
     total = int(info.duration_s * options.rate_hz) if info.duration_s > 0 else None
     frames = iter_frames(ride.video, options.rate_hz)
     batch: list[tuple[float, np.ndarray]] = []

@@ -66,8 +66,9 @@ def _demo(
     from curveguard.params import Camera, Vehicle
     from curveguard.pipeline.analyze import AnalyzeOptions, analyze_ride
     from curveguard.pipeline.measure import measure_ride, read_truth, summarise
-    from curveguard.pipeline.output import ANALYSIS_OUTPUTS, analysis_folder, write_outputs
     from curveguard.pipeline.quality import read_curves, warning_quality
+    from curveguard.report.outputs import ANALYSIS_OUTPUTS, analysis_folder, write_outputs
+    from curveguard.report.overlay import overlay_to
     from curveguard.sim.ride import RideOptions, write_ride
     from curveguard.sim.rider import RiderStyle
 
@@ -86,8 +87,8 @@ def _demo(
     t0 = time.perf_counter()
     options = AnalyzeOptions(warning=dict(warning or {}))
     with analysis_folder(analysis_dir) as folder:
-        overlay = folder.stage("overlay.mp4")
-        analysis = analyze_ride(ride_dir, roads, dem, options=options, overlay_path=overlay)
+        overlay = overlay_to(folder.stage("overlay.mp4"))
+        analysis = analyze_ride(ride_dir, roads, dem, options=options, frame_sink=overlay)
         write_outputs(analysis, folder)
         folder.commit()
     wall = time.perf_counter() - t0

@@ -1,9 +1,16 @@
-"""Reports: figures and pages people look at (matplotlib, imported on first use)."""
+"""Reports: figures and pages people look at, and the analysis outputs written as one set
+(matplotlib and PyAV imported on first use)."""
 
 from curveguard._lazy import lazy_exports
 
 _WHERE = {
     "write_report": "html",
+    "ANALYSIS_OUTPUTS": "outputs",
+    "analysis_folder": "outputs",
+    "write_outputs": "outputs",
+    "save_analysis": "outputs",
+    "overlay_to": "overlay",
+    "OverlayWriter": "overlay",
     "plan_figure": "plots",
     "profile_figure": "plots",
     "ride_figure": "plots",

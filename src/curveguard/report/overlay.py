@@ -5,9 +5,10 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable
 from fractions import Fraction
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -18,6 +19,10 @@ from curveguard.params import Camera
 from curveguard.perception.camera import lean_pose, project
 from curveguard.pipeline.stream import HELD
 from curveguard.road.geometry import centreline_xy
+
+if TYPE_CHECKING:
+    from curveguard.sources.ride import RideFolder
+    from curveguard.sources.video import VideoInfo
 
 LEVEL_RGB = {
     "safe": (40, 170, 70),
@@ -47,7 +52,20 @@ def plan_pixels(
     return u[ok], v[ok]
 
 
+def overlay_to(path: str | Path) -> Callable[[VideoInfo, RideFolder, float], OverlayWriter]:
+    """A frame sink for :func:`~curveguard.pipeline.analyze.analyze_ride` that writes the overlay
+    video to ``path`` (atomically), sized and timed as the ride's video and analysis."""
+
+    def make(info: VideoInfo, ride: RideFolder, rate_hz: float) -> OverlayWriter:
+        height = ride.config.vehicle.camera_height
+        return OverlayWriter(path, info.width_px, info.height_px, rate_hz, height, ride.config.camera)
+
+    return make
+
+
 class OverlayWriter:
+    """The overlay video: each analysed frame with its lane, roll and level drawn on it."""
+
     def __init__(
         self,
         path: str | Path,

@@ -15,6 +15,7 @@ import pyarrow.csv as pacsv
 import pyarrow.parquet as pq
 
 from curveguard._io import OutputFolder
+from curveguard.report.html import write_report
 from curveguard.sources.ride import RideFolder
 
 ANALYSIS_OUTPUTS = ("timeline.parquet", "timeline.csv", "warnings.csv", "report.html", "overlay.mp4")
@@ -48,8 +49,6 @@ def write_outputs(analysis: Any, folder: OutputFolder, *, report: bool = True) -
     )
     pacsv.write_csv(warnings, folder.stage("warnings.csv"))
     if report:
-        from curveguard.report.html import write_report
-
         t0 = time.perf_counter()
         write_report(folder.stage("report.html"), analysis)
         analysis.timings_s["report"] = time.perf_counter() - t0

@@ -120,7 +120,8 @@ class OutputFolder:
         return target
 
     def stage(self, name: str, directory: bool = False) -> Path:
-        """A temporary path (a file's, or a new empty folder) for output ``name``."""
+        """A hidden temporary path for output ``name``: a new empty folder, or a file's name not
+        yet written (the lock keeps it this run's); what is never written there is not committed."""
         target = self.check_name(name)
         if name in self._staged:
             return self._staged[name]
@@ -132,7 +133,7 @@ class OutputFolder:
             )
             os.close(fd)
             tmp = Path(tmp_s)
-            os.chmod(tmp, 0o666 & ~_umask())
+            tmp.unlink()  # a reserved name: the writer makes the file, with the usual permissions
         self._staged[name] = tmp
         return tmp
 
@@ -145,9 +146,8 @@ class OutputFolder:
         try:
             for name, tmp in self._staged.items():
                 target = self.path / name
-                if tmp.is_file() and tmp.stat().st_size == 0:
-                    tmp.unlink()  # staged, never written
-                    continue
+                if not tmp.exists():
+                    continue  # staged, never written
                 if tmp.is_dir() and target.is_dir():
                     old = Path(tempfile.mkdtemp(prefix=f".{name}.old.", dir=self.path))
                     os.replace(target, old / name)

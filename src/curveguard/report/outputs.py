@@ -57,6 +57,7 @@ def write_outputs(analysis: Any, folder: OutputFolder, *, report: bool = True) -
 def save_analysis(analysis: Any, out_dir: str | Path, *, report: bool = True) -> dict[str, Path]:
     """Write an analysis's outputs into ``out_dir`` at once (for analyses made outside an
     :func:`analysis_folder` block); returns their paths."""
-    with OutputFolder(out_dir, owned=ANALYSIS_OUTPUTS[:-1]) as folder:
+    owned = tuple(name for name in ANALYSIS_OUTPUTS if name != "overlay.mp4")  # no overlay is made here
+    with OutputFolder(out_dir, owned=owned) as folder:
         write_outputs(analysis, folder, report=report)
         return folder.commit()

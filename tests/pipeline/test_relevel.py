@@ -18,6 +18,7 @@ OTHER = WarningConfig(
     thresholds=WarningThresholds(caution_mps3=-0.3, danger_mps3=-1.2),
     brake_floor_mps2=1.0,
     act_within_s=3.0,
+    hold_brake_mps2=float("inf"),
     policy=WarningPolicy(confirm_s=0.6, clear_after_s=1.0, refractory_s=5.0),
 )
 

@@ -115,3 +115,15 @@ def test_the_warning_configuration_refuses_a_bad_time_to_act_or_floor() -> None:
             WarningConfig(act_accel_for_s=bad)
     with pytest.raises(InputError, match="unknown limit"):
         WarningConfig(limits=("grip",))
+
+
+def test_a_held_danger_stays_until_the_plan_stops_braking_hard() -> None:
+    w = WarningState(WarningPolicy(confirm_s=0.0, clear_after_s=0.0))
+    frames = [(D, False), (S, True), (C, True), (S, False)]  # (raw, the plan still brakes hard)
+    assert [str(w.update(0.1 * k, r, 20.0, hold)) for k, (r, hold) in enumerate(frames)] == [
+        "danger", "danger", "danger", "safe",
+    ]  # fmt: skip
+    # below the minimum speed nothing is warned, held or not; a hold raises nothing by itself
+    w = WarningState(WarningPolicy(confirm_s=0.0, clear_after_s=0.0))
+    assert str(w.update(0.0, D, 20.0)) == "danger" and str(w.update(0.1, S, 3.0, True)) == "safe"
+    assert str(WarningState().update(0.0, S, 20.0, True)) == "safe"

@@ -19,6 +19,12 @@ Definitions (times in s on the ride's clock, D a deceleration in m/s²):
   t_PNR(2) − the first danger frame of the approach. **Floor**: danger shown before
   t_PNR(4) − 1.0 s. **Late**: danger first shown after t_PNR(2) − 1.5 s, by the exit. **Missed**:
   no danger shown from entry − 20 s to the exit.
+- **The grid**: in time for a rider who brakes at D after a reaction R, the first danger by
+  t_PNR(D) − R, for D ∈ :data:`GRID_DECEL_MPS2` × R ∈ :data:`GRID_REACTION_S`, over the same
+  warnable approaches.
+- **Closed loop** (:func:`closed_loop_summary`): each ride ridden again by a rider who reacts to the
+  danger warning (``curveguard.sim.closed_loop``); the share of the dangerous approaches made safe
+  (peak usage ≤ 1 as ridden then) and the clearly safe approaches made dangerous (above 1).
 - **Nuisance**: danger onsets outside every dangerous and grey approach, per 100 km and per hour of
   the riding outside them. **Safe approaches warned**: clearly safe approaches with a danger onset
   in them. **Precision**: the share of danger onsets inside a dangerous approach.
@@ -41,6 +47,8 @@ REACTION_S = 1.5
 FLOOR_MARGIN_S = 1.0
 SETTLE_S = 5.0
 DANGER_USAGE, SAFE_USAGE = 1.0, 0.8
+GRID_DECEL_MPS2 = (1.5, 2.0, 3.5)
+GRID_REACTION_S = (1.0, 1.5, 2.5)
 
 
 def wilson_interval(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
@@ -129,6 +137,13 @@ class ApproachScore:
     warnable: bool
     first_danger_s: float
     """First danger frame from entry − 20 s to the exit (NaN: none)."""
+    t_pnr_grid: tuple[tuple[float, float], ...] = ()
+    """(D m/s², t_PNR(D) s) for each D of :data:`GRID_DECEL_MPS2`."""
+
+    def in_time_for(self, decel_mps2: float, reaction_s: float) -> bool:
+        """Danger first shown by t_PNR(D) − R (D one of the grid's)."""
+        t_pnr = dict(self.t_pnr_grid)[decel_mps2]
+        return self.first_danger_s <= t_pnr - reaction_s
 
     @property
     def in_time(self) -> bool:
@@ -189,9 +204,13 @@ def measure_ride(
         t4 = no_return_time(truth, *args, 4.0, ay_max_mps2)
         window = (time_s >= entries[k] - APPROACH_S) & (time_s <= exits[k]) & danger
         first = float(time_s[window][0]) if window.any() else math.nan
-        score = ApproachScore(
-            int(curves["curve"][k]), float(entries[k]), t2, t4, t2 - REACTION_S >= t0 + SETTLE_S, first
+        grid = tuple(
+            (d, t2 if d == 2.0 else no_return_time(truth, *args, d, ay_max_mps2)) for d in GRID_DECEL_MPS2
         )
+        score = ApproachScore(
+            int(curves["curve"][k]), float(entries[k]), t2, t4, t2 - REACTION_S >= t0 + SETTLE_S, first,
+            grid,
+        )  # fmt: skip
         (scored if score.warnable else unwarnable).append(score)
         warned_3s += score.warnable and bool(((time_s <= entries[k] - 3.0) & window).any())
     # every dangerous and grey approach is kept out of the nuisance, those beyond the frames too
@@ -254,7 +273,44 @@ def summarise(rides: list[RideMeasure]) -> dict[str, float | int | list[float] |
         "caution_per_100km": 100 * sum(r.caution_onsets for r in rides) / km if km else None,
         "lead_s_p5_median_p95": [float(x) for x in np.percentile(leads, [5, 50, 95])] if leads.size else None,
     })  # fmt: skip
+    grid: dict[str, object] = {}
+    for d in GRID_DECEL_MPS2:
+        for r in GRID_REACTION_S:
+            k = sum(a.in_time_for(d, r) for a in app)
+            share, ci = (k / n, list(wilson_interval(k, n))) if n else (None, None)
+            grid[f"D={d:g},R={r:g}"] = {"in_time": k, "share": share, "ci95": ci}
+    out["in_time_grid"] = grid  # type: ignore[assignment]
     return out
+
+
+def closed_loop_summary(
+    rides: list[tuple[NDArray, NDArray]],
+) -> dict[str, float | int | list[float] | None]:
+    """The closed loop over rides, each a pair (peak g-g usage per curve as first ridden, the same
+    curves' peak as ridden by the reacting rider; NaN: a curve he did not leave by the end): the
+    dangerous approaches made safe and the clearly safe ones made dangerous, with Wilson 95 %
+    intervals, over the curves left in both.
+
+    >>> open_, closed = np.array([1.2, 1.1, 0.5, 0.7, 1.3]), np.array([0.9, 1.05, 1.2, 0.6, np.nan])
+    >>> out = closed_loop_summary([(open_, closed)])
+    >>> out["dangerous"], out["made_safe"], out["clearly_safe"], out["made_dangerous"]
+    (2, 1, 2, 1)
+    """
+    pairs = [(np.asarray(o, float), np.asarray(c, float)) for o, c in rides]
+    both = [(o[np.isfinite(c)], c[np.isfinite(c)]) for o, c in pairs]
+    dangerous = sum(int((o > DANGER_USAGE).sum()) for o, _ in both)
+    made_safe = sum(int(((o > DANGER_USAGE) & (c <= DANGER_USAGE)).sum()) for o, c in both)
+    safe = sum(int((o < SAFE_USAGE).sum()) for o, _ in both)
+    made_dangerous = sum(int(((o < SAFE_USAGE) & (c > DANGER_USAGE)).sum()) for o, c in both)
+    return {
+        "dangerous": dangerous, "made_safe": made_safe,
+        "made_safe_share": made_safe / dangerous if dangerous else None,
+        "made_safe_ci95": list(wilson_interval(made_safe, dangerous)) if dangerous else None,
+        "clearly_safe": safe, "made_dangerous": made_dangerous,
+        "made_dangerous_share": made_dangerous / safe if safe else None,
+        "made_dangerous_ci95": list(wilson_interval(made_dangerous, safe)) if safe else None,
+        "not_left": sum(int((~np.isfinite(c)).sum()) for _, c in pairs),
+    }  # fmt: skip
 
 
 def read_truth(ride_dir: str | Path) -> dict[str, NDArray]:

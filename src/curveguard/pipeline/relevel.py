@@ -24,7 +24,16 @@ from curveguard.errors import InputError
 from curveguard.pipeline.stream import HELD, NO_POSITION, NOT_PLANNED, TOO_SLOW, TOO_SLOW_MPS, FrameResult
 from curveguard.planning.ocp import SLACK_NAMES
 from curveguard.planning.status import SolveStatus
-from curveguard.warning import UNKNOWN, Level, PlanFacts, WarningConfig, WarningState, plan_facts, plan_level
+from curveguard.warning import (
+    UNKNOWN,
+    Level,
+    PlanFacts,
+    WarningConfig,
+    WarningState,
+    holds_danger,
+    plan_facts,
+    plan_level,
+)
 
 LOGGED = ("time", "speed", "level", "raw", "status", "jerk", "min_accel", "t_act",
           *(f"viol_{k}" for k in SLACK_NAMES), "run_min_speed_mps", "run_brake_window_s",
@@ -74,6 +83,7 @@ def relevel(
     extra = np.zeros(log["time"].size, bool) if extra_danger is None else extra_danger
     shown: list[str] = []
     last: Level | None = None
+    hold = False
     for i, (t, u, status) in enumerate(zip(log["time"], log["speed"], log["status"], strict=True)):
         t, u = float(t), float(u) if np.isfinite(u) else 0.0
         if status in (NO_POSITION, TOO_SLOW):
@@ -81,7 +91,7 @@ def relevel(
             level = str(state.update(t, Level.SAFE, 0.0))
             shown.append(UNKNOWN if status == NO_POSITION else level)
         elif status == HELD and last is not None:
-            shown.append(str(state.update(t, last, u)))
+            shown.append(str(state.update(t, last, u, hold)))
         elif str(status).startswith(NOT_PLANNED):
             last = None
             shown.append(state.unjudged())
@@ -98,8 +108,8 @@ def relevel(
                 last = None
                 shown.append(state.unjudged())
                 continue
-            last = Level.DANGER if extra[i] else raw
-            shown.append(str(state.update(t, last, u)))
+            last, hold = (Level.DANGER if extra[i] else raw), holds_danger(facts, config)
+            shown.append(str(state.update(t, last, u, hold)))
     return np.asarray(shown)
 
 

@@ -35,7 +35,16 @@ from curveguard.pipeline.estimate import AlongTrackFilter, EstimatorOptions, Low
 from curveguard.planning import Planner, PlannerOptions, PlanProblem, PlanSolution, RiderState
 from curveguard.planning.status import SolveStatus
 from curveguard.road.route import RouteProfile
-from curveguard.warning import UNKNOWN, Level, PlanFacts, WarningConfig, WarningState, assess, plan_level
+from curveguard.warning import (
+    UNKNOWN,
+    Level,
+    PlanFacts,
+    WarningConfig,
+    WarningState,
+    holds_danger,
+    plan_facts,
+    plan_level,
+)
 
 NO_POSITION, TOO_SLOW, NOT_PLANNED = "no position", "too slow to plan", "not planned"
 """Statuses of frames without a plan: no position yet (or a GPS gap), slower than the policy's
@@ -206,6 +215,7 @@ class RideStream:
         self._last_plan: PlanSolution | None = None
         self._last_plan_s = math.nan
         self._last_raw: Level | None = None
+        self._last_hold = False
         self._last_jerk = math.nan
         self._planned_at = -math.inf
         self._gyro: tuple[float, float] | None = None
@@ -336,7 +346,7 @@ class RideStream:
         if self._last_raw is not None and time_s - self._planned_at < self.options.plan_period_s - 1e-3:
             if stale and self._last_raw == Level.SAFE:
                 return self._unjudged(common, DEAD_RECKONING, self._last_jerk, 0.0)
-            level = self.warning.update(time_s, self._last_raw, u)
+            level = self.warning.update(time_s, self._last_raw, u, self._last_hold)
             return FrameResult(
                 **common, level=str(level), raw_level=str(self._last_raw),
                 jerk_now_mps3=self._last_jerk, status=HELD, solve_ms=0.0,
@@ -372,14 +382,16 @@ class RideStream:
             return self._unjudged(common, f"{NOT_PLANNED}: {exc}", math.nan, 0.0)
         ms = 1000 * (time.perf_counter() - t0)
         self._last_plan, self._last_plan_s = (sol, s_clip) if sol.solved else (None, math.nan)
-        raw = assess(sol, self.options.warning)
+        facts = plan_facts(sol, self.options.warning)
+        raw = plan_level(facts, self.options.warning)
         if raw is None:
             # cut short by the deadline or the iteration bound: not judged. The next frame plans anew.
             return self._unjudged(common, str(sol.status), sol.jerk_now_mps3, ms, sol)
         if stale and raw == Level.SAFE:
             return self._unjudged(common, DEAD_RECKONING, sol.jerk_now_mps3, ms, sol)
         self._last_raw, self._planned_at, self._last_jerk = raw, time_s, sol.jerk_now_mps3
-        level = self.warning.update(time_s, raw, u)
+        self._last_hold = holds_danger(facts, self.options.warning)
+        level = self.warning.update(time_s, raw, u, self._last_hold)
         return FrameResult(
             **common,
             level=str(level),
@@ -407,6 +419,7 @@ class RideStream:
         self._last_plan = None
         raw = plan_level(FAILED_FACTS, self.options.warning) or Level.DANGER
         self._last_raw, self._planned_at, self._last_jerk = raw, time_s, math.nan
+        self._last_hold = False
         level = self.warning.update(time_s, raw, u)
         return FrameResult(
             **common, level=str(level), raw_level=str(raw), jerk_now_mps3=math.nan,

@@ -5,7 +5,7 @@ configuration of both (:class:`WarningConfig`)."""
 from curveguard.warning.kinematics import time_to_brake_s, time_to_overspeed_s
 from curveguard.warning.levels import UNKNOWN, Level, level_codes
 from curveguard.warning.policy import WarningPolicy, WarningState
-from curveguard.warning.rule import PlanFacts, WarningConfig, assess, plan_facts, plan_level
+from curveguard.warning.rule import PlanFacts, WarningConfig, assess, holds_danger, plan_facts, plan_level
 
 __all__ = [
     "UNKNOWN",
@@ -15,6 +15,7 @@ __all__ = [
     "WarningPolicy",
     "WarningState",
     "assess",
+    "holds_danger",
     "level_codes",
     "plan_facts",
     "plan_level",

@@ -66,10 +66,14 @@ class WarningState:
         left as it was."""
         return UNKNOWN if self.level == Level.SAFE else str(self.level)
 
-    def update(self, time_s: float, raw: Level, speed_mps: float) -> Level:
+    def update(self, time_s: float, raw: Level, speed_mps: float, hold: bool = False) -> Level:
+        """The shown level after a frame whose plan asks for ``raw`` at ``speed_mps``; ``hold``: a
+        danger shown is kept whatever ``raw`` says (``warning.rule.holds_danger``)."""
         order = list(Level)
         if speed_mps < self.policy.min_speed_mps:
             raw = Level.SAFE
+        elif hold and self.level == Level.DANGER:
+            raw = Level.DANGER
         quick_repeat = time_s - self._danger_cleared_at < self.policy.refractory_s
         if raw == Level.DANGER and self.level != Level.DANGER and quick_repeat:
             raw = Level.CAUTION

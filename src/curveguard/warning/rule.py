@@ -17,6 +17,11 @@ configurations without planning again). The rule, in order:
 6. … and the jerk rule's danger is **caution** until the rider has at most ``act_within_s`` before
    keeping his speed (an acceleration for ``act_accel_for_s``) would carry him faster than a curve's
    grip speed (:func:`~curveguard.warning.kinematics.time_to_overspeed_s`).
+
+A danger already shown is **held** (:func:`holds_danger`) while the plan still decelerates harder
+than ``hold_brake_mps2`` within ``brake_window_s``: the jerk rule calls a rider who brakes enough
+safe (j_x*(0) ≥ 0 once his braking is the plan's), and a warning that clears then tells him to stop
+braking before he has slowed enough.
 """
 
 from __future__ import annotations
@@ -56,6 +61,11 @@ class WarningConfig:
     act_accel_for_s: float = 0.0
     """How long a rider accelerating now is taken to go on accelerating in the time to act, s (>= 0;
     0: he holds his speed from now; a deceleration always counts)."""
+    hold_brake_mps2: float = 0.5
+    """A danger shown is held while the plan decelerates harder than this within ``brake_window_s``,
+    m/s² (>= 0; inf: never held, the jerk rule alone clears it). Chosen on the tuning rides of
+    ``benchmarks/eval_warnings.py`` by ``benchmarks/tune_warnings.py``'s rule (BENCHMARKS.md
+    "Warnings"); the closed loop (``curveguard.sim.closed_loop``) is why it exists."""
     limits: tuple[str, ...] = ("lane_left", "lane_right", "gg")
     """The soft limits whose violation makes a plan danger, of ``speed``, ``lane_left``,
     ``lane_right``, ``gg`` (``planning.ocp.SLACK_NAMES``)."""
@@ -67,6 +77,7 @@ class WarningConfig:
     def __post_init__(self) -> None:
         for name, ok, want in (
             ("brake_floor_mps2", self.brake_floor_mps2 >= 0, ">= 0 m/s²"),
+            ("hold_brake_mps2", self.hold_brake_mps2 >= 0, ">= 0 m/s² (inf: off)"),
             ("brake_window_s", self.brake_window_s > 0, "> 0 s"),
             ("act_within_s", self.act_within_s > 0, "> 0 s (inf: always warn)"),
             ("act_accel_for_s", self.act_accel_for_s >= 0, ">= 0 s"),
@@ -191,6 +202,17 @@ def plan_level(facts: PlanFacts, config: WarningConfig) -> Level | None:
     if j > thr.danger_mps3 or facts.time_to_overspeed_s > config.act_within_s:
         return Level.CAUTION
     return Level.DANGER
+
+
+def holds_danger(facts: PlanFacts, config: WarningConfig) -> bool:
+    """Whether a danger already shown is held at this plan (module docstring): a judged plan that
+    still decelerates harder than ``hold_brake_mps2`` within the brake window.
+
+    >>> f = PlanFacts(SolveStatus.OPTIMAL, 0.4, {}, -1.6, 9.0)
+    >>> holds_danger(f, WarningConfig()), holds_danger(f, WarningConfig(hold_brake_mps2=math.inf))
+    (True, False)
+    """
+    return SolveStatus(facts.status).solved and facts.min_accel_mps2 < -config.hold_brake_mps2
 
 
 def assess(sol: PlanSolution, config: WarningConfig) -> Level | None:

@@ -1,0 +1,124 @@
+"""The closed loop: a rider who reacts to the danger warning. Checked against the open loop it
+starts from (the same levels up to his first braking), against the measure's own closed-form
+braking (an independent computation), and on the question it exists to answer: a curve approached
+far too fast, warned in time, is ridden within grip by the rider who reacts."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from curveguard.errors import InputError
+from curveguard.params import Vehicle
+from curveguard.pipeline.measure import braked_speed
+from curveguard.pipeline.stream import FrameResult, RideStream, SensorFeed, StreamOptions, offline_planner
+from curveguard.road.route import RouteProfile
+from curveguard.sim.closed_loop import ClosedLoopRide, ReactingRider, ride_closed_loop
+from curveguard.sim.ride import RideOptions, SimRoad, gps_fixes, truth_tables
+from curveguard.sim.rider import RiderStyle, ride_motion
+from curveguard.sim.roads import Segment, road_from_segments
+from curveguard.sim.scene import RoadScene
+
+VEHICLE = Vehicle()
+
+
+@pytest.fixture(scope="module")
+def road() -> SimRoad:
+    prof = road_from_segments([Segment(450.0), Segment(90.0, 1 / 40.0), Segment(250.0)], speed_limit_mps=25.0)
+    return SimRoad(prof, RoadScene.from_profile(prof), 6.1, 44.97)
+
+
+def _stream(road: SimRoad) -> RideStream:
+    """The live path on the simulated road itself as the route (no map matching)."""
+    from curveguard.road.network import local_projection
+
+    lon, lat = road.to_lonlat(road.scene.x_m, road.scene.y_m)
+    route = RouteProfile(
+        road.profile.resample(0.5), lat, lon, np.ones(lat.size, np.int64), None, "flat", False,
+        np.zeros(0, np.int64),
+    )  # fmt: skip
+    proj = local_projection(road.lon0, road.lat0)
+    return RideStream(
+        route, lambda lo, la: proj.transform(lo, la), offline_planner(), VEHICLE, options=StreamOptions()
+    )
+
+
+def _ride(road: SimRoad, style: RiderStyle) -> tuple[dict, dict, SensorFeed, float]:
+    rng = np.random.default_rng(1)
+    motion = ride_motion(road.profile, VEHICLE, style, rng)
+    seconds = float(motion.time_s[-1]) - 1.0
+    opts = RideOptions(seconds=seconds, video=False, dropouts_per_min=0.0, rider=style)
+    fixes = gps_fixes(motion, road, opts, rng)
+    truth, curves = truth_tables(motion, road, opts)
+    return truth, curves, SensorFeed(fixes["time"], fixes["lat"], fixes["lon"], fixes["speed"]), seconds
+
+
+def _open_loop(road: SimRoad, truth: dict, feed: SensorFeed, seconds: float) -> list[FrameResult]:
+    stream, out = _stream(road), []
+    for k in range(0, truth["time"].size, 3):
+        t = float(truth["time"][k])
+        if t > seconds:
+            break
+        feed.feed(stream, t)
+        out.append(stream.push_observation(t, float(truth["offset_m"][k]), float(truth["roll"][k])))
+    return out
+
+
+@pytest.fixture(scope="module")
+def too_fast(road: SimRoad) -> tuple[dict, dict, list[FrameResult], ClosedLoopRide]:
+    truth, curves, feed, seconds = _ride(road, RiderStyle(danger_share=1.0, overspeed=(1.3, 1.3)))
+    open_frames = _open_loop(road, truth, feed, seconds)
+    feed = SensorFeed(feed.fix_time_s, feed.lat, feed.lon, feed.speed_mps)
+    closed = ride_closed_loop(_stream(road), truth, curves, feed, ReactingRider(), seconds)
+    return truth, curves, open_frames, closed
+
+
+def test_the_warned_rider_rides_the_too_fast_curve_within_grip(too_fast) -> None:
+    _, curves, _, closed = too_fast
+    assert curves["peak_grip"][0] > 1.2  # far too fast as first ridden
+    ridden = closed.curves_as_ridden(curves, VEHICLE)
+    assert ridden["peak_grip"][0] <= 1.0
+    assert ridden["entry_time"][0] > curves["entry_time"][0]  # he arrives later, slower
+    first = closed.reactions[0]
+    assert first.curve == 0 and first.brake_s == pytest.approx(first.onset_s + 1.5, abs=0.04)
+    assert first.why in ("cleared", "grip speed")
+
+
+def test_the_levels_are_the_open_loops_until_he_brakes(too_fast) -> None:
+    _, _, open_frames, closed = too_fast
+    brake = closed.reactions[0].brake_s
+    before = [(a, b) for a, b in zip(open_frames, closed.frames, strict=False) if a.time_s <= brake]
+    assert len(before) > 50
+    for a, b in before:
+        assert (a.level, a.s_m, a.speed_mps, a.status) == (b.level, b.s_m, b.speed_mps, b.status)
+
+
+def test_his_braking_is_the_measures_braking(too_fast) -> None:
+    truth, _, _, closed = too_fast
+    r = closed.reactions[0]
+    t, s, u = closed.truth["time"], closed.truth["s"], closed.truth["speed"]
+    k0 = int(np.searchsorted(t, r.brake_s))
+    k1 = int(np.searchsorted(t, r.release_s))
+    a0 = float(np.interp(t[k0], truth["time"], truth["accel"]))
+    expect = braked_speed(float(s[k0]), float(u[k0]), a0, 2.0, s[k0:k1])
+    own = np.interp(s[k0:k1], truth["s"], truth["speed"])
+    np.testing.assert_allclose(u[k0:k1], np.minimum(expect, own), atol=0.05)
+
+
+def test_a_ride_without_danger_is_ridden_as_before(road: SimRoad) -> None:
+    truth, curves, feed, seconds = _ride(road, RiderStyle(danger_share=0.0, lateral_mps2=2.0, brake_mps2=1.5))
+    closed = ride_closed_loop(_stream(road), truth, curves, feed, ReactingRider(), seconds)
+    assert closed.reactions == ()
+    n = closed.truth["time"].size
+    np.testing.assert_array_equal(closed.truth["s"], truth["s"][:n])
+    ridden = closed.curves_as_ridden(curves, VEHICLE)
+    # the usage from the 30 Hz samples agrees with the simulator's own on its grid
+    np.testing.assert_allclose(ridden["peak_grip"], curves["peak_grip"], rtol=0.05)
+
+
+@pytest.mark.parametrize("field,value", [("reaction_s", -1.0), ("decel_mps2", 0.0), ("ramp_s", math.inf)])
+def test_an_impossible_rider_is_refused(field: str, value: float) -> None:
+    with pytest.raises(InputError, match=field):
+        ReactingRider(**{field: value})

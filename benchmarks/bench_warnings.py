@@ -172,16 +172,11 @@ def matched_route(
     return net, trace, route
 
 
-def oracle_results(
-    ride: Path,
-    map_path: Path,
-    dem: Path | None,
-    seconds: float,
-    v: Variant,
-    warning: WarningConfig | None = None,
-) -> list[FrameResult]:
-    """The live path over the first ``seconds`` of a simulated ride, perception being the truth, with
-    the variant's warning configuration (or ``warning``)."""
+def oracle_stream(
+    ride: Path, map_path: Path, dem: Path | None, v: Variant, warning: WarningConfig | None = None
+) -> tuple[RideStream, SensorFeed, dict[str, list]]:
+    """The live path of a simulated ride as the benchmark runs it (route matched on the ride's GPS,
+    the variant's planner and warning configuration, or ``warning``), its sensors and its truth."""
     import pyarrow.parquet as pq
 
     net, trace, route = matched_route(ride, map_path, dem, v.route_jitter_m)
@@ -193,13 +188,26 @@ def oracle_results(
         ),
     )  # fmt: skip
     truth = pq.read_table(ride / "truth.parquet").to_pydict()
-    t_all = np.asarray(truth["time"])
     if v.true_state:
-        stream.track = _TrueAlongTrack(stream, t_all, truth)  # type: ignore[assignment]
+        stream.track = _TrueAlongTrack(stream, np.asarray(truth["time"]), truth)  # type: ignore[assignment]
     fixes = (trace.time_s, trace.lat, trace.lon, trace.speed_mps)
     if v.true_fixes:
         fixes = tuple(np.asarray(truth[k], dtype=float) for k in ("time", "lat", "lon", "speed"))
-    feed = SensorFeed(*fixes, *ride_imu_means(ride, trace, v))
+    return stream, SensorFeed(*fixes, *ride_imu_means(ride, trace, v)), truth
+
+
+def oracle_results(
+    ride: Path,
+    map_path: Path,
+    dem: Path | None,
+    seconds: float,
+    v: Variant,
+    warning: WarningConfig | None = None,
+) -> list[FrameResult]:
+    """The live path over the first ``seconds`` of a simulated ride, perception being the truth, with
+    the variant's warning configuration (or ``warning``)."""
+    stream, feed, truth = oracle_stream(ride, map_path, dem, v, warning)
+    t_all = np.asarray(truth["time"])
     out = []
     for i in np.arange(0, t_all.size, 3):  # 30 fps truth → 10 Hz
         t = float(t_all[i])

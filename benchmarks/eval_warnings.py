@@ -123,14 +123,21 @@ def read_ride(folder: Path) -> dict[str, dict[str, np.ndarray]]:
 
 
 def run_all(jobs: list[tuple], workers: int, scheduler: str | None, progress: bool = True) -> list[dict]:
-    """The tasks on Dask distributed: a ``LocalCluster`` of ``workers`` single-threaded processes, or
-    the cluster at ``scheduler``; progress as they finish."""
+    """:func:`run_all_tasks` of :func:`run_ride`."""
+    return run_all_tasks(run_ride, jobs, workers, scheduler, progress)
+
+
+def run_all_tasks(
+    task: Any, jobs: list[tuple], workers: int, scheduler: str | None, progress: bool = True
+) -> list[dict]:
+    """``task(*job)`` for each job on Dask distributed: a ``LocalCluster`` of ``workers``
+    single-threaded processes, or the cluster at ``scheduler``; progress as they finish."""
     from dask.distributed import Client, LocalCluster, as_completed
     from rich.progress import Progress
 
     cluster = None if scheduler else LocalCluster(n_workers=workers, threads_per_worker=1, processes=True)
     with Client(scheduler or cluster) as client:
-        futures = {client.submit(run_ride, *job, pure=False): job for job in jobs}
+        futures = {client.submit(task, *job, pure=False): job for job in jobs}
         out = []
         with Progress(disable=not progress, transient=True) as bar:
             task = bar.add_task("rides", total=len(futures))

@@ -4,9 +4,9 @@ danger warnings, to tell whether the warning saves him.
 The rider of the open-loop ride (``truth.parquet``) rides on as before until a danger onset; from
 ``reaction_s`` after it (if the danger is still shown) he brakes at ``decel_mps2``, his acceleration
 going linearly from its value to −D within ``ramp_s`` (kept where already below −D, the measure's
-braking, :func:`curveguard.pipeline.measure.braked_speed`), until the warning clears — no warning,
-caution or danger, is shown: a danger that falls to caution still asks him to slow — or he is at the
-grip speed of the first curve ahead that he is faster than: √(a_y,max/max|κ_path|) over the curve,
+braking, :func:`curveguard.pipeline.measure.braked_speed`), until the warning clears — danger is no
+longer shown (``through_caution``: no warning at all, a danger fallen to caution still asking him to
+slow) — or he is at the grip speed of the first curve ahead that he is faster than: √(a_y,max/max|κ_path|) over the curve,
 κ_path = ω/u the curvature of his own line through it (a line that cuts a curve bends tighter than
 the road in places). Then he holds that speed until that curve's exit — slowing gently (at most
 :data:`HOLD_DECEL_MPS2`) where his own ride was slower: at the curve's grip speed he does not brake
@@ -59,6 +59,8 @@ class ReactingRider:
     """Time his acceleration takes to reach −D, s (0 … 2)."""
     recover_mps2: float = 1.5
     """His acceleration back up to his own speeds past the curve, m/s² (0.2 … 5)."""
+    through_caution: bool = False
+    """Brake on while caution is shown after the danger (False: stop once danger is not shown)."""
 
     def __post_init__(self) -> None:
         for name, lo, hi in (
@@ -141,7 +143,8 @@ class _Rider:
         """Update the mode at (t, s, u, a); True when braking starts now."""
         st, curves = self.style, self.curves
         if self.mode == "brake":
-            why = "cleared" if self.shown == "safe" else ""
+            cleared = self.shown == "safe" if st.through_caution else self.shown != "danger"
+            why = "cleared" if cleared else ""
             if self.target >= 0 and u <= float(self.grip_mps[self.target]):
                 why = "grip speed"
             if why:

@@ -1,0 +1,203 @@
+"""The closed loop of DESIGN §8 over a stored warning evaluation (``eval_warnings.py``): each stored
+ride simulated again (the same seed; checked to give the stored truth), matched, and ridden again
+by a rider who reacts to the live path's danger warnings (``curveguard.sim.closed_loop``, reaction
+R after the onset, braking at D). Each ride is a task on Dask distributed (a ``LocalCluster`` by
+default, ``--scheduler ADDRESS`` for a cluster); its frames, truth as ridden, curves as ridden and
+reactions go to ``closed-D<D>-R<R>/`` in the ride's folder, written under a temporary name and
+renamed into place, so an interrupted run resumes and a failed ride is reported in one line.
+
+    python benchmarks/eval_closed_loop.py --split test [--rides 10] [--seconds 120]
+        [--decel 2] [--reaction 1.5] [--families …] [--profiles …] [--workers 2 | --scheduler ADDRESS]
+        [--store warning_eval] [--warning KEY=VALUE …] [--no-run]
+
+The summary (``results/closed_loop_<split>.json``): per (family, profile), family and over all, the
+dangerous approaches made safe and the clearly safe ones made dangerous (Wilson 95 % intervals,
+``pipeline.measure.closed_loop_summary``), the reactions and why each ended, and every approach
+still dangerous or made dangerous by name.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import sys
+import tempfile
+import time
+import traceback
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+
+from _common import RESULTS, machine, write_result  # noqa: E402
+from eval_warnings import FAMILIES, SPLIT_SEED, ride_name, simulate  # noqa: E402
+
+
+def loop_name(decel: float, reaction: float) -> str:
+    return f"closed-D{decel:g}-R{reaction:g}"
+
+
+def run_closed(
+    family: str, profile: str, split: str, k: int, seconds: float, root: str, warning: dict[str, Any],
+    rider: dict[str, float],
+) -> dict[str, Any]:  # fmt: skip
+    """One task: the closed loop of a stored ride (kept if already there)."""
+    name = ride_name(family, profile, k)
+    folder = Path(root) / name
+    final = folder / loop_name(rider["decel_mps2"], rider["reaction_s"])
+    if final.is_dir():
+        return {"ride": name, "status": "kept"}
+    t0 = time.process_time()
+    try:
+        if str(HERE) not in sys.path:
+            sys.path.insert(0, str(HERE))
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        from bench_warnings import Variant, oracle_stream
+        from curveguard.params import Vehicle
+        from curveguard.pipeline.measure import read_truth
+        from curveguard.pipeline.quality import read_curves
+        from curveguard.pipeline.relevel import log_frames
+        from curveguard.sim.closed_loop import ReactingRider, ride_closed_loop
+        from curveguard.sim.ride import RideOptions
+        from curveguard.warning import WarningConfig
+
+        if not folder.is_dir():
+            raise FileNotFoundError(f"{name} is not in the store: run eval_warnings.py for it first")
+        with tempfile.TemporaryDirectory() as tmp:
+            ride = Path(tmp) / "ride"
+            map_path, dem = simulate(ride, family, profile, SPLIT_SEED[split] + k, seconds)
+            stored = pq.read_table(folder / "truth.parquet").to_pydict()
+            again = read_truth(ride)
+            if any(not np.array_equal(np.asarray(stored[c]), again[c]) for c in again):
+                raise RuntimeError("the simulator no longer gives the stored ride: run the open loop again")
+            config = WarningConfig.from_dict(warning, base=Variant().warning_config())
+            stream, feed, truth = oracle_stream(ride, map_path, dem, Variant(), config)
+            curves = read_curves(ride)
+            loop = ride_closed_loop(
+                stream, {c: np.asarray(v) for c, v in truth.items() if c != "frame"}, curves, feed,
+                ReactingRider(**rider), seconds, camera_height_m=RideOptions().camera.height_m,
+            )  # fmt: skip
+            part = folder / f".{final.name}.part"
+            shutil.rmtree(part, ignore_errors=True)
+            part.mkdir()
+            reactions = {
+                key: [getattr(r, key) for r in loop.reactions]
+                for key in ("onset_s", "brake_s", "release_s", "curve", "why")
+            }
+            tables = {
+                "frames": log_frames(list(loop.frames), config), "truth": loop.truth,
+                "curves": loop.curves_as_ridden(curves, Vehicle()), "reactions": reactions,
+            }  # fmt: skip
+            for fname, table in tables.items():
+                arrays = {key: np.asarray(v) for key, v in table.items()}
+                if fname == "reactions" and not loop.reactions:
+                    arrays = {"onset_s": np.zeros(0), "brake_s": np.zeros(0), "release_s": np.zeros(0),
+                              "curve": np.zeros(0, np.int64), "why": np.zeros(0, str)}  # fmt: skip
+                pq.write_table(pa.table(arrays), part / f"{fname}.parquet")
+            os.replace(part, final)
+    except Exception as exc:  # a failed ride is reported, the rest go on
+        last = traceback.format_exception_only(type(exc), exc)[-1].strip()
+        return {"ride": name, "status": "failed", "error": last}
+    return {"ride": name, "status": "done", "cpu_s": time.process_time() - t0}
+
+
+def summary(root: Path, names: list[str], loop: str) -> dict[str, Any]:
+    """The closed loop per (family, profile), per family and over all, from the stored rides."""
+    import pyarrow.parquet as pq
+
+    from curveguard.pipeline.measure import DANGER_USAGE, SAFE_USAGE, closed_loop_summary
+
+    pairs: dict[tuple[str, str], list] = {}
+    why: dict[str, int] = {}
+    listed: list[dict[str, Any]] = []
+    reactions = 0
+    for name in names:
+        folder = root / name / loop
+        if not folder.is_dir():
+            continue
+        family, profile, _ = name.split("-")
+        first = pq.read_table(root / name / "curves.parquet").to_pydict()
+        again = pq.read_table(folder / "curves.parquet").to_pydict()
+        o, c = np.asarray(first["peak_grip"], float), np.asarray(again["peak_grip"], float)
+        pairs.setdefault((family, profile), []).append((o, c))
+        for r in pq.read_table(folder / "reactions.parquet").to_pydict()["why"]:
+            why[r] = why.get(r, 0) + 1
+            reactions += 1
+        for i in np.nonzero(
+            np.isfinite(c)
+            & (((o > DANGER_USAGE) & (c > DANGER_USAGE)) | ((o < SAFE_USAGE) & (c > DANGER_USAGE)))
+        )[0]:
+            listed.append({
+                "ride": name, "curve": int(first["curve"][i]), "usage_first": float(o[i]),
+                "usage_closed_loop": float(c[i]), "was": "dangerous" if o[i] > DANGER_USAGE else "clearly safe",
+            })  # fmt: skip
+    out: dict[str, Any] = {"rides": sum(len(v) for v in pairs.values()), "reactions": reactions, "ended": why}
+    out["cells"] = {
+        f"{f}/{p}": {"rides": len(v), **closed_loop_summary(v)} for (f, p), v in sorted(pairs.items())
+    }
+    for family in sorted({f for f, _ in pairs}):
+        rides = [x for (f, _), v in pairs.items() if f == family for x in v]
+        out["cells"][f"{family}/all"] = {"rides": len(rides), **closed_loop_summary(rides)}
+    out["all"] = closed_loop_summary([x for v in pairs.values() for x in v])
+    out["still_or_made_dangerous"] = listed
+    return out
+
+
+def main() -> None:
+    from curveguard.sim.rider import RIDER_PROFILES
+    from curveguard.warning import WarningConfig
+    from curveguard.warning.rule import overrides_from_text
+    from eval_warnings import run_all_tasks
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--split", choices=tuple(SPLIT_SEED), required=True)
+    ap.add_argument("--rides", type=int, default=10, help="Rides per family and profile.")
+    ap.add_argument("--seconds", type=float, default=120.0, help="Analysed seconds per ride (the store's).")
+    ap.add_argument("--decel", type=float, default=2.0, help="The reacting rider's braking, m/s².")
+    ap.add_argument("--reaction", type=float, default=1.5, help="His reaction time, s.")
+    ap.add_argument("--families", default=",".join(FAMILIES))
+    ap.add_argument("--profiles", default=",".join(RIDER_PROFILES))
+    ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    ap.add_argument("--scheduler", default=None, help="A Dask scheduler's address (default: a LocalCluster).")
+    ap.add_argument("--store", default="warning_eval", help="The ride store of eval_warnings.py.")
+    ap.add_argument("--warning", action="append", metavar="KEY=VALUE", help="A warning setting (repeatable).")
+    ap.add_argument("--no-run", action="store_true", help="Summarise the closed loops already stored.")
+    args = ap.parse_args()
+    root = RESULTS / args.store / f"{args.split}-{args.seconds:g}s"
+    warning = overrides_from_text(args.warning)
+    WarningConfig.from_dict(warning)  # bad settings fail here
+    rider = {"reaction_s": args.reaction, "decel_mps2": args.decel}
+    jobs = [
+        (f, p, args.split, k, args.seconds, str(root), warning, rider)
+        for k in range(args.rides)
+        for f in args.families.split(",")
+        for p in args.profiles.split(",")
+    ]
+    t0 = time.perf_counter()
+    rows = [] if args.no_run else run_all_tasks(run_closed, jobs, args.workers, args.scheduler)
+    names = [ride_name(f, p, k) for f, p, _, k, *_ in jobs]
+    loop = loop_name(args.decel, args.reaction)
+    result: dict[str, Any] = {"machine": machine(), "split": args.split, "seconds": args.seconds,
+                              "rider": rider, "warning": warning, "workers": args.workers}  # fmt: skip
+    result.update(summary(root, names, loop))
+    result["failed"] = [r for r in rows if r["status"] == "failed"]
+    result["wall_s"] = time.perf_counter() - t0
+    done = [r for r in rows if r["status"] == "done"]
+    result["cpu_s_per_ride"] = sum(r["cpu_s"] for r in done) / len(done) if done else None
+    a = result["all"]
+    print(
+        f"{result['rides']} rides: {a['made_safe']} of {a['dangerous']} dangerous approaches made safe "
+        f"{a['made_safe_ci95']}, {a['made_dangerous']} of {a['clearly_safe']} clearly safe made dangerous",
+        flush=True,
+    )
+    print("wrote", write_result(f"closed_loop_{args.split}_{loop}", result))
+
+
+if __name__ == "__main__":
+    main()

@@ -37,8 +37,16 @@ from _common import RESULTS, machine, write_result  # noqa: E402
 from eval_warnings import FAMILIES, SPLIT_SEED, ride_name, simulate  # noqa: E402
 
 
-def loop_name(decel: float, reaction: float) -> str:
-    return f"closed-D{decel:g}-R{reaction:g}"
+def loop_name(decel: float, reaction: float, warning: dict[str, Any] | None = None) -> str:
+    """The closed loop's folder in a ride's: the rider, and the warning settings over the defaults.
+
+    >>> loop_name(2.0, 1.5), loop_name(2.0, 1.5, {"refractory_s": 8.0})
+    ('closed-D2-R1.5', 'closed-D2-R1.5-refractory_s8')
+    """
+    extra = "".join(
+        f"-{k}{v:g}" if isinstance(v, float | int) else f"-{k}{v}" for k, v in sorted((warning or {}).items())
+    )
+    return f"closed-D{decel:g}-R{reaction:g}{extra}"
 
 
 def run_closed(
@@ -48,7 +56,7 @@ def run_closed(
     """One task: the closed loop of a stored ride (kept if already there)."""
     name = ride_name(family, profile, k)
     folder = Path(root) / name
-    final = folder / loop_name(rider["decel_mps2"], rider["reaction_s"])
+    final = folder / loop_name(rider["decel_mps2"], rider["reaction_s"], warning)
     if final.is_dir():
         return {"ride": name, "status": "kept"}
     t0 = time.process_time()
@@ -111,9 +119,12 @@ def summary(root: Path, names: list[str], loop: str) -> dict[str, Any]:
     """The closed loop per (family, profile), per family and over all, from the stored rides."""
     import pyarrow.parquet as pq
 
-    from curveguard.pipeline.measure import DANGER_USAGE, SAFE_USAGE, closed_loop_summary
+    from curveguard.params import Vehicle
+    from curveguard.pipeline.measure import DANGER_USAGE, SAFE_USAGE, closed_loop_summary, measure_ride
+    from eval_warnings import read_ride
 
     pairs: dict[tuple[str, str], list] = {}
+    warnable_pairs: dict[tuple[str, str], list] = {}
     why: dict[str, int] = {}
     listed: list[dict[str, Any]] = []
     reactions = 0
@@ -126,6 +137,11 @@ def summary(root: Path, names: list[str], loop: str) -> dict[str, Any]:
         again = pq.read_table(folder / "curves.parquet").to_pydict()
         o, c = np.asarray(first["peak_grip"], float), np.asarray(again["peak_grip"], float)
         pairs.setdefault((family, profile), []).append((o, c))
+        # which dangerous approaches the measure calls warnable (the truth's t_PNR, not the levels)
+        r = read_ride(root / name)
+        m = measure_ride(r["frames"]["time"], r["frames"]["level"], r["truth"], r["curves"], Vehicle().ay_max)
+        w = np.isin(np.asarray(first["curve"]), [a.curve for a in m.approaches])
+        warnable_pairs.setdefault((family, profile), []).append((o[w], c[w]))
         for r in pq.read_table(folder / "reactions.parquet").to_pydict()["why"]:
             why[r] = why.get(r, 0) + 1
             reactions += 1
@@ -145,6 +161,14 @@ def summary(root: Path, names: list[str], loop: str) -> dict[str, Any]:
         rides = [x for (f, _), v in pairs.items() if f == family for x in v]
         out["cells"][f"{family}/all"] = {"rides": len(rides), **closed_loop_summary(rides)}
     out["all"] = closed_loop_summary([x for v in pairs.values() for x in v])
+    keys = ("dangerous", "made_safe", "made_safe_share", "made_safe_ci95")
+    for (f, p), v in sorted(warnable_pairs.items()):
+        out["cells"][f"{f}/{p}"]["warnable"] = {k: closed_loop_summary(v)[k] for k in keys}
+    for family in sorted({f for f, _ in warnable_pairs}):
+        rides = [x for (f, _), v in warnable_pairs.items() if f == family for x in v]
+        out["cells"][f"{family}/all"]["warnable"] = {k: closed_loop_summary(rides)[k] for k in keys}
+    everything = [x for v in warnable_pairs.values() for x in v]
+    out["all"]["warnable"] = {k: closed_loop_summary(everything)[k] for k in keys}
     out["still_or_made_dangerous"] = listed
     return out
 
@@ -182,7 +206,7 @@ def main() -> None:
     t0 = time.perf_counter()
     rows = [] if args.no_run else run_all_tasks(run_closed, jobs, args.workers, args.scheduler)
     names = [ride_name(f, p, k) for f, p, _, k, *_ in jobs]
-    loop = loop_name(args.decel, args.reaction)
+    loop = loop_name(args.decel, args.reaction, warning)
     result: dict[str, Any] = {"machine": machine(), "split": args.split, "seconds": args.seconds,
                               "rider": rider, "warning": warning, "workers": args.workers}  # fmt: skip
     result.update(summary(root, names, loop))

@@ -20,37 +20,23 @@ from _common import RESULTS, machine, write_result  # noqa: E402
 from curveguard.errors import InputError  # noqa: E402
 from eval_warnings import summary  # noqa: E402
 
-PREVIOUS = "refractory_s=0,min_speed_kmh=20"
-"""The defaults before this comparison chose the refractory time and the minimum speed."""
+PREVIOUS = "hold_brake_mps2=inf"
+"""The defaults before this comparison chose the danger hold (refractory 4 s, none below 20 km/h,
+chosen by the round before over refractory times and minimum speeds; its table is in git's history
+of BENCHMARKS.md)."""
 GRID = (
     PREVIOUS,
-    *(
-        f"{PREVIOUS},{x}"
-        for x in (
-            "act_within_s=4",
-            "act_within_s=8",
-            "act_within_s=0",
-            "brake_floor_mps2=0.5",
-            "brake_floor_mps2=1.0",
-            "confirm_s=0.6",
-            "danger_mps3=-0.8",
-            "danger_mps3=-0.3",
-        )
-    ),
-    "refractory_s=4,min_speed_kmh=20",
-    "refractory_s=8,min_speed_kmh=20",
-    "refractory_s=0,min_speed_kmh=25",
-    "refractory_s=0,min_speed_kmh=30",
-    "refractory_s=0,min_speed_kmh=40",
-    "refractory_s=4,min_speed_kmh=30",
-    "refractory_s=8,min_speed_kmh=30",
+    *(f"hold_brake_mps2={x}" for x in ("0.5", "1.0", "1.5")),
+    "hold_brake_mps2=0.5,refractory_s=0",
+    "hold_brake_mps2=0.5,refractory_s=8",
+    "hold_brake_mps2=0.5,act_within_s=8",
+    "hold_brake_mps2=0.5,min_speed_kmh=30",
     "",
-    "refractory_s=20",
-    "min_speed_kmh=40",
 )
 """The configurations compared by default (over the defaults; "": the default itself). The rule
 of choice, fixed before the comparison: the lowest nuisance per 100 km among the configurations that
-warn at least as many tuning approaches in time as the previous defaults (no approach given up)."""
+warn at least as many tuning approaches in time as the previous defaults (no approach given up);
+ties go to the fewest clearly safe approaches warned."""
 
 
 def config_of(text: str) -> Any:
@@ -111,7 +97,7 @@ def choose(rows: list[dict[str, Any]]) -> str | None:
     if not base:
         return None
     keep = [r for r in rows if r["in_time"] >= base[0]["in_time"] and r["nuisance_per_100km"] is not None]
-    return str(min(keep, key=lambda r: r["nuisance_per_100km"])["config"])
+    return str(min(keep, key=lambda r: (round(r["nuisance_per_100km"], 6), r["safe_warned_share"]))["config"])
 
 
 if __name__ == "__main__":

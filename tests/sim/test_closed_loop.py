@@ -105,6 +105,11 @@ def test_his_braking_is_the_measures_braking(too_fast) -> None:
     expect = braked_speed(float(s[k0]), float(u[k0]), a0, 2.0, s[k0:k1])
     own = np.interp(s[k0:k1], truth["s"], truth["speed"])
     np.testing.assert_allclose(u[k0:k1], np.minimum(expect, own), atol=0.05)
+    # and he never changes speed at once: no harder than his own ride or D, no quicker than it or his
+    # recovery
+    a = closed.truth["accel"]
+    assert a.min() >= min(truth["accel"].min(), -2.0) - 0.1
+    assert a.max() <= max(truth["accel"].max(), 1.5) + 0.1
 
 
 def test_a_ride_without_danger_is_ridden_as_before(road: SimRoad) -> None:

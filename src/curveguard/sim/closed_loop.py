@@ -6,13 +6,14 @@ The rider of the open-loop ride (``truth.parquet``) rides on as before until a d
 going linearly from its value to −D within ``ramp_s`` (kept where already below −D, the measure's
 braking, :func:`curveguard.pipeline.measure.braked_speed`), until the warning clears — danger is no
 longer shown (``through_caution``: no warning at all, a danger fallen to caution still asking him to
-slow) — or he is at the grip speed of the first curve ahead that he is faster than: √(a_y,max/max|κ_path|) over the curve,
-κ_path = ω/u the curvature of his own line through it (a line that cuts a curve bends tighter than
-the road in places). Then he holds that speed until that curve's exit — slowing gently (at most
-:data:`HOLD_DECEL_MPS2`) where his own ride was slower: at the curve's grip speed he does not brake
-hard inside it as his too-fast self meant to — and from there rides on as before, accelerating at
-``recover_mps2`` until he is back at his own speeds: he never speeds up into a curve he was warned
-about.
+slow) — or he is at the grip speed of the first curve ahead that he is faster than:
+√(a_y,max/max|κ_path|) over the curve, κ_path = ω/u the curvature of his own line through it (a line
+that cuts a curve bends tighter than the road in places). Then he holds that speed until that
+curve's exit — slowing gently (at most :data:`HOLD_DECEL_MPS2`) where his own ride was slower: at
+the curve's grip speed he does not brake hard inside it as his too-fast self meant to — and from
+there rides on as before, accelerating at ``recover_mps2`` until he is back at his own speeds
+(braking at D where he is faster than them): he never speeds up into a curve he was warned about,
+and never changes speed at once.
 
 The world is the open-loop ride's: the same line through the lane, n(s); the same road; the same
 sensor errors at the same instants. Each GPS fix keeps its error against the truth at its time and
@@ -269,8 +270,8 @@ def _step(
     elif me.mode == "hold":
         u1 = max(min(own, me.hold_mps), u - HOLD_DECEL_MPS2 * dt)
         me.hold_mps = min(me.hold_mps, u1)
-    else:
-        u1 = min(own, u + me.style.recover_mps2 * dt)
+    else:  # his own ride again; where the hold left him faster than it, he brakes at D down to it
+        u1 = max(min(own, u + me.style.recover_mps2 * dt), u - me.style.decel_mps2 * dt)
     return s + 0.5 * (u + u1) * dt, u1, (u1 - u) / dt
 
 

@@ -41,14 +41,15 @@ PUBLIC = {
         "route_via",
     ],
     "curveguard.sim": [
-        "DatasetOptions", "RIDER_PROFILES", "RideOptions", "RiderStyle", "write_ride", "write_sim_dataset",
+        "DatasetOptions", "RIDER_PROFILES", "ReactingRider", "RideOptions", "RiderStyle", "ride_closed_loop",
+        "write_ride", "write_sim_dataset",
     ],
     "curveguard.sources": [
         "CleanReport", "GpsTrace", "RideConfig", "RideFolder", "clean", "find_ride", "read_gps",
     ],
     "curveguard.warning": [
         "Level", "PlanFacts", "UNKNOWN", "WarningConfig", "WarningPolicy", "WarningState", "assess",
-        "level_codes", "plan_facts", "plan_level", "time_to_brake_s", "time_to_overspeed_s",
+        "holds_danger", "level_codes", "plan_facts", "plan_level", "time_to_brake_s", "time_to_overspeed_s",
     ],
 }  # fmt: skip
 

@@ -9,10 +9,11 @@ import numpy as np
 import pytest
 import torch
 
+from curveguard._filters import LowPass
 from curveguard.manifest import ManifestError, read_manifest
 from curveguard.perception.data import FrameDataset
 from curveguard.perception.evaluate import evaluate_dataset, metrics
-from curveguard.perception.infer import Perception, Smoother
+from curveguard.perception.infer import Perception
 from curveguard.perception.models import get_spec, load_checkpoint
 from curveguard.perception.train import TrainConfig, train
 
@@ -80,8 +81,9 @@ def test_onnx_runtime_agrees_with_torch(tiny_dataset: Path, trained: Path, tmp_p
     assert np.ptp(smooth[0]) <= np.ptp(torch_out[0]) + 1e-9
 
 
-def test_smoother_is_a_first_order_lag() -> None:
-    sm = Smoother(tau_s=1.0)
+def test_the_smoothing_is_a_first_order_lag() -> None:
+    sm = LowPass(tau_s=1.0)
     assert sm(0.0, 0.0) == 0.0
     assert sm(1.0, 1.0) == pytest.approx(1 - math.exp(-1))
-    assert Smoother()(3.0, 0.0) == 3.0
+    assert LowPass(tau_s=0.0)(3.0, 0.0) == 3.0
+    assert sm(math.nan, 2.0) == pytest.approx(1 - math.exp(-1))  # a missing value keeps the last

@@ -7,7 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from curveguard.pipeline.estimate import AlongTrackFilter, EstimatorOptions, LowPass, RouteProjector
+from curveguard._filters import LowPass
+from curveguard.pipeline.estimate import AlongTrackFilter, EstimatorOptions, RouteProjector
 
 
 def test_filter_tracks_a_constant_acceleration_through_noise() -> None:

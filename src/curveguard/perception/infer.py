@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import warnings
 from collections.abc import Sequence
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -17,6 +16,7 @@ import torch
 from numpy.typing import NDArray
 from PIL import Image
 
+from curveguard._filters import LowPass
 from curveguard._io import atomic_path
 from curveguard.perception.augment import to_input
 from curveguard.perception.models import LoadedModel, ModelError, load_checkpoint, shipped_model_path
@@ -64,25 +64,6 @@ def export_onnx(loaded: LoadedModel, path: str | Path) -> Path:
             dynamo=False,
         )
     return path
-
-
-@dataclass
-class Smoother:
-    """First-order low-pass over successive predictions: y ← y + (1 − e^(−Δt/τ))·(x − y).
-    τ = 0 passes values through."""
-
-    tau_s: float = 0.0
-    value: float | None = None
-    time_s: float | None = None
-
-    def __call__(self, x: float, time_s: float) -> float:
-        if self.value is None or self.time_s is None or self.tau_s <= 0 or not np.isfinite(self.value):
-            self.value, self.time_s = x, time_s
-            return x
-        gain = 1.0 - float(np.exp(-max(time_s - self.time_s, 0.0) / self.tau_s))
-        self.value += gain * (x - self.value)
-        self.time_s = time_s
-        return self.value
 
 
 class Perception:
@@ -161,9 +142,9 @@ class Perception:
         batch_size: int = 32,
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """:meth:`predict` over consecutive frames, each series then low-passed causally with time
-        constant ``tau_s`` (:class:`Smoother`)."""
+        constant ``tau_s`` (:class:`curveguard._filters.LowPass`; τ = 0 passes values through)."""
         offsets, rolls = self.predict(frames, batch_size)
-        so, sr = Smoother(tau_s), Smoother(tau_s)
+        so, sr = LowPass(tau_s), LowPass(tau_s)
         t = [float(x) for x in times_s]
         if len(t) != len(frames):
             raise ModelError("give one time per frame")

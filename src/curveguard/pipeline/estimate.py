@@ -276,26 +276,3 @@ class AlongTrackFilter:
     def bias_mps2(self) -> float:
         """The accelerometer's estimated bias, m/s² (NaN before the first fix)."""
         return float(self.x[3]) if self.x is not None else math.nan
-
-
-@dataclass
-class LowPass:
-    """y ← y + (1 − e^(−Δt/τ))·(x − y); also the filtered rate of change."""
-
-    tau_s: float
-    value: float = math.nan
-    rate: float = 0.0
-    t: float = math.nan
-
-    def __call__(self, x: float, t: float) -> float:
-        if not math.isfinite(x):
-            return self.value
-        if not math.isfinite(self.value):
-            self.value, self.t, self.rate = x, t, 0.0
-            return x
-        dt = max(t - self.t, 1e-6)
-        gain = 1.0 - math.exp(-dt / self.tau_s) if self.tau_s > 0 else 1.0
-        new = self.value + gain * (x - self.value)
-        self.rate += (1.0 - math.exp(-dt / max(self.tau_s * 2, 1e-6))) * ((new - self.value) / dt - self.rate)
-        self.value, self.t = new, t
-        return new

@@ -29,9 +29,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from curveguard._filters import LowPass
 from curveguard.errors import InputError, SolverError, StartStateError
 from curveguard.params import GRAVITY_MPS2, CostWeights, Vehicle
-from curveguard.pipeline.estimate import AlongTrackFilter, EstimatorOptions, LowPass, RouteProjector
+from curveguard.pipeline.estimate import AlongTrackFilter, EstimatorOptions, RouteProjector
 from curveguard.planning import Planner, PlannerOptions, PlanProblem, PlanSolution, RiderState
 from curveguard.planning.status import SolveStatus
 from curveguard.road.route import RouteProfile

@@ -10,6 +10,8 @@ _WHERE = {
     "RIDER_PROFILES": "rider",
     "DatasetOptions": "dataset",
     "write_sim_dataset": "dataset",
+    "ReactingRider": "closed_loop",
+    "ride_closed_loop": "closed_loop",
 }
 __all__ = sorted(_WHERE)
 __getattr__, __dir__ = lazy_exports(__name__, _WHERE)

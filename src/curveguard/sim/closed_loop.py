@@ -2,18 +2,21 @@
 danger warnings, to tell whether the warning saves him.
 
 The rider of the open-loop ride (``truth.parquet``) rides on as before until a danger onset; from
-``reaction_s`` after it (if the danger is still shown) he brakes at ``decel_mps2``, his acceleration
-going linearly from its value to −D within ``ramp_s`` (kept where already below −D, the measure's
-braking, :func:`curveguard.pipeline.measure.braked_speed`), until the warning clears — danger is no
-longer shown (``through_caution``: no warning at all, a danger fallen to caution still asking him to
-slow) — or he is at the grip speed of the first curve ahead that he is faster than:
-√(a_y,max/max|κ_path|) over the curve, κ_path = ω/u the curvature of his own line through it (a line
-that cuts a curve bends tighter than the road in places). Then he holds that speed until that
-curve's exit — slowing gently (at most :data:`HOLD_DECEL_MPS2`) where his own ride was slower: at
-the curve's grip speed he does not brake hard inside it as his too-fast self meant to — and from
-there rides on as before, accelerating at ``recover_mps2`` until he is back at his own speeds
-(braking at D where he is faster than them): he never speeds up into a curve he was warned about,
-and never changes speed at once.
+``reaction_s`` after it (if the danger is still shown) he brakes at ``decel_mps2`` (harder where his
+own ride braked harder there, see below), his acceleration going linearly from its value to −D
+within ``ramp_s`` (kept where already below −D, the measure's braking,
+:func:`curveguard.pipeline.measure.braked_speed`), until the warning clears — danger is no longer
+shown (``through_caution``: no warning at all, a danger fallen to caution still asking him to slow)
+— or he is at the grip speed of the first curve ahead that he is faster than: √(a_y,max/max|κ_path|)
+over the curve, κ_path = ω/u the curvature of his own line through it (a line that cuts a curve
+bends tighter than the road in places). Then he holds that speed until that curve's exit — where his
+own ride was slower there, he rides his own speed, unless that curve was one he meant to take too
+fast (``intended_too_fast``): at its grip speed he does not brake hard inside it as his too-fast
+self meant to, and while braking for it he brakes at D, not at that self's late hard braking — and
+from there rides on as before, accelerating at ``recover_mps2`` until he is back at his own speeds:
+he never speeds up into a curve he was warned about. He never changes speed at once: where he is
+faster than his own ride he brakes down to it at D, or as hard as his own ride braked there if
+harder.
 
 The world is the open-loop ride's: the same line through the lane, n(s); the same road; the same
 sensor errors at the same instants. Each GPS fix keeps its error against the truth at its time and
@@ -44,8 +47,6 @@ from curveguard.pipeline.stream import FrameResult, RideStream, SensorFeed
 FloatArray = NDArray[np.float64]
 MIN_SPEED_MPS = 3.0
 """The closed-loop rider never brakes below this speed (the simulated rider's own floor), m/s."""
-HOLD_DECEL_MPS2 = 0.5
-"""The most he slows at while holding his speed through the curve he braked for, m/s²."""
 
 
 @dataclass(frozen=True)
@@ -166,6 +167,11 @@ class _Rider:
             return True
         return False
 
+    def meant_too_fast(self) -> bool:
+        """Whether the curve he holds his speed for was one his own ride meant to take too fast."""
+        flags = self.curves.get("intended_too_fast")
+        return bool(flags[self.target]) if flags is not None and self.target >= 0 else False
+
     def _end(self, t: float, why: str) -> None:
         r = self.reactions[-1]
         self.reactions[-1] = Reaction(r.onset_s, r.brake_s, t, r.curve, why)
@@ -264,14 +270,18 @@ def _step(
 ) -> tuple[float, float, float]:
     """(s, u, u̇) at t1 from (s, u) at t0 under the rider's mode."""
     dt = t1 - t0
-    own = float(np.interp(s + u * dt, col["s"], col["speed"]))
-    if me.mode == "brake":
-        u1 = max(min(own, u + me.accel(0.5 * (t0 + t1)) * dt), min(MIN_SPEED_MPS, u))
+    ahead = s + u * dt
+    own = float(np.interp(ahead, col["s"], col["speed"]))
+    # where faster than his own ride he brakes down to it at D, or as hard as he braked there
+    floor = u - max(me.style.decel_mps2, -float(np.interp(ahead, col["s"], col["accel"]))) * dt
+    if me.mode == "brake":  # at D, or as his own ride slowed there, unless he meant to be too fast
+        u1 = u + me.accel(0.5 * (t0 + t1)) * dt
+        u1 = max(u1 if me.meant_too_fast() else max(min(own, u1), floor), min(MIN_SPEED_MPS, u))
     elif me.mode == "hold":
-        u1 = max(min(own, me.hold_mps), u - HOLD_DECEL_MPS2 * dt)
+        u1 = max(me.hold_mps if me.meant_too_fast() else min(own, me.hold_mps), floor)
         me.hold_mps = min(me.hold_mps, u1)
-    else:  # his own ride again; where the hold left him faster than it, he brakes at D down to it
-        u1 = max(min(own, u + me.style.recover_mps2 * dt), u - me.style.decel_mps2 * dt)
+    else:  # his own ride again, back up to it at his recovery acceleration
+        u1 = max(min(own, u + me.style.recover_mps2 * dt), floor)
     return s + 0.5 * (u + u1) * dt, u1, (u1 - u) / dt
 
 

@@ -168,7 +168,8 @@ class _Rider:
         return False
 
     def meant_too_fast(self) -> bool:
-        """Whether the curve he holds his speed for was one his own ride meant to take too fast."""
+        """Whether the curve he brakes or holds his speed for was one his own ride meant to take too
+        fast."""
         flags = self.curves.get("intended_too_fast")
         return bool(flags[self.target]) if flags is not None and self.target >= 0 else False
 

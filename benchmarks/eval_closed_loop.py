@@ -19,6 +19,7 @@ still dangerous or made dangerous by name.
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import shutil
 import sys
@@ -128,6 +129,7 @@ def summary(root: Path, names: list[str], loop: str) -> dict[str, Any]:
     why: dict[str, int] = {}
     listed: list[dict[str, Any]] = []
     reactions = 0
+    causes: dict[str, int] = {}
     for name in names:
         folder = root / name / loop
         if not folder.is_dir():
@@ -142,17 +144,24 @@ def summary(root: Path, names: list[str], loop: str) -> dict[str, Any]:
         m = measure_ride(r["frames"]["time"], r["frames"]["level"], r["truth"], r["curves"], Vehicle().ay_max)
         w = np.isin(np.asarray(first["curve"]), [a.curve for a in m.approaches])
         warnable_pairs.setdefault((family, profile), []).append((o[w], c[w]))
-        for r in pq.read_table(folder / "reactions.parquet").to_pydict()["why"]:
-            why[r] = why.get(r, 0) + 1
+        reacted = pq.read_table(folder / "reactions.parquet").to_pydict()
+        for ended in reacted["why"]:
+            why[ended] = why.get(ended, 0) + 1
             reactions += 1
-        for i in np.nonzero(
-            np.isfinite(c)
-            & (((o > DANGER_USAGE) & (c > DANGER_USAGE)) | ((o < SAFE_USAGE) & (c > DANGER_USAGE)))
-        )[0]:
-            listed.append({
-                "ride": name, "curve": int(first["curve"][i]), "usage_first": float(o[i]),
-                "usage_closed_loop": float(c[i]), "was": "dangerous" if o[i] > DANGER_USAGE else "clearly safe",
-            })  # fmt: skip
+        braked = np.asarray(reacted["brake_s"], float)
+        scores = {a.curve: a for a in m.approaches}
+        for i in np.nonzero(np.isfinite(c) & (c > DANGER_USAGE) & ((o > DANGER_USAGE) | (o < SAFE_USAGE)))[0]:
+            curve = int(first["curve"][i])
+            row = {"ride": name, "curve": curve, "usage_first": float(o[i]), "usage_closed_loop": float(c[i])}
+            if o[i] < SAFE_USAGE:
+                row["was"] = "clearly safe"
+            else:
+                row["was"] = "dangerous"
+                row["why"] = _why_not_mended(
+                    scores.get(curve), float(first["exit_time"][i]), again, i, braked
+                )
+                causes[row["why"]] = causes.get(row["why"], 0) + 1
+            listed.append(row)
     out: dict[str, Any] = {"rides": sum(len(v) for v in pairs.values()), "reactions": reactions, "ended": why}
     out["cells"] = {
         f"{f}/{p}": {"rides": len(v), **closed_loop_summary(v)} for (f, p), v in sorted(pairs.items())
@@ -169,8 +178,25 @@ def summary(root: Path, names: list[str], loop: str) -> dict[str, Any]:
         out["cells"][f"{family}/all"]["warnable"] = {k: closed_loop_summary(rides)[k] for k in keys}
     everything = [x for v in warnable_pairs.values() for x in v]
     out["all"]["warnable"] = {k: closed_loop_summary(everything)[k] for k in keys}
+    out["not_made_safe_because"] = causes
     out["still_or_made_dangerous"] = listed
     return out
+
+
+def _why_not_mended(score: Any, exit_s: float, again: dict[str, list], i: int, braked: np.ndarray) -> str:
+    """Why a dangerous approach stayed dangerous in the closed loop: ``unwarnable`` (its point of
+    no return too early for the measure), ``danger inside the curve`` (t_PNR(2) is its exit: its
+    speed never needed braking at 2 m/s², the usage came from how it was ridden, e.g. braking hard
+    inside it), ``no reaction`` (no braking started between 20 s before its entry and its exit, as
+    ridden again), else ``braked, not enough``."""
+    if score is None:
+        return "unwarnable"
+    if score.t_pnr2_s >= exit_s - 1e-6:
+        return "danger inside the curve"
+    entry, leave = float(again["entry_time"][i]), float(again["exit_time"][i])
+    if not ((braked >= entry - 20.0) & (braked <= leave)).any():
+        return "no reaction"
+    return "braked, not enough"
 
 
 def main() -> None:
@@ -214,6 +240,13 @@ def main() -> None:
     result["wall_s"] = time.perf_counter() - t0
     done = [r for r in rows if r["status"] == "done"]
     result["cpu_s_per_ride"] = sum(r["cpu_s"] for r in done) / len(done) if done else None
+    previous = RESULTS / f"closed_loop_{args.split}_{loop}.json"
+    if args.no_run and previous.is_file():  # the run's own figures stay those of the run
+        ran = json.loads(previous.read_text())
+        for key in ("workers", "wall_s", "cpu_s_per_ride", "failed"):
+            if key in ran:
+                result[key] = ran[key]
+        result["ran_on"] = ran.get("ran_on", ran["machine"])
     a = result["all"]
     print(
         f"{result['rides']} rides: {a['made_safe']} of {a['dangerous']} dangerous approaches made safe "

@@ -85,5 +85,6 @@ def test_the_smoothing_is_a_first_order_lag() -> None:
     sm = LowPass(tau_s=1.0)
     assert sm(0.0, 0.0) == 0.0
     assert sm(1.0, 1.0) == pytest.approx(1 - math.exp(-1))
-    assert LowPass(tau_s=0.0)(3.0, 0.0) == 3.0
+    through = LowPass(tau_s=0.0)
+    assert through(3.0, 0.0) == 3.0 and through(5.0, 0.1) == 5.0  # τ = 0 passes values through
     assert sm(math.nan, 2.0) == pytest.approx(1 - math.exp(-1))  # a missing value keeps the last

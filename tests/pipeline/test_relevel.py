@@ -60,3 +60,29 @@ def test_a_replay_refuses_what_the_logged_plans_cannot_tell(road: SimRoad) -> No
     log["status"][0] = "who knows"
     with pytest.raises(InputError, match="does not write"):
         relevel(log, WarningConfig())
+
+
+def test_a_replay_gives_the_runs_levels_where_the_position_was_dead_reckoned(road: SimRoad) -> None:  # noqa: F811
+    """Frames judged safe from a position dead-reckoned past the last fix are not shown safe; a
+    replay under the run's configuration shows them as the run did."""
+    from curveguard.params import Vehicle
+    from curveguard.pipeline.stream import DEAD_RECKONING
+    from curveguard.sim.ride import RideOptions, gps_fixes
+    from curveguard.sim.rider import ride_motion
+    from tests.pipeline.test_stream import _stream_on
+
+    rng = np.random.default_rng(1)
+    motion = ride_motion(road.profile, Vehicle(), RiderStyle(danger_share=0.0, lateral_mps2=2.0), rng)
+    fixes = gps_fixes(motion, road, RideOptions(seconds=12.0, video=False, dropouts_per_min=0.0), rng)
+    stream = _stream_on(road, Vehicle(), StreamOptions())
+    times, run, k = np.arange(0.0, 14.0, 0.1), [], 0
+    q = motion.at_time(times)
+    for i, t in enumerate(times):
+        while k < fixes["time"].size and fixes["time"][k] <= min(t, 3.0):  # the receiver stops at 3 s
+            stream.push_fix(fixes["time"][k], fixes["lat"][k], fixes["lon"][k], fixes["speed"][k])
+            k += 1
+        offset = q["n_m"][i] + Vehicle().camera_height * np.sin(q["roll_rad"][i]) - 1.75
+        run.append(stream.push_observation(float(t), float(offset), float(q["roll_rad"][i])))
+    assert DEAD_RECKONING in {r.status for r in run}
+    log = log_frames(run, WarningConfig())
+    assert relevel(log, WarningConfig()).tolist() == [r.level for r in run]

@@ -289,7 +289,8 @@ def closed_loop_summary(
     """The closed loop over rides, each a pair (peak g-g usage per curve as first ridden, the same
     curves' peak as ridden by the reacting rider; NaN: a curve he did not leave by the end): the
     dangerous approaches made safe and the clearly safe ones made dangerous, with Wilson 95 %
-    intervals, over the curves left in both.
+    intervals, over the curves the reacting rider left by the end (the first ride, faster, left
+    them all).
 
     >>> open_, closed = np.array([1.2, 1.1, 0.5, 0.7, 1.3]), np.array([0.9, 1.05, 1.2, 0.6, np.nan])
     >>> out = closed_loop_summary([(open_, closed)])

@@ -21,7 +21,15 @@ import numpy as np
 from numpy.typing import NDArray
 
 from curveguard.errors import InputError
-from curveguard.pipeline.stream import HELD, NO_POSITION, NOT_PLANNED, TOO_SLOW, TOO_SLOW_MPS, FrameResult
+from curveguard.pipeline.stream import (
+    DEAD_RECKONING,
+    HELD,
+    NO_POSITION,
+    NOT_PLANNED,
+    TOO_SLOW,
+    TOO_SLOW_MPS,
+    FrameResult,
+)
 from curveguard.planning.ocp import SLACK_NAMES
 from curveguard.planning.status import SolveStatus
 from curveguard.warning import (
@@ -95,14 +103,21 @@ def relevel(
         elif str(status).startswith(NOT_PLANNED):
             last = None
             shown.append(state.unjudged())
+        elif status == DEAD_RECKONING:
+            # judged safe by the run from a stale position, so not shown: its plan (if it had one)
+            # decided again; still safe (or between plans after a safe one) it stays unjudged
+            if np.isfinite(log["min_accel"][i]):
+                facts = _facts(log, i, t_act, SolveStatus.OPTIMAL)
+                last, hold = plan_level(facts, config), holds_danger(facts, config)
+            if last is None or last == Level.SAFE:
+                last = None
+                shown.append(state.unjudged())
+            else:
+                shown.append(str(state.update(t, last, u, hold)))
         elif status not in _SOLVE_STATUSES:
             raise InputError(f"frame {i} has status {status!r}, which the live path does not write")
         else:
-            facts = PlanFacts(
-                SolveStatus(status), float(log["jerk"][i]),
-                {k: float(log[f"viol_{k}"][i]) for k in SLACK_NAMES}, float(log["min_accel"][i]),
-                float(t_act[i]),
-            )  # fmt: skip
+            facts = _facts(log, i, t_act, SolveStatus(status))
             raw = plan_level(facts, config)
             if raw is None:
                 last = None
@@ -114,6 +129,13 @@ def relevel(
 
 
 _SOLVE_STATUSES = frozenset(str(x) for x in SolveStatus)
+
+
+def _facts(log: dict[str, NDArray], i: int, t_act: NDArray, status: SolveStatus) -> PlanFacts:
+    return PlanFacts(
+        status, float(log["jerk"][i]), {k: float(log[f"viol_{k}"][i]) for k in SLACK_NAMES},
+        float(log["min_accel"][i]), float(t_act[i]),
+    )  # fmt: skip
 
 
 def _check_replayable(log: dict[str, NDArray], config: WarningConfig, own_time_to_act: bool) -> None:

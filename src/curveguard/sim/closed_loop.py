@@ -100,7 +100,8 @@ class ClosedLoopRide:
 
     def curves_as_ridden(self, curves: Mapping[str, NDArray], vehicle: Vehicle) -> dict[str, NDArray]:
         """``curves`` (``curves.parquet``'s columns) with entry and exit times and the peak g-g
-        usage of this ride; curves not left by the end of the ride get NaN times and usage."""
+        usage of this ride; a curve not left by the end of the ride gets a NaN exit time and usage
+        (and a NaN entry time if not reached either)."""
         t, s = self.truth["time"], self.truth["s"]
         usage = (self.truth["accel"] / vehicle.ax_max) ** 2 + (
             self.truth["speed"] * self.truth["yaw_rate"] / vehicle.ay_max

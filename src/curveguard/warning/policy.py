@@ -68,7 +68,8 @@ class WarningState:
 
     def update(self, time_s: float, raw: Level, speed_mps: float, hold: bool = False) -> Level:
         """The shown level after a frame whose plan asks for ``raw`` at ``speed_mps``; ``hold``: a
-        danger shown is kept whatever ``raw`` says (``warning.rule.holds_danger``)."""
+        danger shown is kept whatever ``raw`` says (``warning.rule.holds_danger``), except below the
+        minimum speed, where nothing is warned."""
         order = list(Level)
         if speed_mps < self.policy.min_speed_mps:
             raw = Level.SAFE

@@ -44,5 +44,18 @@ def write_result(name: str, data: dict[str, Any]) -> Path:
     return path
 
 
+def keep_run_figures(result: dict[str, Any], previous: Path, keys: tuple[str, ...]) -> None:
+    """Into a summary recomputed without running (``--no-run``), the run's own figures (``keys``:
+    wall time, cost, failures, …) from its earlier result at ``previous``, and the run's machine as
+    ``ran_on``; keys the summary already has are kept as they are."""
+    if not previous.is_file():
+        return
+    ran = json.loads(previous.read_text())
+    for key in keys:
+        if key in ran and key not in result:
+            result[key] = ran[key]
+    result["ran_on"] = ran.get("ran_on", ran["machine"])
+
+
 def percentile_ms(values: list[float], q: float) -> float:
     return float(np.percentile(np.asarray(values) * 1000, q))

@@ -19,7 +19,6 @@ still dangerous or made dangerous by name.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import shutil
 import sys
@@ -34,7 +33,7 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
-from _common import RESULTS, machine, write_result  # noqa: E402
+from _common import RESULTS, keep_run_figures, machine, write_result  # noqa: E402
 from eval_warnings import FAMILIES, SPLIT_SEED, ride_name, simulate  # noqa: E402
 
 
@@ -240,13 +239,14 @@ def main() -> None:
     result["wall_s"] = time.perf_counter() - t0
     done = [r for r in rows if r["status"] == "done"]
     result["cpu_s_per_ride"] = sum(r["cpu_s"] for r in done) / len(done) if done else None
-    previous = RESULTS / f"closed_loop_{args.split}_{loop}.json"
-    if args.no_run and previous.is_file():  # the run's own figures stay those of the run
-        ran = json.loads(previous.read_text())
+    if args.no_run:  # the run's own figures stay those of the run
         for key in ("workers", "wall_s", "cpu_s_per_ride", "failed"):
-            if key in ran:
-                result[key] = ran[key]
-        result["ran_on"] = ran.get("ran_on", ran["machine"])
+            result.pop(key, None)
+        keep_run_figures(
+            result,
+            RESULTS / f"closed_loop_{args.split}_{loop}.json",
+            ("workers", "wall_s", "cpu_s_per_ride", "failed"),
+        )
     a = result["all"]
     print(
         f"{result['rides']} rides: {a['made_safe']} of {a['dangerous']} dangerous approaches made safe "

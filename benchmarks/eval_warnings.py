@@ -22,7 +22,6 @@ over its DEM), ``monaco`` (the town streets of ``tests/data/monaco.osm.pbf``, fl
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import shutil
 import sys
@@ -38,7 +37,7 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
-from _common import RESULTS, machine, write_result  # noqa: E402
+from _common import RESULTS, keep_run_figures, machine, write_result  # noqa: E402
 
 FAMILIES = ("procedural", "ecrins", "monaco")
 MONACO = HERE.parent / "tests" / "data" / "monaco.osm.pbf"
@@ -306,13 +305,13 @@ def main() -> None:
     result["cpu_s_per_km"] = sum(r["cpu_s"] for r in done) / km_done if km_done else None
     if args.speedup:
         result["speedup_1_to_2_workers"] = speedup(args.speedup, 4)
-    previous = RESULTS / f"{args.out}_{args.split}.json"
-    if args.no_run and previous.is_file():  # the run's own figures stay those of the run
-        ran = json.loads(previous.read_text())
-        for key in ("workers", "wall_s", "cpu_s_per_km", "failed", "speedup_1_to_2_workers"):
-            if key in ran and not (key == "speedup_1_to_2_workers" and key in result):
-                result[key] = ran[key]
-        result["ran_on"] = ran.get("ran_on", ran["machine"])
+    if args.no_run:  # the run's own figures stay those of the run
+        for key in ("workers", "wall_s", "cpu_s_per_km", "failed"):
+            result.pop(key, None)
+        keep_run_figures(
+            result, RESULTS / f"{args.out}_{args.split}.json",
+            ("workers", "wall_s", "cpu_s_per_km", "failed", "speedup_1_to_2_workers"),
+        )  # fmt: skip
     a = result["all"]
     print(
         f"{result['rides']} rides, {result['km']:.1f} km: in time {a['in_time']} of {a['warnable_dangerous']} "

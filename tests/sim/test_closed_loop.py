@@ -1,3 +1,4 @@
+# ruff: noqa: F811  (the road fixture is imported from tests/pipeline/test_stream.py)
 """The closed loop: a rider who reacts to the danger warning. Checked against the open loop it
 starts from (the same levels up to his first braking), against the measure's own closed-form
 braking (an independent computation), and on the question it exists to answer: a curve approached
@@ -13,36 +14,17 @@ import pytest
 from curveguard.errors import InputError
 from curveguard.params import Vehicle
 from curveguard.pipeline.measure import braked_speed
-from curveguard.pipeline.stream import FrameResult, RideStream, SensorFeed, StreamOptions, offline_planner
-from curveguard.road.route import RouteProfile
+from curveguard.pipeline.stream import FrameResult, RideStream, SensorFeed, StreamOptions
 from curveguard.sim.closed_loop import ClosedLoopRide, ReactingRider, ride_closed_loop
 from curveguard.sim.ride import RideOptions, SimRoad, gps_fixes, truth_tables
 from curveguard.sim.rider import RiderStyle, ride_motion
-from curveguard.sim.roads import Segment, road_from_segments
-from curveguard.sim.scene import RoadScene
+from tests.pipeline.test_stream import _stream_on, road  # noqa: F401  (the fixture)
 
 VEHICLE = Vehicle()
 
 
-@pytest.fixture(scope="module")
-def road() -> SimRoad:
-    prof = road_from_segments([Segment(450.0), Segment(90.0, 1 / 40.0), Segment(250.0)], speed_limit_mps=25.0)
-    return SimRoad(prof, RoadScene.from_profile(prof), 6.1, 44.97)
-
-
 def _stream(road: SimRoad) -> RideStream:
-    """The live path on the simulated road itself as the route (no map matching)."""
-    from curveguard.road.network import local_projection
-
-    lon, lat = road.to_lonlat(road.scene.x_m, road.scene.y_m)
-    route = RouteProfile(
-        road.profile.resample(0.5), lat, lon, np.ones(lat.size, np.int64), None, "flat", False,
-        np.zeros(0, np.int64),
-    )  # fmt: skip
-    proj = local_projection(road.lon0, road.lat0)
-    return RideStream(
-        route, lambda lo, la: proj.transform(lo, la), offline_planner(), VEHICLE, options=StreamOptions()
-    )
+    return _stream_on(road, VEHICLE, StreamOptions())
 
 
 def _ride(road: SimRoad, style: RiderStyle) -> tuple[dict, dict, SensorFeed, float]:

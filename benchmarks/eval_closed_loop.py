@@ -71,7 +71,7 @@ def run_closed(
         from curveguard.pipeline.measure import read_truth
         from curveguard.pipeline.quality import read_curves
         from curveguard.pipeline.relevel import log_frames
-        from curveguard.sim.closed_loop import ReactingRider, ride_closed_loop
+        from curveguard.sim.closed_loop import ReactingRider, peak_usage, ride_closed_loop
         from curveguard.sim.ride import RideOptions
         from curveguard.warning import WarningConfig
 
@@ -82,14 +82,18 @@ def run_closed(
             map_path, dem = simulate(ride, family, profile, SPLIT_SEED[split] + k, seconds)
             stored = pq.read_table(folder / "truth.parquet").to_pydict()
             again = read_truth(ride)
-            if any(not np.array_equal(np.asarray(stored[c]), again[c]) for c in again):
+            if any(not np.array_equal(np.asarray(stored[c]), again[c]) for c in again if c in stored):
                 raise RuntimeError("the simulator no longer gives the stored ride: run the open loop again")
+            if set(again) - set(stored):  # a store from before the measure read the yaw rate
+                pq.write_table(pa.table(again), folder / ".truth.parquet.part")
+                os.replace(folder / ".truth.parquet.part", folder / "truth.parquet")
             config = WarningConfig.from_dict(warning, base=Variant().warning_config())
             stream, feed, truth = oracle_stream(ride, map_path, dem, Variant(), config)
             curves = read_curves(ride)
             loop = ride_closed_loop(
                 stream, {c: np.asarray(v) for c, v in truth.items() if c != "frame"}, curves, feed,
                 ReactingRider(**rider), seconds, camera_height_m=RideOptions().camera.height_m,
+                vehicle=Vehicle(),
             )  # fmt: skip
             part = folder / f".{final.name}.part"
             shutil.rmtree(part, ignore_errors=True)
@@ -100,7 +104,11 @@ def run_closed(
             }
             tables = {
                 "frames": log_frames(list(loop.frames), config), "truth": loop.truth,
-                "curves": loop.curves_as_ridden(curves, Vehicle()), "reactions": reactions,
+                "curves": {
+                    **loop.curves_as_ridden(curves, Vehicle()),
+                    "peak_grip_first": peak_usage(truth, curves, Vehicle()),
+                },
+                "reactions": reactions,
             }  # fmt: skip
             for fname, table in tables.items():
                 arrays = {key: np.asarray(v) for key, v in table.items()}
@@ -121,6 +129,7 @@ def summary(root: Path, names: list[str], loop: str) -> dict[str, Any]:
 
     from curveguard.params import Vehicle
     from curveguard.pipeline.measure import DANGER_USAGE, SAFE_USAGE, closed_loop_summary, measure_ride
+    from curveguard.sim.closed_loop import line_grip_mps
     from eval_warnings import read_ride
 
     pairs: dict[tuple[str, str], list] = {}
@@ -136,7 +145,9 @@ def summary(root: Path, names: list[str], loop: str) -> dict[str, Any]:
         family, profile, _ = name.split("-")
         first = pq.read_table(root / name / "curves.parquet").to_pydict()
         again = pq.read_table(folder / "curves.parquet").to_pydict()
-        o, c = np.asarray(first["peak_grip"], float), np.asarray(again["peak_grip"], float)
+        # both rides' usage on the same 30 Hz samples (stores before peak_grip_first: the simulator's)
+        o = np.asarray(again.get("peak_grip_first", first["peak_grip"]), float)
+        c = np.asarray(again["peak_grip"], float)
         pairs.setdefault((family, profile), []).append((o, c))
         # which dangerous approaches the measure calls warnable (the truth's t_PNR, not the levels)
         r = read_ride(root / name)
@@ -149,6 +160,7 @@ def summary(root: Path, names: list[str], loop: str) -> dict[str, Any]:
             reactions += 1
         braked = np.asarray(reacted["brake_s"], float)
         scores = {a.curve: a for a in m.approaches}
+        grip = line_grip_mps(r["truth"], first, Vehicle().ay_max)
         for i in np.nonzero(np.isfinite(c) & (c > DANGER_USAGE) & ((o > DANGER_USAGE) | (o < SAFE_USAGE)))[0]:
             curve = int(first["curve"][i])
             row = {"ride": name, "curve": curve, "usage_first": float(o[i]), "usage_closed_loop": float(c[i])}
@@ -156,9 +168,7 @@ def summary(root: Path, names: list[str], loop: str) -> dict[str, Any]:
                 row["was"] = "clearly safe"
             else:
                 row["was"] = "dangerous"
-                row["why"] = _why_not_mended(
-                    scores.get(curve), float(first["exit_time"][i]), again, i, braked
-                )
+                row["why"] = _why_not_mended(scores.get(curve), float(grip[i]), again, i, braked)
                 causes[row["why"]] = causes.get(row["why"], 0) + 1
             listed.append(row)
     out: dict[str, Any] = {"rides": sum(len(v) for v in pairs.values()), "reactions": reactions, "ended": why}
@@ -182,16 +192,25 @@ def summary(root: Path, names: list[str], loop: str) -> dict[str, Any]:
     return out
 
 
-def _why_not_mended(score: Any, exit_s: float, again: dict[str, list], i: int, braked: np.ndarray) -> str:
+def _why_not_mended(
+    score: Any, grip_mps: float, again: dict[str, list], i: int, braked: np.ndarray
+) -> str:  # fmt: skip
     """Why a dangerous approach stayed dangerous in the closed loop: ``unwarnable`` (its point of
-    no return too early for the measure), ``danger inside the curve`` (t_PNR(2) is its exit: its
-    speed never needed braking at 2 m/s², the usage came from how it was ridden, e.g. braking hard
-    inside it), ``no reaction`` (no braking started between 20 s before its entry and its exit, as
-    ridden again), else ``braked, not enough``."""
+    no return too early for the measure), ``tighter than he can ride`` (the grip speed on his line,
+    ``grip_mps``, below the slowest the simulated rider rides), ``not warned`` / ``warned late`` (no
+    danger by its exit / none by t_PNR(2) − 1.5 s, as first ridden), ``no reaction`` (no braking
+    started between 20 s before its entry and its exit, as ridden again), else ``braked, not
+    enough`` (warned in time, braked, still over: the measure's promise broken, to be looked at)."""
+    from curveguard.sim.closed_loop import MIN_SPEED_MPS
+
     if score is None:
         return "unwarnable"
-    if score.t_pnr2_s >= exit_s - 1e-6:
-        return "danger inside the curve"
+    if grip_mps < MIN_SPEED_MPS:
+        return "tighter than he can ride"
+    if score.missed:
+        return "not warned"
+    if not score.in_time:
+        return "warned late"
     entry, leave = float(again["entry_time"][i]), float(again["exit_time"][i])
     if not ((braked >= entry - 20.0) & (braked <= leave)).any():
         return "no reaction"

@@ -9,6 +9,7 @@ import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
+from tests.browser import offline_page
 from tests.planning.test_scenario import run_cli
 
 
@@ -21,10 +22,16 @@ def ride(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return out
 
 
-def test_analyze_writes_the_timeline_and_report(ride: Path) -> None:
+@pytest.fixture(scope="module")
+def analysed(ride: Path) -> Path:
     out = ride / "analysis"
     res = run_cli("analyze", str(ride), "--map", str(ride / "map.osm"), "--out", str(out))
     assert res.returncode == 0, res.stderr
+    return out
+
+
+def test_analyze_writes_the_timeline_and_report(ride: Path, analysed: Path) -> None:
+    out = analysed
     table = pq.read_table(out / "timeline.parquet").to_pydict()
     for column in ("time", "lat", "lon", "s", "way_id", "curvature", "grade", "lane_width", "speed_limit",
                    "speed", "lane_offset", "roll", "level", "jerk_now", "status"):  # fmt: skip
@@ -53,6 +60,20 @@ def test_analyze_writes_the_timeline_and_report(ride: Path) -> None:
     assert "video–GPS offset +0.00 s (ride.toml)" in html
     assert (out / "overlay.mp4").stat().st_size > 10_000
     assert (out / "timeline.csv").read_text().startswith('"time"')
+
+
+def test_the_report_shows_offline_in_a_real_browser(analysed: Path) -> None:
+    with offline_page() as (page, requests, errors):
+        page.goto((analysed / "report.html").as_uri())
+        page.wait_for_load_state("load")
+        assert page.title() == "curveguard ride report"
+        assert page.locator("h1").inner_text() == "curveguard ride report"
+        sizes = page.eval_on_selector_all("img", "els => els.map(e => [e.complete, e.naturalWidth])")
+        assert len(sizes) >= 2 and all(done and width > 100 for done, width in sizes)  # figures decode
+        warned = (analysed / "warnings.csv").read_text().strip().splitlines()[1:]
+        rows = page.locator("tr.danger, tr.caution").count()
+        assert rows == len(warned) or (not warned and "No warnings" in page.content())
+    assert requests == [] and errors == []  # nothing fetched from anywhere, no script errors
 
 
 def test_analyze_refuses_an_empty_video_in_one_line(ride: Path, tmp_path: Path) -> None:

@@ -35,6 +35,10 @@ def test_the_point_of_no_return_is_where_braking_at_d_just_meets_the_grip_speed(
     # slow enough to take the arc: never past it, the exit is returned
     slow = {**truth, "speed": np.full(truth["time"].size, 15.0)}
     assert no_return_time(slow, 300.0, 400.0, 15.0, 20.0, 2.0, AY) == 20.0
+    # slow enough, but braking at 5 m/s² (beyond a_x,max = 4) inside the arc from 17 s: nothing
+    # done after that instant mends it, so that is the point of no return
+    hard = {**slow, "accel": np.where((truth["time"] >= 17.0) & (truth["time"] < 18.0), -5.0, 0.0)}
+    assert no_return_time(hard, 300.0, 400.0, 15.0, 20.0, 2.0, AY) == pytest.approx(17.0, abs=0.011)
 
 
 def test_a_warning_before_the_reaction_margin_is_in_time_and_one_elsewhere_is_a_nuisance(truth) -> None:
@@ -89,3 +93,42 @@ def test_wilson_interval_matches_the_closed_form() -> None:
     assert wilson_interval(10, 10)[1] == 1.0 and math.isnan(wilson_interval(0, 0)[0])
     with pytest.raises(ValueError, match="needs 0 <= k <= n"):
         wilson_interval(3, 2)
+
+
+def test_braking_into_a_tightening_curve_is_eased_by_the_ellipse_as_an_independent_ode_says() -> None:
+    """30 m/s towards a curve whose curvature grows linearly from 0 at 300 m to 1/40 at 400 m and
+    stays so to 450 m. Braking at 2 m/s² must ease as the rider leans, so the point of no return is
+    earlier than for braking at 2 m/s² all the way in; here found with scipy's ODE solver on
+    du/ds = −min(D, a_x·√(1 − (u²κ/a_y)²))/u after the 0.5 s ramp, and a root finder."""
+    from scipy.integrate import solve_ivp
+    from scipy.optimize import brentq
+
+    ax, decel, u0 = 4.0, 2.0, 30.0
+    t = np.arange(0.0, 40.0, 0.01)
+    s = u0 * t
+    kappa = np.clip((s - 300.0) / 100.0, 0.0, 1.0) / 40.0 * (s <= 450.0)
+    truth = {"time": t, "s": s, "speed": np.full(t.size, u0), "accel": np.zeros(t.size), "curvature": kappa}
+
+    def worst(s_brake: float, eased: bool) -> float:
+        """max u²κ/a_y over the curve for braking that starts at s_brake."""
+
+        def du(x: float, u: np.ndarray) -> np.ndarray:
+            k = float(np.interp(x, s, kappa))
+            room = ax * math.sqrt(max(1.0 - (u[0] ** 2 * k / AY) ** 2, 0.0)) if eased else decel
+            return np.array([-min(decel, room) / max(u[0], 0.1)])
+
+        def stopped(x: float, u: np.ndarray) -> float:
+            return float(u[0]) - 0.5
+
+        stopped.terminal = True  # type: ignore[attr-defined]
+        x0 = s_brake + 0.5 * u0 - decel / 12  # after the ramp on the straight: Δu = −D/4
+        sol = solve_ivp(du, (x0, 450.0), [u0 - decel / 4], max_step=0.5, rtol=1e-9, atol=1e-9,
+                        dense_output=True, events=stopped)  # fmt: skip
+        xs = np.linspace(300.0, min(450.0, sol.t[-1]), 3001)
+        return float((sol.sol(xs)[0] ** 2 * np.interp(xs, s, kappa) / AY).max())
+
+    s_eased = brentq(lambda x: worst(x, True) - 1.0, 0.0, 280.0, xtol=1e-3)
+    s_full = brentq(lambda x: worst(x, False) - 1.0, 0.0, 280.0, xtol=1e-3)
+    t_pnr = no_return_time(truth, 300.0, 450.0, 10.0, 15.0, decel, AY, ax)
+    assert t_pnr == pytest.approx(s_eased / u0, abs=0.03)
+    assert s_full / u0 - t_pnr > 0.2  # braking that ignored the ellipse would call it later

@@ -13,7 +13,7 @@ import pytest
 
 from curveguard.errors import InputError
 from curveguard.params import Vehicle
-from curveguard.pipeline.measure import braked_speed
+from curveguard.pipeline.measure import braked_speed, measure_ride
 from curveguard.pipeline.stream import FrameResult, RideStream, SensorFeed, StreamOptions
 from curveguard.sim.closed_loop import ClosedLoopRide, ReactingRider, ride_closed_loop
 from curveguard.sim.ride import RideOptions, SimRoad, gps_fixes, truth_tables
@@ -109,3 +109,22 @@ def test_a_ride_without_danger_is_ridden_as_before(road: SimRoad) -> None:
 def test_an_impossible_rider_is_refused(field: str, value: float) -> None:
     with pytest.raises(InputError, match=field):
         ReactingRider(**{field: value})
+
+
+def test_an_approach_warned_in_time_by_the_measure_is_made_safe_and_his_braking_keeps_the_ellipse(
+    too_fast,
+) -> None:
+    truth, curves, open_frames, closed = too_fast
+    times = np.array([f.time_s for f in open_frames])
+    levels = np.array([f.level for f in open_frames])
+    m = measure_ride(times, levels, truth, curves, VEHICLE.ay_max, VEHICLE.ax_max)
+    (first, *_) = m.approaches
+    assert first.curve == 0 and first.in_time  # the measure says a reacting rider could mend it
+    assert closed.curves_as_ridden(curves, VEHICLE)["peak_grip"][0] <= 1.0  # and he did
+    t = closed.truth["time"]
+    usage = (closed.truth["accel"] / VEHICLE.ax_max) ** 2 + (
+        closed.truth["speed"] * closed.truth["yaw_rate"] / VEHICLE.ay_max
+    ) ** 2
+    for r in closed.reactions:
+        braking = (t > r.brake_s) & (t <= (r.release_s if math.isfinite(r.release_s) else t[-1]))
+        assert usage[braking].max() <= 1.0 + 1e-6

@@ -8,12 +8,18 @@ Definitions (times in s on the ride's clock, D a deceleration in m/s²):
 - An approach is the span from ``APPROACH_S`` (20 s) before a curve's entry to its exit. It is
   **dangerous** when its peak g-g usage as ridden exceeds 1, **clearly safe** below 0.8, **grey**
   between (counted neither way).
-- **t_PNR(D)**, the point of no return for braking at D: the latest truth sample t, from entry − 20 s
-  on, such that braking from t — the acceleration going linearly from its value at t to −D within
-  ``RAMP_S`` (0.5 s; kept where already below −D), then −D — keeps the speed at or below the grip
-  speed √(a_y,max/|κ(s)|) at every station of the curve ahead of s(t). The exit time where that
-  holds up to the exit (the danger lay inside the curve, not in the approach speed); −inf where it
-  fails from the first sample of the approach on.
+- **t_PNR(D)**, the point of no return for braking at D: the truth sample before the first one, from
+  entry − 20 s on, from which braking no longer keeps the curve within grip. Braking from t: the
+  acceleration goes linearly from its value at t to −D within ``RAMP_S`` (0.5 s; kept where already
+  below −D), then stays −D, but never beyond what the g-g ellipse leaves beside the lateral
+  acceleration (the rider eases the brake as he leans, :func:`ellipse_braking_mps2`); the curve is
+  kept within grip when u²κ ≤ a_y,max at every step inside it, κ the curvature of the line ridden
+  (|ω|/u from the truth), so that the g-g usage stays ≤ 1 there — the test of "dangerous" itself.
+  Integrated in steps of ``STEP_S`` (1/30 s, the truth's). Only samples before the ride itself
+  first goes beyond grip inside the curve are candidates (from then on nothing he does mends it);
+  where braking from every one of them holds (the danger lay in how the curve was ridden — braking
+  or accelerating hard in it — not in the approach speed), t_PNR is that first instant beyond grip;
+  −inf where braking fails from the first sample of the approach on.
 - **Warnable**: t_PNR(2) − 1.5 s lies at least 5 s after the frames begin.
 - **In time**: danger shown at some frame in [entry − 20 s, t_PNR(2) − 1.5 s]; its **lead** is
   t_PNR(2) − the first danger frame of the approach. **Floor**: danger shown before
@@ -35,11 +41,14 @@ Shares come with their Wilson 95 % interval (:func:`wilson_interval`).
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
+
+from curveguard.params import Vehicle
 
 APPROACH_S = 20.0
 RAMP_S = 0.5
@@ -49,6 +58,8 @@ SETTLE_S = 5.0
 DANGER_USAGE, SAFE_USAGE = 1.0, 0.8
 GRID_DECEL_MPS2 = (1.5, 2.0, 3.5)
 GRID_REACTION_S = (1.0, 1.5, 2.5)
+STEP_S = 1.0 / 30.0
+STOPPED_MPS = 0.1
 
 
 def wilson_interval(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
@@ -94,29 +105,92 @@ def braked_speed(
     return np.where(stations_m <= s[-1], np.interp(stations_m, s, u), after)
 
 
+def ellipse_braking_mps2(
+    speed_mps: NDArray, curvature_1pm: NDArray, ax_max_mps2: float, ay_max_mps2: float
+) -> NDArray:
+    """The most longitudinal acceleration, in either sense (m/s², ≥ 0), that the g-g ellipse of
+    DESIGN §3 leaves at speed u on a path of curvature κ: a_x,max·√(1 − (u²κ/a_y,max)²), 0 where the
+    lateral acceleration alone uses it all.
+
+    >>> [round(float(a), 2) for a in ellipse_braking_mps2(np.array([20.0, 20.0, 20.0]),
+    ...                                                    np.array([0.0, 0.014, 0.02]), 4.0, 7.0)]
+    [4.0, 2.4, 0.0]
+    """
+    lateral = np.asarray(speed_mps, float) ** 2 * np.abs(np.asarray(curvature_1pm, float)) / ay_max_mps2
+    return ax_max_mps2 * np.sqrt(np.maximum(1.0 - lateral**2, 0.0))
+
+
+def path_curvature(truth: Mapping[str, NDArray]) -> NDArray[np.float64]:
+    """|κ| of the line ridden, 1/m: |ω|/u from the truth's yaw rate where it has one (the line, which
+    bends tighter than the road where it cuts a curve), else the road's |κ|."""
+    if "yaw_rate" in truth:
+        return np.abs(np.asarray(truth["yaw_rate"], float)) / np.maximum(
+            np.asarray(truth["speed"], float), 1.0
+        )
+    return np.abs(np.asarray(truth["curvature"], float))
+
+
+def brakes_within_grip(
+    s0_m: NDArray, u0_mps: NDArray, a0_mps2: NDArray, decel_mps2: float, stations_m: NDArray,
+    curvature_1pm: NDArray, start_m: float, end_m: float, ax_max_mps2: float, ay_max_mps2: float,
+    dt_s: float = STEP_S,
+) -> NDArray[np.bool_]:  # fmt: skip
+    """For riders at (s0, u0, a0) who brake from now on, whether each keeps the curve [start, end]
+    within grip: his acceleration goes linearly from a0 to −D within :data:`RAMP_S` (kept where
+    already below −D), then −D, and never beyond the ellipse (|a| ≤
+    :func:`ellipse_braking_mps2`: he eases the brake as he leans); within grip when his lateral
+    acceleration u²κ stays within a_y,max at every step inside the curve (so the ellipse holds
+    there). ``curvature_1pm`` is the path's |κ| at ``stations_m``; steps of ``dt_s`` (u₁ = u + a·dt,
+    s₁ = s + (u + u₁)·dt/2, the closed-loop rider's own), until past ``end_m`` or stopped."""
+    s, u = np.array(s0_m, float), np.array(u0_mps, float)
+    a0 = np.asarray(a0_mps2, float)
+    a_end = np.minimum(a0, -decel_mps2)
+    ok = np.ones(s.size, bool)
+    active = s <= end_m
+    tau = 0.0
+    while active.any():
+        kappa = np.interp(s, stations_m, curvature_1pm)
+        bad = active & (s >= start_m) & (u * u * kappa > ay_max_mps2 * (1 + 1e-9))
+        ok &= ~bad
+        active &= ~bad
+        ramp = 1.0 if RAMP_S <= 0 else min((tau + 0.5 * dt_s) / RAMP_S, 1.0)
+        cap = ellipse_braking_mps2(u, kappa, ax_max_mps2, ay_max_mps2)
+        a = np.clip(a0 + (a_end - a0) * ramp, -cap, cap)
+        u1 = np.maximum(u + a * dt_s, 0.0)
+        s = np.where(active, s + 0.5 * (u + u1) * dt_s, s)
+        u = np.where(active, u1, u)
+        active &= (s <= end_m) & (u > STOPPED_MPS)
+        tau += dt_s
+    return ok
+
+
 def no_return_time(
-    truth: dict[str, NDArray], start_m: float, end_m: float, entry_s: float, exit_s: float,
-    decel_mps2: float, ay_max_mps2: float,
+    truth: Mapping[str, NDArray], start_m: float, end_m: float, entry_s: float, exit_s: float,
+    decel_mps2: float, ay_max_mps2: float, ax_max_mps2: float = Vehicle().ax_max,
 ) -> float:  # fmt: skip
     """t_PNR(D) of one curve (module docstring), from the truth samples (``time``, ``s``, ``speed``,
-    ``accel``, ``curvature``): the curve's stations are the truth samples inside it."""
-    t, s = truth["time"], truth["s"]
-    inside = (s >= start_m) & (s <= end_m)
-    if not inside.any():
+    ``accel``, and ``yaw_rate`` or ``curvature``, :func:`path_curvature`): the latest sample before
+    the first one, from entry − 20 s on, whose braking (:func:`brakes_within_grip`) fails, and
+    before the ride first goes beyond grip in the curve."""
+    t, s = np.asarray(truth["time"], float), np.asarray(truth["s"], float)
+    if not ((s >= start_m) & (s <= end_m)).any():
         return math.nan
-    st = s[inside]
-    grip = np.sqrt(ay_max_mps2 / np.maximum(np.abs(truth["curvature"][inside]), 1e-9))
-    last = -math.inf
-    for i in np.nonzero((t >= entry_s - APPROACH_S) & (t <= exit_s))[0]:
-        ahead = st >= s[i]
-        if ahead.any():
-            u = braked_speed(
-                float(s[i]), float(truth["speed"][i]), float(truth["accel"][i]), decel_mps2, st[ahead]
-            )
-            if (u > grip[ahead] + 1e-9).any():
-                return last
-        last = float(t[i])
-    return float(exit_s)
+    kappa = path_curvature(truth)
+    speed, accel = np.asarray(truth["speed"], float), np.asarray(truth["accel"], float)
+    usage = (accel / ax_max_mps2) ** 2 + (speed**2 * kappa / ay_max_mps2) ** 2
+    over = np.nonzero((s >= start_m) & (s <= end_m) & (t <= exit_s) & (usage > 1.0))[0]
+    last_s = float(t[over[0]]) if over.size else float(exit_s)  # beyond grip from then on, whatever he does
+    idx = np.nonzero((t >= entry_s - APPROACH_S) & (t < last_s) & (s <= end_m))[0]
+    if idx.size == 0:
+        return last_s
+
+    held = brakes_within_grip(
+        s[idx], speed[idx], accel[idx], decel_mps2, s, kappa, start_m, end_m, ax_max_mps2, ay_max_mps2
+    )
+    bad = np.nonzero(~held)[0]
+    if bad.size == 0:
+        return last_s
+    return -math.inf if bad[0] == 0 else float(t[idx[bad[0] - 1]])
 
 
 def onsets(time_s: NDArray, levels: NDArray, level: str = "danger") -> NDArray[np.float64]:
@@ -185,9 +259,10 @@ class RideMeasure:
 
 def measure_ride(
     time_s: NDArray, levels: NDArray, truth: dict[str, NDArray], curves: dict[str, NDArray],
-    ay_max_mps2: float,
+    ay_max_mps2: float, ax_max_mps2: float = Vehicle().ax_max,
 ) -> RideMeasure:  # fmt: skip
-    """The measure of one ride's shown ``levels`` at frame times ``time_s`` (module docstring)."""
+    """The measure of one ride's shown ``levels`` at frame times ``time_s`` (module docstring), for a
+    vehicle of limits ``ax_max_mps2`` and ``ay_max_mps2``."""
     time_s, levels = np.asarray(time_s, float), np.asarray(levels)
     t0, t_end = float(time_s[0]), float(time_s[-1])
     danger = levels == "danger"
@@ -200,12 +275,13 @@ def measure_ride(
     warned_3s = 0
     for k in np.nonzero(covered & (usage > DANGER_USAGE))[0]:
         args = (float(curves["start_s"][k]), float(curves["end_s"][k]), float(entries[k]), float(exits[k]))
-        t2 = no_return_time(truth, *args, 2.0, ay_max_mps2)
-        t4 = no_return_time(truth, *args, 4.0, ay_max_mps2)
+        t2 = no_return_time(truth, *args, 2.0, ay_max_mps2, ax_max_mps2)
+        t4 = no_return_time(truth, *args, 4.0, ay_max_mps2, ax_max_mps2)
         window = (time_s >= entries[k] - APPROACH_S) & (time_s <= exits[k]) & danger
         first = float(time_s[window][0]) if window.any() else math.nan
         grid = tuple(
-            (d, t2 if d == 2.0 else no_return_time(truth, *args, d, ay_max_mps2)) for d in GRID_DECEL_MPS2
+            (d, t2 if d == 2.0 else no_return_time(truth, *args, d, ay_max_mps2, ax_max_mps2))
+            for d in GRID_DECEL_MPS2
         )
         score = ApproachScore(
             int(curves["curve"][k]), float(entries[k]), t2, t4, t2 - REACTION_S >= t0 + SETTLE_S, first,
@@ -315,10 +391,12 @@ def closed_loop_summary(
 
 
 def read_truth(ride_dir: str | Path) -> dict[str, NDArray]:
-    """The columns of a simulated ride's ``truth.parquet`` that the measure reads."""
+    """The columns of a simulated ride's ``truth.parquet`` that the measure reads (``yaw_rate``
+    where the file has it)."""
     import pyarrow.parquet as pq
 
-    table = pq.read_table(
-        Path(ride_dir) / "truth.parquet", columns=["time", "s", "speed", "accel", "curvature"]
-    )
+    path = Path(ride_dir) / "truth.parquet"
+    columns = ["time", "s", "speed", "accel", "curvature"]
+    columns += ["yaw_rate"] if "yaw_rate" in pq.read_schema(path).names else []
+    table = pq.read_table(path, columns=columns)
     return {k: np.asarray(v, float) for k, v in table.to_pydict().items()}

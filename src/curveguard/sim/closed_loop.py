@@ -4,19 +4,24 @@ danger warnings, to tell whether the warning saves him.
 The rider of the open-loop ride (``truth.parquet``) rides on as before until a danger onset; from
 ``reaction_s`` after it (if the danger is still shown) he brakes at ``decel_mps2`` (harder where his
 own ride braked harder there, see below), his acceleration going linearly from its value to −D
-within ``ramp_s`` (kept where already below −D, the measure's braking,
-:func:`curveguard.pipeline.measure.braked_speed`), until the warning clears — danger is no longer
-shown (``through_caution``: no warning at all, a danger fallen to caution still asking him to slow)
-— or he is at the grip speed of the first curve ahead that he is faster than: √(a_y,max/max|κ_path|)
-over the curve, κ_path = ω/u the curvature of his own line through it (a line that cuts a curve
-bends tighter than the road in places). Then he holds that speed until that curve's exit — where his
-own ride was slower there, he rides his own speed, unless that curve was one he meant to take too
-fast (``intended_too_fast``): at its grip speed he does not brake hard inside it as his too-fast
-self meant to, and while braking for it he brakes at D, not at that self's late hard braking — and
-from there rides on as before, accelerating at ``recover_mps2`` until he is back at his own speeds:
-he never speeds up into a curve he was warned about. He never changes speed at once: where he is
-faster than his own ride he brakes down to it at D, or as hard as his own ride braked there if
-harder.
+within ``ramp_s`` (kept where already below −D) and eased, as he leans, to what the g-g ellipse
+leaves beside his lateral acceleration — the braking of the measure's point of no return
+(:func:`curveguard.pipeline.measure.brakes_within_grip`), so that a danger shown by t_PNR(D) − R
+lets him keep the curve within grip. He brakes until the warning clears — danger is no longer
+shown (``through_caution``: no warning at all, a danger fallen to caution still asking him to
+slow) — or he is at the grip speed of the first curve within ``look_ahead_m`` that he is faster
+than: √(a_y,max/max|κ_path|) over the curve, κ_path = ω/u the curvature of his own line through it
+(a line that cuts a curve bends tighter than the road in places). Then he holds that speed until
+that curve's exit — where his own ride was slower there, he rides his own speed, unless that curve
+was one he meant to take too fast (``intended_too_fast``) and he is at its grip speed: then he does
+not brake hard inside it as his too-fast self meant to, and while braking for it he brakes at D, not at that
+self's late hard braking; through such a curve he keeps to speeds from which braking at D brings
+him down to his own ride beyond it. Where the danger is still shown as he holds (it was for a
+curve beyond), he slows in the same way for the next curve within reach he is too fast for. From
+the held curve's exit he rides on as before, accelerating at ``recover_mps2`` until he is back at
+his own speeds: he never speeds up into a curve he was warned about. He never changes speed at
+once: where he is faster than his own ride he brakes down to it at D, or as hard as his own ride
+braked there if harder.
 
 The world is the open-loop ride's: the same line through the lane, n(s); the same road; the same
 sensor errors at the same instants. Each GPS fix keeps its error against the truth at its time and
@@ -42,6 +47,7 @@ from numpy.typing import NDArray
 
 from curveguard.errors import InputError
 from curveguard.params import GRAVITY_MPS2, Vehicle
+from curveguard.pipeline.measure import ellipse_braking_mps2, path_curvature
 from curveguard.pipeline.stream import FrameResult, RideStream, SensorFeed
 
 FloatArray = NDArray[np.float64]
@@ -63,11 +69,13 @@ class ReactingRider:
     """His acceleration back up to his own speeds past the curve, m/s² (0.2 … 5)."""
     through_caution: bool = False
     """Brake on while caution is shown after the danger (False: stop once danger is not shown)."""
+    look_ahead_m: float = 300.0
+    """How far ahead a curve may be for him to brake for it, m (10 … 2000; the planner's horizon)."""
 
     def __post_init__(self) -> None:
         for name, lo, hi in (
             ("reaction_s", 0.0, 5.0), ("decel_mps2", 0.5, 8.0), ("ramp_s", 0.0, 2.0),
-            ("recover_mps2", 0.2, 5.0),
+            ("recover_mps2", 0.2, 5.0), ("look_ahead_m", 10.0, 2000.0),
         ):  # fmt: skip
             value = getattr(self, name)
             if not lo <= value <= hi:
@@ -100,23 +108,31 @@ class ClosedLoopRide:
 
     def curves_as_ridden(self, curves: Mapping[str, NDArray], vehicle: Vehicle) -> dict[str, NDArray]:
         """``curves`` (``curves.parquet``'s columns) with entry and exit times and the peak g-g
-        usage of this ride; a curve not left by the end of the ride gets a NaN exit time and usage
-        (and a NaN entry time if not reached either)."""
+        usage of this ride (:func:`peak_usage`); a curve not left by the end of the ride gets a NaN
+        exit time and usage (and a NaN entry time if not reached either)."""
         t, s = self.truth["time"], self.truth["s"]
-        usage = (self.truth["accel"] / vehicle.ax_max) ** 2 + (
-            self.truth["speed"] * self.truth["yaw_rate"] / vehicle.ay_max
-        ) ** 2
         start, end = np.asarray(curves["start_s"], float), np.asarray(curves["end_s"], float)
-        left = end <= s[-1]
-        peak = np.full(start.size, np.nan)
-        for k in np.nonzero(left)[0]:
-            inside = (s >= start[k]) & (s <= end[k])
-            peak[k] = float(usage[inside].max()) if inside.any() else 0.0
         out = {key: np.asarray(v) for key, v in curves.items()}
         out["entry_time"] = np.where(start <= s[-1], np.interp(start, s, t), np.nan)
-        out["exit_time"] = np.where(left, np.interp(end, s, t), np.nan)
-        out["peak_grip"] = peak
+        out["exit_time"] = np.where(end <= s[-1], np.interp(end, s, t), np.nan)
+        out["peak_grip"] = peak_usage(self.truth, curves, vehicle)
         return out
+
+
+def peak_usage(truth: Mapping[str, NDArray], curves: Mapping[str, NDArray], vehicle: Vehicle) -> FloatArray:
+    """Each curve's peak g-g usage (u̇/a_x,max)² + (u·ω/a_y,max)² over the ``truth`` samples
+    (``s``, ``speed``, ``accel``, ``yaw_rate``) inside it; NaN for a curve not left by the last
+    sample. The closed loop compares the open-loop ride's and its own on these same samples."""
+    s = np.asarray(truth["s"], float)
+    usage = (np.asarray(truth["accel"], float) / vehicle.ax_max) ** 2 + (
+        np.asarray(truth["speed"], float) * np.asarray(truth["yaw_rate"], float) / vehicle.ay_max
+    ) ** 2
+    start, end = np.asarray(curves["start_s"], float), np.asarray(curves["end_s"], float)
+    peak = np.full(start.size, np.nan)
+    for k in np.nonzero(end <= s[-1])[0]:
+        inside = (s >= start[k]) & (s <= end[k])
+        peak[k] = float(usage[inside].max()) if inside.any() else 0.0
+    return peak
 
 
 @dataclass(eq=False)
@@ -127,6 +143,9 @@ class _Rider:
     curves: Mapping[str, NDArray]
     grip_mps: FloatArray
     """Each curve's grip speed on the rider's line, m/s."""
+    col: Mapping[str, FloatArray]
+    """The open-loop ride's truth (his own ride)."""
+    vehicle: Vehicle
     mode: str = "own"
     """``own`` (his ride; back up at ``recover_mps2`` where slower), ``brake``, ``hold``."""
     shown: str = "unknown"
@@ -136,10 +155,16 @@ class _Rider:
     target: int = -1
     hold_mps: float = math.inf
     reactions: list[Reaction] = field(default_factory=list)
+    spell: float = math.nan
+    """Onset of the danger shown now (NaN: none shown)."""
+    settled: bool = False
+    """Whether the hold began at the target curve's grip speed (else the warning cleared first)."""
 
     def see(self, t: float, level: str) -> None:
         if level == "danger" and self.shown != "danger":
-            self.onset = t
+            self.onset = self.spell = t
+        if level != "danger":
+            self.spell = math.nan
         self.shown = level
 
     def decide(self, t: float, s: float, u: float, a: float) -> bool:
@@ -153,6 +178,7 @@ class _Rider:
             if why:
                 self._end(t, why)
                 self.mode, self.hold_mps = ("hold", u) if self.target >= 0 else ("own", math.inf)
+                self.settled = why == "grip speed"
             return False
         if self.mode == "hold" and s > float(curves["end_s"][self.target]):
             self.mode, self.hold_mps = "own", math.inf
@@ -161,12 +187,27 @@ class _Rider:
             if self.shown != "danger":
                 self.reactions.append(Reaction(onset, math.nan, math.nan, -1, "cleared first"))
                 return False
-            ahead = np.nonzero((np.asarray(curves["end_s"]) > s) & (self.grip_mps < u))[0]
-            self.target = int(ahead[0]) if ahead.size else -1
-            self.mode, self.brake_start = "brake", (t, a)
-            self.reactions.append(Reaction(onset, t, math.nan, self.target, "ride ended"))
-            return True
+            return self._brake_for(self._ahead(s, u), onset, t, a)
+        if math.isfinite(self.spell) and not math.isfinite(self.onset):
+            # the danger he reacted to is still shown past the curve he slowed for: he slows for
+            # the next curve within reach that he is too fast for, if there is one
+            ahead = self._ahead(s, u)
+            if ahead >= 0 and ahead != self.target:
+                return self._brake_for(ahead, self.spell, t, a)
         return False
+
+    def _ahead(self, s: float, u: float) -> int:
+        """The first curve within ``look_ahead_m`` not yet left whose grip speed he is above (−1:
+        none)."""
+        start, end = np.asarray(self.curves["start_s"], float), np.asarray(self.curves["end_s"], float)
+        near = (end > s) & (start <= s + self.style.look_ahead_m) & (self.grip_mps < u)
+        return int(np.nonzero(near)[0][0]) if near.any() else -1
+
+    def _brake_for(self, target: int, onset: float, t: float, a: float) -> bool:
+        self.target = target
+        self.mode, self.brake_start = "brake", (t, a)
+        self.reactions.append(Reaction(onset, t, math.nan, target, "ride ended"))
+        return True
 
     def meant_too_fast(self) -> bool:
         """Whether the curve he brakes or holds his speed for was one his own ride meant to take too
@@ -178,12 +219,29 @@ class _Rider:
         r = self.reactions[-1]
         self.reactions[-1] = Reaction(r.onset_s, r.brake_s, t, r.curve, why)
 
-    def accel(self, t: float) -> float:
-        """The braking command at ``t``, m/s² (only in ``brake``)."""
+    def accel(self, t: float, s: float, u: float, dt: float) -> float:
+        """The braking command at ``t`` (only in ``brake``), m/s², eased to what the g-g ellipse
+        leaves beside his lateral acceleration now and one step ahead."""
         t0, a0 = self.brake_start
         a_end = min(a0, -self.style.decel_mps2)
         ramp = 1.0 if self.style.ramp_s <= 0 else min((t - t0) / self.style.ramp_s, 1.0)
-        return a0 + (a_end - a0) * ramp
+        kappa = max(_at(self.col, s, "kappa"), _at(self.col, s + u * dt, "kappa"))
+        room = float(
+            ellipse_braking_mps2(np.array([u]), np.array([kappa]), self.vehicle.ax_max, self.vehicle.ay_max)[
+                0
+            ]
+        )
+        return min(max(a0 + (a_end - a0) * ramp, -room), room)
+
+    def own_reach_mps(self, s: float) -> float:
+        """Past a curve he meant to take too fast, the fastest he may ride at s and still brake at D
+        down to his own speeds beyond that curve: √min(u_own(x)² + 2·D·(x − s)) over x ≥ s past
+        its exit, m/s (inf: none)."""
+        c = self.col
+        beyond = c["s"] > float(self.curves["end_s"][self.target])
+        reach = c["speed"] ** 2 + 2.0 * self.style.decel_mps2 * (c["s"] - s)
+        keep = beyond & (c["s"] >= s)
+        return math.sqrt(max(float(reach[keep].min()), 0.0)) if keep.any() else math.inf
 
 
 def ride_closed_loop(
@@ -195,13 +253,13 @@ def ride_closed_loop(
     seconds: float = math.inf,
     frame_every: int = 3,
     camera_height_m: float = 1.1,
-    vehicle_ay_mps2: float = Vehicle().ay_max,
+    vehicle: Vehicle = Vehicle(),
 ) -> ClosedLoopRide:
     """Ride the open-loop ride's ``truth`` (``truth.parquet``'s columns) again with ``rider``
     reacting to ``stream``'s levels, a frame every ``frame_every`` truth samples up to ``seconds``;
     ``feed`` holds the open-loop ride's sensors (their errors are kept), ``curves`` its curves
     (``curves.parquet``), ``camera_height_m`` the ride's camera height above the contact point
-    (m, for the oracle lane offset), ``vehicle_ay_mps2`` the vehicle's lateral limit."""
+    (m, for the oracle lane offset), ``vehicle`` the vehicle (its g-g limits)."""
     tt = np.asarray(truth["time"], float)
     last = int(np.searchsorted(tt, seconds, side="right"))
     if last < 2:
@@ -209,7 +267,8 @@ def ride_closed_loop(
     col = {k: np.asarray(v, float) for k, v in truth.items() if k not in ("frame",)}
     sens = _Sensors(feed, col)
     hist = {k: np.full(last, np.nan) for k in ("time", "s", "speed", "accel", "roll")}
-    me = _Rider(rider, curves, line_grip_mps(col, curves, vehicle_ay_mps2))
+    col["kappa"] = path_curvature(col)
+    me = _Rider(rider, curves, line_grip_mps(col, curves, vehicle.ay_max), col, vehicle)
     deviated = math.inf
     frames: list[FrameResult] = []
     s, u, a = col["s"][0], col["speed"][0], col["accel"][0]
@@ -248,9 +307,10 @@ def line_grip_mps(
     truth: Mapping[str, NDArray], curves: Mapping[str, NDArray], ay_max_mps2: float
 ) -> FloatArray:
     """Each curve's grip speed on the line ridden through it, √(a_y,max/max|κ_path|) with
-    κ_path = ω/u from the ride's ``truth`` (yaw rate, speed) inside the curve, m/s."""
+    κ_path = ω/u from the ride's ``truth`` (yaw rate, speed) inside the curve
+    (:func:`~curveguard.pipeline.measure.path_curvature`), m/s."""
     s = np.asarray(truth["s"], float)
-    kappa = np.abs(np.asarray(truth["yaw_rate"], float)) / np.maximum(np.asarray(truth["speed"], float), 0.1)
+    kappa = path_curvature(truth)
     out = []
     for lo, hi in zip(np.asarray(curves["start_s"], float), np.asarray(curves["end_s"], float), strict=True):
         inside = (s >= lo) & (s <= hi)
@@ -277,10 +337,13 @@ def _step(
     # where faster than his own ride he brakes down to it at D, or as hard as he braked there
     floor = u - max(me.style.decel_mps2, -float(np.interp(ahead, col["s"], col["accel"]))) * dt
     if me.mode == "brake":  # at D, or as his own ride slowed there, unless he meant to be too fast
-        u1 = u + me.accel(0.5 * (t0 + t1)) * dt
+        u1 = u + me.accel(0.5 * (t0 + t1), s, u, dt) * dt
         u1 = max(u1 if me.meant_too_fast() else max(min(own, u1), floor), min(MIN_SPEED_MPS, u))
     elif me.mode == "hold":
-        u1 = max(me.hold_mps if me.meant_too_fast() else min(own, me.hold_mps), floor)
+        if me.meant_too_fast() and me.settled:
+            u1 = max(min(me.hold_mps, me.own_reach_mps(ahead)), floor)
+        else:
+            u1 = max(min(own, me.hold_mps), floor)
         me.hold_mps = min(me.hold_mps, u1)
     else:  # his own ride again, back up to it at his recovery acceleration
         u1 = max(min(own, u + me.style.recover_mps2 * dt), floor)

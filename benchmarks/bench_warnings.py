@@ -222,7 +222,7 @@ def ride_imu_means(ride: Path, trace: Any, v: Variant) -> tuple[np.ndarray, ...]
     """The ride's ``imu.csv`` as ``SensorFeed`` takes it, through ``analyze``'s own
     ``imu_feed`` (0.1 s means): the accelerometer, and the gyroscope's roll rate unless the variant
     leaves it out; nothing where the variant leaves the sensor out or the ride has none."""
-    from curveguard.pipeline.analyze import imu_feed
+    from curveguard.pipeline.sensors import imu_feed
     from curveguard.sources.ride import RideConfig, RideFolder
 
     if not (v.imu and (ride / "imu.csv").is_file()):

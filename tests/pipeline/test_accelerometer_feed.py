@@ -10,7 +10,7 @@ import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
-from curveguard.pipeline.analyze import imu_feed
+from curveguard.pipeline.sensors import imu_feed
 from curveguard.sim.ride import RideOptions, write_ride
 from curveguard.sources.gps import clean, read_gps
 from curveguard.sources.imu import read_imu_csv, window_means

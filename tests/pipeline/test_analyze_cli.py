@@ -111,3 +111,26 @@ def test_analyze_refuses_an_option_out_of_range_in_one_line(
     lines = res.stderr.strip().splitlines()
     assert len(lines) == 1 and option[0] in lines[0]
     assert not out.exists()
+
+
+def test_a_ride_without_a_camera_is_analysed_from_its_gps_and_lean_logger(tmp_path: Path) -> None:
+    ride = tmp_path / "ride"
+    res = run_cli("sim", "ride", "--out", str(ride), "--seconds", "20", "--seed", "5", "--no-video")
+    assert res.returncode == 0, res.stderr
+    assert not any(ride.glob("*.mp4")) and "roll_deg" in (ride / "imu.csv").read_text().splitlines()[0]
+    out = ride / "analysis"
+    res = run_cli("analyze", str(ride), "--map", str(ride / "map.osm"), "--out", str(out))
+    assert res.returncode == 0, res.stderr
+    table = pq.read_table(out / "timeline.parquet").to_pydict()
+    assert len(table["time"]) >= 190  # 10 Hz over the GPS file's span
+    assert set(table["lean_source"]) == {"imu.csv roll_deg"}
+    assert set(table["lane_source"]) == {"lane centre (no camera)"}
+    truth = pq.read_table(ride / "truth.parquet").to_pydict()
+    t = np.asarray(table["time"])
+    roll_true = np.interp(t, truth["time"], truth["roll"])
+    assert np.median(np.abs(np.asarray(table["roll"]) - roll_true)) < np.radians(2.0)
+    utc = table["utc"]
+    assert utc[0] is not None and (utc[-1] - utc[0]).total_seconds() == pytest.approx(t[-1] - t[0], abs=0.01)
+    assert not (out / "overlay.mp4").exists()
+    html = (out / "report.html").read_text()
+    assert "Lean from imu.csv roll_deg; lane position from lane centre (no camera)." in html

@@ -40,6 +40,18 @@ def test_a_gyroscope_column_gives_the_roll_rate(tmp_path: Path) -> None:
     assert read_imu_csv(_write(tmp_path, "time,ax\n0,1\n1,1\n")).roll_rate_rps is None
 
 
+def test_a_loggers_lean_is_read_in_degrees_positive_to_the_right(tmp_path: Path) -> None:
+    track = read_imu_csv(_write(tmp_path, "time,ax,roll_deg\n0.0,0.5,-30\n0.1,0.4,\n0.2,0.4,12.5\n"))
+    assert track.roll_rad is not None and track.roll_rate_rps is None
+    assert track.roll_rad[0] == pytest.approx(np.radians(-30.0)) and np.isnan(track.roll_rad[1])
+    utc = read_imu_csv(
+        _write(tmp_path, "time,ax,roll_deg\n2025-06-21T08:00:10Z,1,3\n2025-06-21T08:00:11Z,1,4\n")
+    )
+    moved = utc.on_video_clock(dt.datetime(2025, 6, 21, 8, 0, 0, tzinfo=dt.UTC), 0.0)
+    assert moved.time_s.tolist() == [10.0, 11.0] and moved.roll_rad is not None
+    assert read_imu_csv(_write(tmp_path, "time,ax\n0,1\n1,1\n")).roll_rad is None
+
+
 def test_utc_times_come_onto_the_video_clock_through_the_gps(tmp_path: Path) -> None:
     track = read_imu_csv(_write(tmp_path, "time,ax\n2025-06-21T08:00:10Z,1.0\n2025-06-21T08:00:10.5Z,2.0\n"))
     gps_utc0 = dt.datetime(2025, 6, 21, 8, 0, 0, tzinfo=dt.UTC)
@@ -64,6 +76,7 @@ def test_utc_times_come_onto_the_video_clock_through_the_gps(tmp_path: Path) -> 
         ("", "columns time and ax"),
         ("time,ax,gx\n0,1,0.1\n0.1,1,spin\n", "line 3: gx 'spin' is not a number"),
         ("time,ax,gx\n0,1,0.1\n0.1,1,99\n", "line 3: gx 99 rad/s"),
+        ("time,ax,roll_deg\n0,1,5\n0.1,1,95\n", "line 3: roll_deg 95 ° is not a lean"),
     ],
 )
 def test_bad_files_fail_in_one_line_naming_the_place(tmp_path: Path, text: str, message: str) -> None:

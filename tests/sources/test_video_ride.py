@@ -106,3 +106,11 @@ def test_a_gopro_clip_is_aligned_by_its_container_clock(tmp_path: Path) -> None:
     assert time_offset_s(gopro, None, None, info.start_s, 2.0) == (pytest.approx(-1.5), "GoPro container")
     configured = RideFolder(tmp_path, video, video, RideConfig(offset_s=0.25))
     assert time_offset_s(configured, None, None, info.start_s, 2.0) == (0.25, "ride.toml")
+
+
+def test_a_folder_with_gps_and_no_video_is_a_ride_without_a_camera(tmp_path: Path) -> None:
+    with pytest.raises(RideError, match="no GPS file .* and no video"):
+        find_ride(tmp_path)
+    (tmp_path / "ride.gpx").write_text("<gpx/>")
+    ride = find_ride(tmp_path)
+    assert ride.video is None and ride.gps.name == "ride.gpx" and not ride.gps_in_video

@@ -136,6 +136,7 @@ def align_cmd(
     The camera's roll (RNet) is correlated with the lean the GPS track asks for; the offset is printed
     beside what ride.toml, a GoPro container or the creation times say, with the line that puts it in
     ride.toml."""
+    from curveguard.errors import RideError
     from curveguard.perception.infer import Perception
     from curveguard.pipeline.align import offset_from_roll
     from curveguard.sources.gps import clean, read_gps
@@ -143,6 +144,8 @@ def align_cmd(
     from curveguard.sources.video import video_info
 
     ride = find_ride(ride_dir)
+    if ride.video is None:
+        raise RideError(f"{ride.root}: no video, so nothing to align with the GPS")
     info = video_info(ride.video)
     trace, _ = clean(read_gps(ride.gps))
     given, how = time_offset_s(ride, info.creation_utc, trace.utc0, info.start_s, trace.clock_s)

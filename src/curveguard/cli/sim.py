@@ -75,7 +75,9 @@ def ride_cmd(
         float,
         typer.Option(help="Share of the too-fast approaches braked late and hard (0: none)."),
     ] = 0.5,
-    no_video: Annotated[bool, typer.Option("--no-video", help="Write GPS and truth only.")] = False,
+    no_video: Annotated[
+        bool, typer.Option("--no-video", help="No camera: GPS, imu.csv with a logger's roll_deg, truth.")
+    ] = False,
     no_imu: Annotated[bool, typer.Option("--no-imu", help="Write no accelerometer (imu.csv).")] = False,
     map_jitter: Annotated[
         float, typer.Option("--map-jitter-m", help="Position noise of a procedural map's nodes, m (0 … 2).")

@@ -4,11 +4,13 @@ GPS → clean → HMM map matching → the matched route's road profile (with th
 frames at 10 Hz → LNet/RNet (batched) → :class:`~curveguard.pipeline.stream.RideStream`, fed fix by
 fix, accelerometer window by window (where the ride has ``imu.csv``: means over each frame period,
 at the window's end) and frame by frame in time order (the live path) → timeline, warnings, report
-and overlay.
+and overlay. A ride without a camera goes the same way with LNet/RNet replaced by the lane centre
+and the lean of :mod:`curveguard.pipeline.lean`, its frames on the GPS clock.
 """
 
 from __future__ import annotations
 
+import datetime as dt
 import math
 import time
 from collections.abc import Callable
@@ -22,6 +24,8 @@ from numpy.typing import NDArray
 from curveguard.errors import InputError, VideoError
 from curveguard.params import GRAVITY_MPS2, Vehicle
 from curveguard.pipeline.coverage import Coverage, ride_coverage
+from curveguard.pipeline.lean import LANE_CENTRE
+from curveguard.pipeline.sensors import ImuMeans, imu_feed, track_lean
 from curveguard.pipeline.stream import (
     TOO_SLOW,
     FrameResult,
@@ -99,6 +103,12 @@ class Analysis:
     """The warning configuration the levels were decided with."""
     coverage: Coverage | None = None
     """How much of the ride was judged, and why not the rest."""
+    sources: tuple[str, str] = ("RNet", "LNet")
+    """Where the lean and the lane position came from (:mod:`curveguard.pipeline.lean`)."""
+    utc0: dt.datetime | None = None
+    """UTC of the GPS file's first fix (None where it has no date)."""
+    offset_s: float = 0.0
+    """GPS time (from its first fix) = frame time + offset, s."""
 
     def timeline(self) -> dict[str, np.ndarray]:
         r = self.results
@@ -113,7 +123,16 @@ class Analysis:
             "status": [x.status for x in r], "solve_ms": [x.solve_ms for x in r],
             "gps_valid": [x.gps_valid for x in r], "vision_valid": [x.vision_valid for x in r],
         }  # fmt: skip
-        return {k: np.asarray(v) for k, v in cols.items()}
+        out = {k: np.asarray(v) for k, v in cols.items()}
+        seconds = out["time"] + self.offset_s
+        if self.utc0 is None:
+            out["utc"] = np.full(seconds.size, np.datetime64("NaT"), "datetime64[ms]")
+        else:  # UTC, without a zone in the array (numpy's datetime64 has none)
+            start = np.datetime64(self.utc0.astimezone(dt.UTC).replace(tzinfo=None), "ms")
+            out["utc"] = start + np.round(seconds * 1000.0).astype("timedelta64[ms]")
+        out["lean_source"] = np.full(seconds.size, self.sources[0])
+        out["lane_source"] = np.full(seconds.size, self.sources[1])
+        return out
 
 
 def warning_events(results: list[FrameResult], route: RouteProfile, vehicle: Vehicle) -> list[dict[str, Any]]:
@@ -152,64 +171,6 @@ def warning_events(results: list[FrameResult], route: RouteProfile, vehicle: Veh
             )
         prev = r.level
     return events
-
-
-ImuMeans = tuple[
-    NDArray[np.float64], NDArray[np.float64], NDArray[np.int64], NDArray[np.float64], NDArray[np.float64]
-]
-"""Accelerometer window ends (s), forward specific force means (m/s²) and sample counts; gyroscope
-window ends (s) and roll-rate means (rad/s): the tail of a :class:`SensorFeed`'s fields."""
-
-
-def imu_feed(
-    ride: RideFolder, trace: GpsTrace, offset_s: float, period_s: float, notes: list[str]
-) -> ImuMeans:
-    """The ride's inertial sensor as ``period_s`` means on the video's clock, for the along-track
-    filter and the plans' roll rate: the folder's ``imu.csv`` where it has one (its ``gx`` as the
-    roll rate where given), else the accelerometer of a GoPro's telemetry (``trace.imu``, camera
-    axes) with its forward axis found against the GPS speed, and its gyroscope's rate about that
-    axis (:mod:`curveguard.sources.mounting`); nothing where neither can be had. What was used, or
-    why not, goes to ``notes``. ``offset_s``: GPS time = video time + offset."""
-    from curveguard.errors import ImuError
-    from curveguard.sources.imu import read_imu_csv, window_means
-    from curveguard.sources.mounting import camera_accelerometer, camera_roll_rate
-
-    none = np.zeros(0)
-    if ride.imu is not None:
-        imu = read_imu_csv(ride.imu).on_video_clock(trace.utc0, offset_s)
-        gyro = ""
-        gyro_t, gyro_mean = none, none
-        if imu.roll_rate_rps is not None and np.isfinite(imu.roll_rate_rps).any():
-            gyro_t, gyro_mean, _ = window_means(imu.time_s, imu.roll_rate_rps, period_s)
-            gyro = ", with a gyroscope's roll rate"
-        notes.append(
-            f"accelerometer: {ride.imu.name}, {imu.time_s.size} samples at {imu.rate_hz:.0f} Hz{gyro}"
-        )
-        return (*window_means(imu.time_s, imu.forward_mps2, period_s), gyro_t, gyro_mean)
-    nothing: ImuMeans = (none, none, np.zeros(0, np.int64), none, none)
-    if trace.imu is None or not trace.imu.accel.shape[0]:
-        return nothing
-    try:
-        camera, mounting = camera_accelerometer(trace)
-    except ImuError as exc:
-        notes.append(f"camera accelerometer not used: {exc}")
-        return nothing
-    axis = ", ".join(f"{v:+.2f}" for v in mounting.forward)
-    notes.append(
-        f"accelerometer: the camera's ({trace.source}), {camera.time_s.size} samples at "
-        f"{camera.rate_hz:.0f} Hz; forward axis ({axis}) in its axes, found against the GPS "
-        f"speed (correlation {mounting.correlation:.2f}, gain {mounting.gain:.2f})"
-    )
-    gyro_t, gyro_mean = none, none
-    if trace.imu.gyro.shape[0]:
-        try:
-            t_rate, rate = camera_roll_rate(trace, mounting)
-        except ImuError as exc:
-            notes.append(f"camera gyroscope not used: {exc}")
-        else:
-            gyro_t, gyro_mean, _ = window_means(t_rate - offset_s, rate, period_s)
-            notes.append("gyroscope: the camera's, its rate about that axis as the roll rate")
-    return (*window_means(camera.time_s - offset_s, camera.forward_mps2, period_s), gyro_t, gyro_mean)
 
 
 def _offset_by_roll(
@@ -261,7 +222,7 @@ def analyze_ride(
     notes: list[str] = []
     ride = find_ride(ride_dir)
     warning = warning_config(ride, options)
-    info = video_info(ride.video)
+    info = video_info(ride.video) if ride.video is not None else None
     t0 = time.perf_counter()
     trace, report = clean(read_gps(ride.gps))
     problems: list[str] = []
@@ -277,16 +238,18 @@ def analyze_ride(
         notes.append(note)
     notes.append(f"map: curvature smoothed for {route.jitter_note}")
     timings["profile"] += time.perf_counter() - t0
-    offset, how = time_offset_s(ride, info.creation_utc, trace.utc0, info.start_s, trace.clock_s)
-    if perception is None:
-        from curveguard.perception.infer import Perception
+    offset = 0.0  # without a camera the frames are on the GPS file's clock
+    if ride.video is not None and info is not None:
+        offset, how = time_offset_s(ride, info.creation_utc, trace.utc0, info.start_s, trace.clock_s)
+        if perception is None:
+            from curveguard.perception.infer import Perception
 
-        perception = Perception.from_files()
-    if options.align_by_roll and how not in ("ride.toml", "GoPro container"):
-        t0 = time.perf_counter()
-        offset, how = _offset_by_roll(ride.video, perception, trace, offset, how)
-        timings["alignment"] = time.perf_counter() - t0
-    notes.append(f"video–GPS offset {offset:+.2f} s ({how})")
+            perception = Perception.from_files()
+        if options.align_by_roll and how not in ("ride.toml", "GoPro container"):
+            t0 = time.perf_counter()
+            offset, how = _offset_by_roll(ride.video, perception, trace, offset, how)
+            timings["alignment"] = time.perf_counter() - t0
+        notes.append(f"video–GPS offset {offset:+.2f} s ({how})")
     means: ImuMeans = (
         imu_feed(ride, trace, offset, 1.0 / options.rate_hz, notes)
         if options.use_imu
@@ -301,9 +264,13 @@ def analyze_ride(
     feed = SensorFeed(trace.time_s - offset, trace.lat, trace.lon, trace.speed_mps, *means)
     results: list[FrameResult] = []
     plans: dict[int, Any] = {}
-    overlay = frame_sink(info, ride, options.rate_hz) if frame_sink is not None and options.overlay else None
-    total = int(info.duration_s * options.rate_hz) if info.duration_s > 0 else None
-    frames = iter_frames(ride.video, options.rate_hz)
+    overlay = (
+        frame_sink(info, ride, options.rate_hz)
+        if frame_sink is not None and options.overlay and info is not None
+        else None
+    )
+    duration = info.duration_s if info is not None else float(np.ptp(trace.time_s))
+    total = int(duration * options.rate_hz) if duration > 0 else None
     batch: list[tuple[float, np.ndarray]] = []
     last_kept = -math.inf
 
@@ -311,7 +278,6 @@ def analyze_ride(
     broken = ""
 
     def flush() -> None:
-        nonlocal last_kept, change_pending
         if not batch:
             return
         t_p = time.perf_counter()
@@ -319,25 +285,41 @@ def analyze_ride(
         timings["perception"] += time.perf_counter() - t_p
         for (t, frame), off, roll in zip(batch, offsets, rolls, strict=True):
             feed.feed(stream, t)
-            t_s = time.perf_counter()
-            res = stream.push_observation(t, float(off), float(roll))
-            timings["planning"] += time.perf_counter() - t_s
-            idx = len(results)
-            # a level that changes on a frame between plans keeps the next plan (the report's figure)
-            change_pending |= bool(results) and results[-1].level != res.level
-            if res.plan is not None and (change_pending or t - last_kept >= options.keep_plans_every_s):
-                plans[idx] = res.plan
-                last_kept, change_pending = t, False
-            results.append(replace(res, plan=None))
-            if overlay is not None:
-                t_o = time.perf_counter()
-                overlay.write(frame, res)
-                timings["overlay"] += time.perf_counter() - t_o
+            push(t, frame, float(off), float(roll))
         batch.clear()
+
+    def push(t: float, frame: np.ndarray | None, off: float, roll: float) -> None:
+        nonlocal last_kept, change_pending
+        t_s = time.perf_counter()
+        res = stream.push_observation(t, off, roll)
+        timings["planning"] += time.perf_counter() - t_s
+        idx = len(results)
+        # a level that changes on a frame between plans keeps the next plan (the report's figure)
+        change_pending |= bool(results) and results[-1].level != res.level
+        if res.plan is not None and (change_pending or t - last_kept >= options.keep_plans_every_s):
+            plans[idx] = res.plan
+            last_kept, change_pending = t, False
+        results.append(replace(res, plan=None))
+        if overlay is not None and frame is not None:
+            t_o = time.perf_counter()
+            overlay.write(frame, res)
+            timings["overlay"] += time.perf_counter() - t_o
+
+    lean = track_lean(ride, trace, means, notes) if ride.video is None else None
 
     try:
         with Progress(disable=not progress, transient=True) as bar:
             task = bar.add_task("analysing the ride", total=total)
+            if lean is not None:  # no camera: the frames on the GPS clock, the lean from the track
+                h, prof = vehicle.camera_height, route.profile
+                for t in np.arange(trace.time_s[0], trace.time_s[-1] + 1e-9, 1.0 / options.rate_hz):
+                    feed.feed(stream, float(t))
+                    s, u, _, _ = stream.track.state(float(t))
+                    here = float(np.clip(s, prof.s_m[0], prof.s_m[-1])) if math.isfinite(s) else prof.s_m[0]
+                    roll = lean.at(float(t), u, float(prof.at(np.array([here]))["curvature"][0]))
+                    push(float(t), None, h * math.sin(roll), roll)  # the contact point at the centre
+                    bar.advance(task)
+            frames = iter_frames(ride.video, options.rate_hz) if ride.video is not None else iter(())
             t_d = time.perf_counter()
             try:
                 for t, item in frames:
@@ -365,19 +347,27 @@ def analyze_ride(
         pitch = math.degrees(math.asin(float(np.clip(bias / GRAVITY_MPS2, -1.0, 1.0))))
         notes.append(f"accelerometer bias at the end {bias:+.2f} m/s² (as a mounting pitch: {pitch:+.1f}°)")
     if not results:
-        raise InputError(f"{ride.video}: no frames to analyse")
+        raise InputError(f"{ride.video or ride.gps}: no frames to analyse")
     warnings = warning_events(results, route, vehicle)
     unjudged = unjudged_note(results)
     problems += [] if unjudged == JUDGED_ALL else [unjudged]
+    span = (
+        (0.0, info.duration_s if info.duration_s > 0 else results[-1].time_s)
+        if info is not None
+        else (float(trace.time_s[0]), float(trace.time_s[-1]))
+    )
     coverage = ride_coverage(
-        (0.0, info.duration_s if info.duration_s > 0 else results[-1].time_s),
+        span,
         (float(trace.time_s[0]) - offset, float(trace.time_s[-1]) - offset),
         np.array([r.level for r in results]),
         1.0 / options.rate_hz,
         tuple(problems),
     )
     notes = [*coverage.problems, *notes]
-    return Analysis(results, route, warnings, timings, notes, plans, warning, coverage)
+    sources = (lean.source, LANE_CENTRE) if lean is not None else ("RNet", "LNet")
+    return Analysis(
+        results, route, warnings, timings, notes, plans, warning, coverage, sources, trace.utc0, offset
+    )
 
 
 def warning_config(ride: RideFolder, options: AnalyzeOptions) -> WarningConfig:

@@ -54,6 +54,8 @@ def write_report(path: str | Path, analysis: Any, title: str = "curveguard ride 
         + ", ".join(f"{k} {100 * v:.0f} %" for k, v in share.items())
         + ".</p>"
     )
+    lean_from, lane_from = getattr(analysis, "sources", ("RNet", "LNet"))
+    parts.append(f"<p>Lean from {html.escape(lean_from)}; lane position from {html.escape(lane_from)}.</p>")
     cov = getattr(analysis, "coverage", None)
     if cov is not None:
         style = " class='danger'" if cov.mostly_unknown else ""

@@ -134,7 +134,7 @@ def imu_samples(
 
 def write_imu_csv(path: str | Path, samples: dict[str, FloatArray]) -> None:
     """Write samples as a ride folder's ``imu.csv`` (:mod:`curveguard.sources.imu`), atomically."""
-    columns = [c for c in ("ax", "ay", "az", "gx", "gy", "gz") if c in samples]
+    columns = [c for c in ("ax", "ay", "az", "gx", "gy", "gz", "roll_deg") if c in samples]
     table = np.column_stack([samples["time"], *(samples[c] for c in columns)])
     with atomic_open(Path(path)) as fh:
         fh.write(",".join(["time", *columns]) + "\n")

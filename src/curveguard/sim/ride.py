@@ -397,6 +397,9 @@ def write_ride(
     pitch = None
     if opts.imu is not None:  # its own random stream: the GPS, world and video stay those of the seed
         imu = imu_samples(motion, road.profile, opts.seconds, opts.imu, np.random.default_rng([seed, 1]))
+        if not opts.video:  # a ride without a camera has a lean logger instead (1° of noise)
+            lean = np.degrees(motion.at_time(imu["time"])["roll_rad"])
+            imu["roll_deg"] = lean + np.random.default_rng([seed, 3]).normal(0.0, 1.0, lean.size)
         write_imu_csv(out / "imu.csv", imu)
         pitch = float(imu["mount_pitch_rad"][0])
     with atomic_open(out / "ride.toml") as fh:

@@ -8,7 +8,9 @@ reads ax = ay = 0, az = −9.81). ``time`` is seconds on the video's clock (the 
 Empty or ``nan`` fields are samples the sensor did not give and are skipped. Of the accelerometer
 only ``ax`` is used: the forward specific force is the planner's a_x = u̇ + g·grade (DESIGN §3).
 Optional ``gx, gy, gz`` are a gyroscope's angular rate in rad/s about the same axes; ``gx``, the
-roll rate, starts the plans in place of the rate of the camera's filtered roll.
+roll rate, starts the plans in place of the rate of the camera's filtered roll. Optional
+``roll_deg`` is the lean from a data logger, degrees, positive to the right (DESIGN §2); a ride
+without a camera takes its lean from it (:mod:`curveguard.pipeline.lean`).
 
 Read with the standard library's csv rather than pandas: the format is four columns of numbers,
 and every bad line is reported with its number.
@@ -44,6 +46,9 @@ class ImuTrack:
     roll_rate_rps: FloatArray | None = None
     """The gyroscope's rate about the forward axis, rad/s, per sample (NaN where not given); None
     without a gyroscope."""
+    roll_rad: FloatArray | None = None
+    """A logger's lean, rad, positive to the right, per sample (NaN where not given); None without
+    a ``roll_deg`` column."""
 
     @property
     def rate_hz(self) -> float:
@@ -58,7 +63,10 @@ class ImuTrack:
         if gps_utc0 is None:
             raise ImuError(f"{self.source}: times are UTC but the GPS file has none to align them with")
         shift = (self.utc0 - gps_utc0).total_seconds() - offset_s
-        return ImuTrack(self.time_s + shift, self.forward_mps2, self.source, roll_rate_rps=self.roll_rate_rps)
+        return ImuTrack(
+            self.time_s + shift, self.forward_mps2, self.source,
+            roll_rate_rps=self.roll_rate_rps, roll_rad=self.roll_rad,
+        )  # fmt: skip
 
 
 def read_imu_csv(path: str | Path) -> ImuTrack:
@@ -82,7 +90,8 @@ def read_imu_csv(path: str | Path) -> ImuTrack:
     stamps: list[dt.datetime] = []
     ax: list[float] = []
     gx: list[float] = []
-    has_gyro = "gx" in fields
+    roll: list[float] = []
+    has_gyro, has_roll = "gx" in fields, "roll_deg" in fields
     for line, row in enumerate(rows, start=2):
         t_text, a_text = (row.get("time") or "").strip(), (row.get("ax") or "").strip()
         if not t_text:
@@ -102,6 +111,8 @@ def read_imu_csv(path: str | Path) -> ImuTrack:
         ax.append(a)
         if has_gyro:
             gx.append(_field(row.get("gx"), path.name, line, "gx", 50.0, "rad/s is not an angular rate"))
+        if has_roll:
+            roll.append(_field(row.get("roll_deg"), path.name, line, "roll_deg", 80.0, "° is not a lean"))
     if times and stamps:
         raise ImuError(f"{path.name}: times mix seconds and ISO 8601")
     utc0 = None
@@ -119,7 +130,8 @@ def read_imu_csv(path: str | Path) -> ImuTrack:
     if back.size:
         raise ImuError(f"{path.name}: times do not increase at line {int(back[0]) + 3}")
     gyro = np.asarray(gx, dtype=np.float64) if has_gyro else None
-    return ImuTrack(t, np.asarray(ax, dtype=np.float64), path.name, utc0, gyro)
+    lean = np.radians(np.asarray(roll, dtype=np.float64)) if has_roll else None
+    return ImuTrack(t, np.asarray(ax, dtype=np.float64), path.name, utc0, gyro, lean)
 
 
 def _field(text: str | None, name: str, line: int, column: str, bound: float, meaning: str) -> float:

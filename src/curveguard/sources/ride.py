@@ -1,5 +1,6 @@
 """A ride folder (DESIGN §5): the video, one GPS file (or a GoPro MP4 carrying both), ride.toml and,
-where the rider has one, an accelerometer's ``imu.csv`` (:mod:`curveguard.sources.imu`).
+where the rider has one, an accelerometer's ``imu.csv`` (:mod:`curveguard.sources.imu`). A folder
+with a GPS file and no video is a ride without a camera (its times are the GPS file's).
 
 ``ride.toml`` (all optional)::
 
@@ -45,7 +46,8 @@ class RideConfig:
 @dataclass(frozen=True)
 class RideFolder:
     root: Path
-    video: Path
+    video: Path | None
+    """The forward camera's video; None for a ride without a camera."""
     gps: Path
     """The GPS file; the video itself for a GoPro MP4 with GPS in its GPMF track."""
     config: RideConfig
@@ -54,7 +56,7 @@ class RideFolder:
 
     @property
     def gps_in_video(self) -> bool:
-        return self.gps == self.video
+        return self.video is not None and self.gps == self.video
 
 
 def read_config(path: Path) -> RideConfig:
@@ -105,16 +107,14 @@ def _has_gpmf(video: Path) -> bool:
 
 
 def find_ride(root: str | Path) -> RideFolder:
-    """The video, GPS file and configuration of a ride folder."""
+    """The video (None where there is none), GPS file and configuration of a ride folder."""
     root = Path(root)
     if not root.is_dir():
         raise RideError(f"ride folder not found: {root}")
     files = sorted(p for p in root.iterdir() if p.is_file() and not p.name.startswith("."))
     videos = [p for p in files if p.suffix.lower() in VIDEO_SUFFIXES and p.stem != "overlay"]
     preferred = [p for p in videos if p.stem == "video"]
-    if not videos:
-        raise RideError(f"{root}: no video (one of {', '.join(VIDEO_SUFFIXES)})")
-    video = (preferred or videos)[0]
+    video = (preferred or videos)[0] if videos else None
     not_gps = ("timeline", "truth", "imu")
     gps_files = [p for p in files if p.suffix.lower() in GPS_SUFFIXES and p.stem not in not_gps]
     if len(gps_files) > 1:
@@ -122,8 +122,10 @@ def find_ride(root: str | Path) -> RideFolder:
         raise RideError(f"{root}: more than one GPS file ({names}); keep one")
     if gps_files:
         gps = gps_files[0]
-    elif video.suffix.lower() == ".mp4" and _has_gpmf(video):
+    elif video is not None and video.suffix.lower() == ".mp4" and _has_gpmf(video):
         gps = video
+    elif video is None:
+        raise RideError(f"{root}: no GPS file ({', '.join(GPS_SUFFIXES)}) and no video")
     else:
         raise RideError(f"{root}: no GPS file ({', '.join(GPS_SUFFIXES)}) and no GPS in the video")
     imu = root / "imu.csv"

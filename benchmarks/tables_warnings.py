@@ -37,7 +37,7 @@ def tuning_table(data: dict[str, Any]) -> list[str]:
         "| --- | --- | --- | --- | --- | --- |",
     ]
     for r in data["rows"]:
-        name = r["config"] if r["config"] != data.get("chosen") else f"**{r['config']}**"
+        name = r["config"] if r["config"] != "default" else "**default**"
         out.append(
             f"| {name} | {r['in_time']} of {r['warnable_dangerous']} | {r['floor']} | "
             f"{num(r['nuisance_per_100km'])} | {num(r['nuisance_per_h'])} | {pct(r['safe_warned_share'])} |"

@@ -1,6 +1,7 @@
 """Warning configurations compared on a stored evaluation (``eval_warnings.py``), without planning
 again: each ride's logged frames replayed under each configuration (``pipeline.relevel``) and
-scored by the measure of DESIGN §8. Choose on the tuning split; report the test split as it comes.
+scored by the measure of DESIGN §8: the open-loop figures of configurations, on the tuning split
+or the test split (which is reported as it comes, never chosen on).
 
     python benchmarks/tune_warnings.py --store warning_eval/tuning-120s [--out warning_tuning]
         [--config 'act_within_s=8,brake_floor_mps2=0.5' ...]
@@ -20,23 +21,20 @@ from _common import RESULTS, machine, write_result  # noqa: E402
 from curveguard.errors import InputError  # noqa: E402
 from eval_warnings import summary  # noqa: E402
 
-PREVIOUS = "hold_brake_mps2=inf"
-"""The defaults before this comparison chose the danger hold (refractory 4 s, none below 20 km/h,
-chosen by the round before over refractory times and minimum speeds; its table is in git's history
-of BENCHMARKS.md)."""
+PREVIOUS = "act_within_s=6"
+"""The defaults before the closed loop chose a time to act of 8 s."""
 GRID = (
     PREVIOUS,
-    *(f"hold_brake_mps2={x}" for x in ("0.5", "1.0", "1.5")),
-    "hold_brake_mps2=0.5,refractory_s=0",
-    "hold_brake_mps2=0.5,refractory_s=8",
-    "hold_brake_mps2=0.5,act_within_s=8",
-    "hold_brake_mps2=0.5,min_speed_kmh=30",
     "",
+    "act_within_s=10",
+    "hold_brake_mps2=inf",
+    "refractory_s=8",
+    "min_speed_kmh=30",
 )
-"""The configurations compared by default (over the defaults; "": the default itself). The rule
-of choice, fixed before the comparison: the lowest nuisance per 100 km among the configurations that
-warn at least as many tuning approaches in time as the previous defaults (no approach given up);
-ties go to the fewest clearly safe approaches warned."""
+"""The configurations compared by default (over the defaults; "": the default itself). The default
+is chosen by the closed loop on the tuning rides (``eval_closed_loop.py --warning …``: the most
+dangerous approaches made safe, none made dangerous; BENCHMARKS.md "Warnings"); this replay gives
+the open-loop figures of it and its neighbours, without planning again."""
 
 
 def config_of(text: str) -> Any:
@@ -82,22 +80,7 @@ def main() -> None:
             f"{100 * (a['safe_warned_share'] or 0):>10.1f} %",
             flush=True,
         )
-    chosen = choose(rows)
-    print(f"chosen by the rule of GRID: {chosen}")
-    print(
-        "wrote",
-        write_result(args.out, {"machine": machine(), "store": args.store, "rows": rows, "chosen": chosen}),
-    )
-
-
-def choose(rows: list[dict[str, Any]]) -> str | None:
-    """The rule of :data:`GRID`'s docstring over the rows compared (None without the previous
-    defaults among them)."""
-    base = [r for r in rows if r["config"] == PREVIOUS]
-    if not base:
-        return None
-    keep = [r for r in rows if r["in_time"] >= base[0]["in_time"] and r["nuisance_per_100km"] is not None]
-    return str(min(keep, key=lambda r: (round(r["nuisance_per_100km"], 6), r["safe_warned_share"]))["config"])
+    print("wrote", write_result(args.out, {"machine": machine(), "store": args.store, "rows": rows}))
 
 
 if __name__ == "__main__":

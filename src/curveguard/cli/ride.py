@@ -52,7 +52,7 @@ def analyze_cmd(
         float | None,
         typer.Option(
             help="Show a plan's danger only once keeping the present acceleration would take a curve "
-            "too fast within this many seconds (0: always; default 6)."
+            "too fast within this many seconds (0: always; default 8)."
         ),
     ] = None,
     warning: Annotated[

@@ -12,7 +12,7 @@ with a GPS file and no video is a ride without a camera (its times are the GPS f
     width_m = 3.5       # overrides the map's lane width
     [vehicle]           # Vehicle fields, e.g. mass = 250
     [warning]           # WarningConfig fields (curveguard.warning), e.g. danger_mps3 = -0.8,
-    min_speed_kmh = 25  # refractory_s = 8, act_within_s = 6, limits = ["lane_left", "lane_right", "gg"]
+    min_speed_kmh = 25  # refractory_s = 8, act_within_s = 8, limits = ["lane_left", "lane_right", "gg"]
 """
 
 from __future__ import annotations

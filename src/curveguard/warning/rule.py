@@ -54,10 +54,11 @@ class WarningConfig:
     """A plan warns only if it decelerates harder than this within ``brake_window_s``, m/s² (>= 0)."""
     brake_window_s: float = 3.0
     """How far ahead (at the present speed) the plan's deceleration is looked for, s (> 0)."""
-    act_within_s: float = 6.0
+    act_within_s: float = 8.0
     """The jerk rule's danger is shown once keeping his speed takes the rider faster than a curve's
-    grip speed within this long, s (> 0; inf: always). Chosen by
-    ``benchmarks/study_warning_rules.py`` (BENCHMARKS.md)."""
+    grip speed within this long, s (> 0; inf: always). Chosen on the tuning rides by the closed loop
+    (``benchmarks/eval_closed_loop.py``: more dangerous approaches made safe than with 6 s, none
+    made dangerous; BENCHMARKS.md "Warnings")."""
     act_accel_for_s: float = 0.0
     """How long a rider accelerating now is taken to go on accelerating in the time to act, s (>= 0;
     0: he holds his speed from now; a deceleration always counts)."""

@@ -154,7 +154,8 @@ def test_danger_waits_until_the_rider_must_act(road: SimRoad) -> None:
     the curve's grip speed within ``act_within_s``; without the gate the plans ask for it earlier."""
     style = RiderStyle(danger_share=1.0, overspeed=(1.3, 1.3))
     times = np.arange(0.0, 24.0, 0.2)
-    motion, gated = _frames(road, style, times)
+    act = 4.0  # shorter than the default, so that the gate clearly holds the danger back here
+    motion, gated = _frames(road, style, times, StreamOptions(warning=WarningConfig(act_within_s=act)))
     _, ungated = _frames(road, style, times, StreamOptions(warning=WarningConfig(act_within_s=math.inf)))
     # where the ridden speed first exceeds the grip speed √(a_y,max/|κ|) of the simulated road
     kappa = np.abs(np.interp(motion.s_m, road.profile.s_m, road.profile.curvature))
@@ -164,7 +165,6 @@ def test_danger_waits_until_the_rider_must_act(road: SimRoad) -> None:
     def first_danger(results: list[FrameResult]) -> float:
         return min(r.time_s for r in results if r.raw_level == "danger")
 
-    act = WarningConfig().act_within_s
     assert first_danger(gated) >= t_over - act - 0.5  # 0.5 s for the speed estimate
     assert first_danger(ungated) < first_danger(gated) - 1.0
 
@@ -173,7 +173,7 @@ def test_a_rider_accelerating_towards_a_curve_is_taken_to_hold_his_speed(road: S
     """The time to act, 50 m before an arc of radius 40 m (grip speed √(7·40) ≈ 16.7 m/s): at
     15 m/s and 2 m/s² the rider would meet the arc too fast in 3.5 s if he went on accelerating;
     by default he is taken to hold 15 m/s, which never gets there. At a steady 20 m/s he meets it
-    too fast in under 3 s, within the 6 s, either way; braking at 2 m/s² he never does."""
+    too fast in under 3 s, within the default 8 s, either way; braking at 2 m/s² he never does."""
     ahead = road.profile.ahead(400.0, 300.0, 1.0)
     ay, act = Vehicle().ay_max, WarningConfig().act_within_s
 

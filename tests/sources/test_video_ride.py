@@ -109,7 +109,7 @@ def test_a_gopro_clip_is_aligned_by_its_container_clock(tmp_path: Path) -> None:
 
 
 def test_a_folder_with_gps_and_no_video_is_a_ride_without_a_camera(tmp_path: Path) -> None:
-    with pytest.raises(RideError, match="no GPS file .* and no video"):
+    with pytest.raises(RideError, match=r"no GPS file .* and no video"):
         find_ride(tmp_path)
     (tmp_path / "ride.gpx").write_text("<gpx/>")
     ride = find_ride(tmp_path)

@@ -19,7 +19,8 @@ ImuMeans = tuple[
     NDArray[np.float64], NDArray[np.float64], NDArray[np.int64], NDArray[np.float64], NDArray[np.float64]
 ]
 """Accelerometer window ends (s), forward specific force means (m/s²) and sample counts; gyroscope
-window ends (s) and roll-rate means (rad/s): the tail of a :class:`~curveguard.pipeline.stream.SensorFeed`'s fields."""
+window ends (s) and roll-rate means (rad/s): the tail of the fields of a
+:class:`~curveguard.pipeline.stream.SensorFeed`."""
 
 
 def imu_feed(

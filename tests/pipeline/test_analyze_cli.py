@@ -134,3 +134,34 @@ def test_a_ride_without_a_camera_is_analysed_from_its_gps_and_lean_logger(tmp_pa
     assert not (out / "overlay.mp4").exists()
     html = (out / "report.html").read_text()
     assert "Lean from imu.csv roll_deg; lane position from lane centre (no camera)." in html
+
+
+def test_a_camera_less_ride_warns_as_the_oracle_lean_at_the_lane_centre_does(tmp_path: Path) -> None:
+    """The same simulated camera-less ride analysed twice: with its logger's lean (1° of noise) and
+    with the true lean in its place (the oracle perception at the lane centre). The levels agree."""
+    ride = tmp_path / "ride"
+    args = ["--seconds", "40", "--seed", "1", "--danger-share", "1", "--no-video"]
+    res = run_cli("sim", "ride", "--out", str(ride), *args)
+    assert res.returncode == 0, res.stderr
+    oracle = tmp_path / "oracle"
+    oracle.mkdir()
+    for f in ride.iterdir():
+        if f.is_file() and f.name != "imu.csv":
+            (oracle / f.name).write_bytes(f.read_bytes())
+    lines = (ride / "imu.csv").read_text().splitlines()
+    col = lines[0].split(",").index("roll_deg")
+    truth = pq.read_table(ride / "truth.parquet", columns=["time", "roll"]).to_pydict()
+    rows = [lines[0]]
+    for line in lines[1:]:
+        cells = line.split(",")
+        cells[col] = f"{np.degrees(np.interp(float(cells[0]), truth['time'], truth['roll'])):.4f}"
+        rows.append(",".join(cells))
+    (oracle / "imu.csv").write_text("\n".join(rows) + "\n")
+    levels = []
+    for folder in (ride, oracle):
+        res = run_cli("analyze", str(folder), "--map", str(folder / "map.osm"), "--out", str(folder / "a"))
+        assert res.returncode == 0, res.stderr
+        levels.append(np.asarray(pq.read_table(folder / "a" / "timeline.parquet").to_pydict()["level"]))
+    assert levels[0].size == levels[1].size
+    assert (levels[0] == levels[1]).mean() >= 0.95
+    assert "danger" in set(levels[1])  # there was something to warn

@@ -46,7 +46,8 @@ def write_report(path: str | Path, analysis: Any, title: str = "curveguard ride 
     ]
     t = timeline["time"]
     levels = timeline["level"]
-    dt = float(np.median(np.diff(t))) if t.size > 1 else 0.0
+    # the mean rate: frames picked from a video at another rate are unevenly spaced
+    dt = float((t[-1] - t[0]) / (t.size - 1)) if t.size > 1 else 0.0
     share = {name: float((levels == name).mean()) for name in ("safe", "caution", "danger", "unknown")}
     parts.append(
         f"<p>{t[-1] - t[0]:.0f} s analysed at {1 / dt if dt else 0:.0f} Hz, "

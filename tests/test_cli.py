@@ -29,7 +29,7 @@ def test_demo_runs_end_to_end(tmp_path):
     assert res.returncode == 0, res.stderr
     assert (tmp_path / "analysis" / "report.html").stat().st_size > 50_000
     assert (tmp_path / "analysis" / "overlay.mp4").is_file()
-    assert "report:" in res.stdout
+    assert "report:" in res.stdout and "[bold]" not in res.stdout  # styled, not markup shown
     assert not list(tmp_path.rglob("*.tmp*"))  # nothing half-written left behind
 
 

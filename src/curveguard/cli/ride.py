@@ -8,8 +8,8 @@ from pathlib import Path
 from typing import Annotated, Any
 
 import typer
-from rich.markup import escape
 from rich.table import Table
+from rich.text import Text
 
 from curveguard.cli._common import WARNING_HELP, err, out
 from curveguard.errors import InputError
@@ -210,8 +210,8 @@ def demo_cmd(
     table.add_row("earlier measure", f"warned ≥ 3 s before entry: {q.warned} of {q.dangerous}")
     table.add_row("time per stage", ", ".join(f"{k} {v:.1f} s" for k, v in analysis.timings_s.items()))
     out.print(table)
-    report, ride = escape(str(result["paths"]["report.html"])), escape(str(result["ride"]))
-    out.print(f"report: [bold]{report}[/]  (ride folder: {ride})")
+    report, ride = str(result["paths"]["report.html"]), str(result["ride"])
+    out.print(Text.assemble("report: ", (report, "bold"), f"  (ride folder: {ride})"))
 
 
 def register(app: typer.Typer, panel: str) -> None:

@@ -105,6 +105,17 @@ def braked_speed(
     return np.where(stations_m <= s[-1], np.interp(stations_m, s, u), after)
 
 
+def gg_usage(accel_mps2: NDArray, lateral_mps2: NDArray, ax_max_mps2: float, ay_max_mps2: float) -> NDArray:
+    """The g-g usage of DESIGN §3's ellipse, (u̇/a_x,max)² + (a_lat/a_y,max)² (above 1: beyond grip).
+
+    >>> round(float(gg_usage(np.array(2.0), np.array(7.0), 4.0, 7.0)), 2)
+    1.25
+    """
+    return (np.asarray(accel_mps2, float) / ax_max_mps2) ** 2 + (
+        np.asarray(lateral_mps2, float) / ay_max_mps2
+    ) ** 2
+
+
 def ellipse_braking_mps2(
     speed_mps: NDArray, curvature_1pm: NDArray, ax_max_mps2: float, ay_max_mps2: float
 ) -> NDArray:
@@ -177,7 +188,7 @@ def no_return_time(
         return math.nan
     kappa = path_curvature(truth)
     speed, accel = np.asarray(truth["speed"], float), np.asarray(truth["accel"], float)
-    usage = (accel / ax_max_mps2) ** 2 + (speed**2 * kappa / ay_max_mps2) ** 2
+    usage = gg_usage(accel, speed**2 * kappa, ax_max_mps2, ay_max_mps2)
     over = np.nonzero((s >= start_m) & (s <= end_m) & (t <= exit_s) & (usage > 1.0))[0]
     last_s = float(t[over[0]]) if over.size else float(exit_s)  # beyond grip from then on, whatever he does
     idx = np.nonzero((t >= entry_s - APPROACH_S) & (t < last_s) & (s <= end_m))[0]

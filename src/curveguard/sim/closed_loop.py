@@ -47,7 +47,7 @@ from numpy.typing import NDArray
 
 from curveguard.errors import InputError
 from curveguard.params import GRAVITY_MPS2, Vehicle
-from curveguard.pipeline.measure import ellipse_braking_mps2, path_curvature
+from curveguard.pipeline.measure import ellipse_braking_mps2, gg_usage, path_curvature
 from curveguard.pipeline.stream import FrameResult, RideStream, SensorFeed
 
 FloatArray = NDArray[np.float64]
@@ -124,9 +124,10 @@ def peak_usage(truth: Mapping[str, NDArray], curves: Mapping[str, NDArray], vehi
     (``s``, ``speed``, ``accel``, ``yaw_rate``) inside it; NaN for a curve not left by the last
     sample. The closed loop compares the open-loop ride's and its own on these same samples."""
     s = np.asarray(truth["s"], float)
-    usage = (np.asarray(truth["accel"], float) / vehicle.ax_max) ** 2 + (
-        np.asarray(truth["speed"], float) * np.asarray(truth["yaw_rate"], float) / vehicle.ay_max
-    ) ** 2
+    usage = gg_usage(
+        truth["accel"], np.asarray(truth["speed"], float) * np.asarray(truth["yaw_rate"], float),
+        vehicle.ax_max, vehicle.ay_max,
+    )  # fmt: skip
     start, end = np.asarray(curves["start_s"], float), np.asarray(curves["end_s"], float)
     peak = np.full(start.size, np.nan)
     for k in np.nonzero(end <= s[-1])[0]:

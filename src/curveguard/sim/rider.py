@@ -39,6 +39,7 @@ from scipy.ndimage import gaussian_filter1d, maximum_filter1d, minimum_filter1d
 
 from curveguard.errors import InputError
 from curveguard.params import GRAVITY_MPS2, Vehicle
+from curveguard.pipeline.measure import gg_usage
 from curveguard.road.curves import Curve, find_curves
 from curveguard.road.profile import RoadProfile
 
@@ -139,7 +140,7 @@ def grip_usage(motion: RiderMotion, vehicle: Vehicle) -> FloatArray:
     1.25
     """
     lateral = motion.speed_mps * motion.yaw_rate_rps
-    return (motion.accel_mps2 / vehicle.ax_max) ** 2 + (lateral / vehicle.ay_max) ** 2
+    return np.asarray(gg_usage(motion.accel_mps2, lateral, vehicle.ax_max, vehicle.ay_max), np.float64)
 
 
 def no_return_s(

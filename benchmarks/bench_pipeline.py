@@ -18,9 +18,11 @@ from pathlib import Path
 from typing import Any
 
 from _common import machine, write_result
+from curveguard.params import Vehicle
 from curveguard.pipeline.analyze import Analysis, AnalyzeOptions, analyze_ride
 from curveguard.pipeline.demo import bundled_road, run_demo
-from curveguard.pipeline.quality import read_curves, warning_quality
+from curveguard.pipeline.measure import measure_ride, read_truth
+from curveguard.pipeline.quality import read_curves
 from curveguard.pipeline.stream import StreamOptions
 from curveguard.report.outputs import save_analysis
 from curveguard.report.overlay import overlay_to
@@ -28,7 +30,7 @@ from curveguard.report.overlay import overlay_to
 
 def summary(analysis: Analysis, wall_s: float, ride_dir: Path) -> dict[str, Any]:
     tl = analysis.timeline()
-    q = warning_quality(tl["time"], tl["level"], tl["speed"], read_curves(ride_dir))
+    m = measure_ride(tl["time"], tl["level"], read_truth(ride_dir), read_curves(ride_dir), Vehicle().ay_max)
     ride_s = analysis.results[-1].time_s - analysis.results[0].time_s
     solves = [r for r in analysis.results if r.solve_ms > 0]
     return {
@@ -39,12 +41,15 @@ def summary(analysis: Analysis, wall_s: float, ride_dir: Path) -> dict[str, Any]
         "stages_s": dict(analysis.timings_s),
         "analysis_wall_s": wall_s,
         "realtime_factor": wall_s / ride_s,
-        "quality": {
-            "dangerous": q.dangerous,
-            "warned_3s": q.warned,
-            "lead_times_s": [round(float(x), 1) for x in q.lead_times_s],
-            "false_dangers": q.false_dangers,
-            "safe_km": q.safe_km,
+        "measure": {  # DESIGN §8
+            "warnable_dangerous": len(m.approaches),
+            "unwarnable_dangerous": len(m.unscored),
+            "in_time": sum(a.in_time for a in m.approaches),
+            "lead_s": [round(float(a.lead_s), 1) for a in m.approaches if not a.missed],
+            "nuisance": m.nuisance,
+            "clear_km": m.clear_km,
+            "clearly_safe_approaches": m.safe_approaches,
+            "safe_warned": m.safe_warned,
         },
     }
 
@@ -94,12 +99,12 @@ def main() -> None:
         print(f"== {name}: {run['solves']} solves, {run['solves_over_250ms']} over 250 ms")
         for k, v in run["stages_s"].items():
             print(f"{k:10s} {v:6.1f} s  ({1000 * v / run['frames']:.1f} ms/frame)")
-        q = run["quality"]
+        q = run["measure"]
         print(
             f"analysis wall time (reading to report, overlay included) {run['analysis_wall_s']:.1f} s "
             f"for {run['ride_s']:.1f} s of ride: {run['realtime_factor']:.2f}× real time; "
-            f"{q['warned_3s']} of {q['dangerous']} dangerous warned ≥ 3 s (leads {q['lead_times_s']}), "
-            f"{q['false_dangers']} false dangers"
+            f"{q['in_time']} of {q['warnable_dangerous']} warnable dangerous warned in time "
+            f"(t_PNR(2) − onset {q['lead_s']} s), {q['nuisance']} nuisance dangers"
         )
     out = {"machine": machine(), "demo_total_s": total, "seed": result["seed"], "runs": runs}
     print(f"whole demo (simulation, rendering, analysis) {total:.0f} s")

@@ -37,7 +37,7 @@ the shown levels scored on each approach proper (from the previous curve's exit,
 belongs to one approach only), and the matched route's peak curvature in each curve against the
 simulated road's.
 
-    python benchmarks/study_warning_rules.py [--names warnings,warnings_check] [--sets procedural,ecrins]
+    python benchmarks/studies/study_warning_rules.py [--names warnings,warnings_check] [--sets procedural,ecrins]
         [--out warning_rules]
 """
 
@@ -46,10 +46,14 @@ from __future__ import annotations
 import argparse
 import itertools
 import math
+import sys
 from collections.abc import Callable
 from dataclasses import replace
+from pathlib import Path as _Path
 
 import numpy as np
+
+sys.path.insert(0, str(_Path(__file__).resolve().parents[1]))  # the benchmarks' shared modules
 
 from _common import RESULTS, machine, write_result
 from bench_warnings import ACCEL_HELD_S, relevel, score, with_floor, with_refractory

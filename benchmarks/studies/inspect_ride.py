@@ -4,9 +4,9 @@ road's; at the last frame the plan is made again from the true speed and acceler
 estimation error can be told from what the plan itself wants. For reading single cases by hand (the
 figures it prints are one ride's, not a benchmark's).
 
-    python benchmarks/inspect_ride.py --set ecrins --seed 0 --seconds 100 --at 62.4 [--before 2]
+    python benchmarks/studies/inspect_ride.py --set ecrins --seed 0 --seconds 100 --at 62.4 [--before 2]
         [--jerk-psd 0.3 --accel-tau inf]      (the earlier filter)  [--profile 10]  (plan beside ride)
-    python benchmarks/inspect_ride.py --set procedural --seed 52 --seconds 120 --at 103.2 --before 2
+    python benchmarks/studies/inspect_ride.py --set procedural --seed 52 --seconds 120 --at 103.2 --before 2
         [--no-imu]   (GPS alone, as before the accelerometer)
 """
 
@@ -14,10 +14,14 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 import tempfile
 from pathlib import Path
+from pathlib import Path as _Path
 
 import numpy as np
+
+sys.path.insert(0, str(_Path(__file__).resolve().parents[1]))  # the benchmarks' shared modules
 
 from bench_warnings import Variant, matched_route, ride_imu_means, ride_options, write_benchmark_ride
 from curveguard.params import GRAVITY_MPS2

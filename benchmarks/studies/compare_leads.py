@@ -5,7 +5,7 @@ Beside each: its length, how long before the entry the comfortable point of no r
 (``comfort_return_s``: > 0, too fast by the entry), and the second run's route's peak curvature in
 the curve over the simulated road's (a short curve drawn flat shows a grip speed too high).
 
-    python benchmarks/compare_leads.py warnings_large_noimu warnings_large_imu [--set procedural]
+    python benchmarks/studies/compare_leads.py warnings_large_noimu warnings_large_imu [--set procedural]
         [--seed-offset 100]   (prints the inspect_ride seed of each ride)
 """
 
@@ -13,8 +13,12 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
+from pathlib import Path as _Path
 
 import numpy as np
+
+sys.path.insert(0, str(_Path(__file__).resolve().parents[1]))  # the benchmarks' shared modules
 
 from study_warning_rules import load
 

@@ -1,7 +1,7 @@
 """The paper's studies over whole simulated rides, side by side: one figure from the result files of
 ``bench_warnings.py`` runs (the default and each study variant, on the same rides).
 
-    python benchmarks/plot_warning_studies.py warnings warnings_noslope warnings_h150 ... \
+    python benchmarks/studies/plot_warning_studies.py warnings warnings_noslope warnings_h150 ... \
         [--out warning_studies.png]
 
 Per set (procedural, Écrins) and result: the share of dangerous approaches warned at least 3 s
@@ -16,7 +16,12 @@ import json
 import matplotlib
 
 matplotlib.use("Agg")
+import sys
+from pathlib import Path as _Path
+
 import matplotlib.pyplot as plt
+
+sys.path.insert(0, str(_Path(__file__).resolve().parents[1]))  # the benchmarks' shared modules
 
 from _common import RESULTS
 

@@ -254,7 +254,7 @@ class _TrueAlongTrack:
         width = st.options.lane_width_m or float(np.interp(s, prof.s_m, prof.width_m))
         offset = st.offset.value if math.isfinite(st.offset.value) else 0.0
         roll = st.roll.value if math.isfinite(st.roll.value) else 0.0
-        n = width / 2 + offset - st.vehicle.camera_height * math.sin(roll)
+        n = width / 2 + offset - st.camera.height_m * math.sin(roll)
         ground = st._ground_factor(n, float(np.interp(s, prof.s_m, prof.curvature)))
         u, a = float(np.interp(t, self._t, self._u)), float(np.interp(t, self._t, self._a))
         return s, u / ground, a / ground, ok

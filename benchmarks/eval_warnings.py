@@ -161,7 +161,8 @@ def run_all_tasks(
 
 def summary(root: Path, names: list[str], config: Any) -> dict[str, Any]:
     """The measure per (family, profile), per family and over all, from the stored rides, with the
-    shown levels replayed under ``config`` (the runs' own: the levels as shown)."""
+    shown levels replayed under ``config`` (the runs' own: the levels as shown), or under
+    ``config[profile]`` where it is a mapping from rider profile to configuration (a personal one)."""
     from curveguard.params import Vehicle
     from curveguard.pipeline.measure import measure_ride, summarise
     from curveguard.pipeline.relevel import relevel
@@ -176,7 +177,7 @@ def summary(root: Path, names: list[str], config: Any) -> dict[str, Any]:
             continue
         family, profile, _ = name.split("-")
         r = read_ride(folder)
-        levels = relevel(r["frames"], config)
+        levels = relevel(r["frames"], config[profile] if isinstance(config, dict) else config)
         m = measure_ride(r["frames"]["time"], levels, r["truth"], r["curves"], Vehicle().ay_max)
         by_cell.setdefault((family, profile), []).append(m)
         rows.extend(

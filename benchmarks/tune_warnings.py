@@ -5,6 +5,12 @@ or the test split (which is reported as it comes, never chosen on).
 
     python benchmarks/tune_warnings.py --store warning_eval/tuning-120s [--out warning_tuning]
         [--config 'act_within_s=8,brake_floor_mps2=0.5' ...]
+        [--rider-profiles rider_profile --rider-floor-shares 0.25,0.5]
+
+With ``--rider-profiles`` (a ``bench_rider_profile.py`` result: each rider profile's comfortable
+braking as estimated from his own rides) each share k is replayed twice: personal, every ride's brake
+floor k × its rider's estimated braking (what ``analyze --rider rider.toml`` sets), and one profile
+for all, k × the mean of the three.
 """
 
 from __future__ import annotations
@@ -50,11 +56,41 @@ def config_of(text: str) -> Any:
     return WarningConfig.from_dict(overrides_from_text(items))
 
 
+def rider_configs(name: str, shares: list[float]) -> list[tuple[str, Any]]:
+    """Per share k: the personal brake floors (a mapping profile → configuration) and one for all."""
+    import json
+
+    from curveguard.warning import WarningConfig
+
+    cells = json.loads((RESULTS / f"{name}.json").read_text())["cells"]
+    brake: dict[str, list[float]] = {}
+    for key, cell in cells.items():
+        brake.setdefault(key.split("/")[1], []).append(cell["estimate"]["brake_mps2"])
+    own = {profile: sum(v) / len(v) for profile, v in brake.items()}
+    mean = sum(own.values()) / len(own)
+    out: list[tuple[str, Any]] = []
+    for k in shares:
+        out.append(
+            (
+                f"brake floor {k:g} × own braking",
+                {p: WarningConfig(brake_floor_mps2=k * b) for p, b in own.items()},
+            )
+        )
+        out.append(
+            (f"brake floor {k:g} × mean braking", {p: WarningConfig(brake_floor_mps2=k * mean) for p in own})
+        )
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--store", required=True, help="A ride store under benchmarks/results/.")
     ap.add_argument("--config", action="append", help="KEY=VALUE,… over the defaults (repeatable).")
     ap.add_argument("--out", default="warning_tuning")
+    ap.add_argument("--rider-profiles", help="A bench_rider_profile.py result under benchmarks/results/.")
+    ap.add_argument(
+        "--rider-floor-shares", default="0.25,0.5", help="Shares k of the brake floor k × braking."
+    )
     args = ap.parse_args()
     root = RESULTS / args.store
     names = sorted(p.name for p in root.iterdir() if p.is_dir() and not p.name.startswith("."))
@@ -64,9 +100,12 @@ def main() -> None:
     print(
         f"{'configuration':36s} {'in time':>14s} {'floor':>6s} {'nuisance/100 km':>16s} {'/h':>6s} {'safe warned':>12s}"
     )
-    for text in args.config or GRID:
+    runs: list[tuple[str, Any]] = [(text, None) for text in (args.config or GRID)]
+    if args.rider_profiles:
+        runs += rider_configs(args.rider_profiles, [float(k) for k in args.rider_floor_shares.split(",")])
+    for text, given in runs:
         try:
-            out = summary(root, names, config_of(text))
+            out = summary(root, names, given if given is not None else config_of(text))
         except InputError as exc:  # a configuration the logged plans cannot tell
             print(f"{text or 'default':36s} not replayable: {exc}", flush=True)
             continue

@@ -1,7 +1,7 @@
 import pytest
 
 from curveguard.errors import InputError
-from curveguard.params import CostWeights, Vehicle, WarningThresholds
+from curveguard.params import Camera, CostWeights, Vehicle, WarningThresholds
 
 
 def test_defaults_are_those_of_the_design():
@@ -13,13 +13,8 @@ def test_defaults_are_those_of_the_design():
         0.30,
         0.07,
     )
-    assert (v.wheel_inertia, v.rider_height, v.camera_height, v.ax_max, v.ay_max) == (
-        1.4,
-        1.5,
-        1.1,
-        4.0,
-        7.0,
-    )
+    assert (v.wheel_inertia, v.rider_height, v.ax_max, v.ay_max) == (1.4, 1.5, 4.0, 7.0)
+    assert Camera().height_m == 1.1  # the camera height h_c is the camera's
     w = CostWeights()
     assert (w.time, w.accel, w.jerk_x, w.jerk_yaw) == (1.0, 0.1, 0.1, 1.0)
     t = WarningThresholds()

@@ -15,37 +15,43 @@ PUBLIC = {
         "PlannerOptions", "RiderState", "RoadProfile", "Vehicle", "WarningConfig", "WarningThresholds",
         "__version__",
     ],
+    "curveguard.datasets": [
+        "Manifest", "PAPER_SPLIT", "RigOptions", "RigSummary", "SPLITS", "Sync", "assign_splits",
+        "check_split", "find_manifest", "read_manifest", "synchronise", "write_manifest", "write_rig_dataset",
+    ],
     "curveguard.matching": [
         "MatchParams", "MatchResult", "MatchedFix", "OnlineMatcher", "emission_log", "match",
         "profile_along_trace", "transition_log",
     ],
     "curveguard.perception": [
-        "LoadedModel", "ModelSpec", "Perception", "TrainConfig", "evaluate_dataset", "export_onnx",
-        "get_spec", "load_checkpoint", "shipped_model_path",
+        "FramePerception", "LoadedModel", "ModelSpec", "Perception", "TrainConfig", "evaluate_dataset",
+        "export_onnx", "get_spec", "load_checkpoint", "shipped_model_path",
     ],
     "curveguard.pipeline": [
-        "Analysis", "AnalyzeOptions", "Coverage", "FrameResult", "RideStream", "SensorFeed",
-        "StreamOptions", "analyze_ride", "live_planner", "offline_planner", "ride_coverage", "run_demo",
+        "Analysis", "AnalyzeOptions", "Coverage", "CurvePass", "FrameResult", "RideStream", "RideSummary",
+        "SensorFeed", "StreamOptions", "analyze_ride", "curve_passes", "live_planner", "offline_planner",
+        "ride_coverage", "run_demo", "summarise_ride",
     ],
     "curveguard.planning": [
         "PlanProblem", "PlanSolution", "Planner", "PlannerOptions", "RiderState", "SolveStatus",
     ],
     "curveguard.planning.backends": ["SolverBackend", "backend", "names"],
     "curveguard.report": [
-        "ANALYSIS_OUTPUTS", "OverlayWriter", "analysis_folder", "overlay_to", "plan_figure",
-        "profile_figure", "ride_figure", "route_map_figure", "save_analysis", "save_figure",
-        "write_outputs", "write_report",
+        "ANALYSIS_OUTPUTS", "OverlayWriter", "analysis_folder", "analyze_season", "overlay_to",
+        "plan_figure", "profile_figure", "ride_figure", "route_map_figure", "save_analysis",
+        "save_figure", "write_outputs", "write_report", "write_season_page",
     ],
     "curveguard.road": [
         "Dem", "RoadNetwork", "RoadProfile", "RouteProfile", "find_curves", "load_map", "profile_along",
         "route_via",
     ],
     "curveguard.sim": [
-        "DatasetOptions", "RIDER_PROFILES", "ReactingRider", "RideOptions", "RiderStyle", "ride_closed_loop",
-        "write_ride", "write_sim_dataset",
+        "DatasetOptions", "RIDER_PROFILES", "ReactingRider", "RideOptions", "RiderStyle", "SimRideSummary",
+        "ride_closed_loop", "write_ride", "write_sim_dataset",
     ],
     "curveguard.sources": [
-        "CleanReport", "GpsTrace", "RideConfig", "RideFolder", "clean", "find_ride", "read_gps",
+        "CleanReport", "GpsTrace", "RideConfig", "RideFolder", "clean", "find_ride", "find_rides",
+        "read_gps",
     ],
     "curveguard.warning": [
         "Level", "PlanFacts", "UNKNOWN", "WarningConfig", "WarningPolicy", "WarningState", "assess",

@@ -58,7 +58,8 @@ class _FromDict:
 
 @dataclass(frozen=True)
 class Vehicle(_FromDict):
-    """Motorcycle with rider (DESIGN §3). Field names are those of the scenario JSON."""
+    """Motorcycle with rider (DESIGN §3). Field names are those of the scenario JSON. The camera's
+    height h_c is the camera's (:attr:`Camera.height_m`)."""
 
     mass: float = 270.0
     """Total mass m of bike and rider, kg (100 … 600)."""
@@ -78,22 +79,10 @@ class Vehicle(_FromDict):
     """Largest longitudinal acceleration a_x,max of the g-g ellipse, m/s² (0.5 … 12)."""
     ay_max: float = 7.0
     """Largest lateral acceleration a_y,max of the g-g ellipse, m/s² (0.5 … 12)."""
-    camera_height: float = 1.1
-    """Height h_c of the forward camera above the ground, m (0.3 … 2.0); not used by the planner."""
 
     def __post_init__(self) -> None:
         _check_positive(
-            self,
-            (
-                "mass",
-                "cog_height",
-                "roll_radius",
-                "wheel_radius",
-                "rider_height",
-                "ax_max",
-                "ay_max",
-                "camera_height",
-            ),
+            self, ("mass", "cog_height", "roll_radius", "wheel_radius", "rider_height", "ax_max", "ay_max")
         )
         _check_nonnegative(self, ("tyre_radius", "wheel_inertia"))
 
@@ -155,7 +144,8 @@ class Camera:
     normalised coordinates (Fitzgibbon 2001), −0.6 … 0.3; negative is barrel distortion, as in action
     cameras; 0 is a pinhole."""
     height_m: float = 1.1
-    """Height h_c of the camera above the ground with the bike upright, m (0.3 … 3.0)."""
+    """Height h_c of the camera above the ground with the bike upright, m (0.3 … 3.0): the one camera
+    height, that of the contact point n(0) = b_r/2 + offset − h_c·sin φ (DESIGN §2)."""
     pitch_rad: float = math.radians(4.0)
     """Downward pitch of the optical axis, rad (−0.3 … 0.6)."""
 

@@ -6,12 +6,15 @@ from __future__ import annotations
 from pathlib import Path
 
 from curveguard.perception.evaluate import evaluate_dataset
+from curveguard.perception.infer import Perception
 from curveguard.perception.models import load_checkpoint, shipped_model_path
+from curveguard.perception.protocol import FramePerception
 
 
 def test_shipped_models_load_with_their_preprocessing() -> None:
     lnet, rnet = load_checkpoint(shipped_model_path("lnet")), load_checkpoint(shipped_model_path("rnet"))
     assert (lnet.spec.task, rnet.spec.task) == ("lnet", "rnet")
+    assert isinstance(Perception(lnet, rnet), FramePerception)  # what the pipeline asks of one
     assert rnet.spec.preprocess.crop == "rotation_safe"
     size = shipped_model_path("lnet").stat().st_size + shipped_model_path("rnet").stat().st_size
     assert size < 25e6

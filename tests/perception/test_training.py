@@ -10,7 +10,8 @@ import pytest
 import torch
 
 from curveguard._filters import LowPass
-from curveguard.manifest import ManifestError, read_manifest
+from curveguard.datasets.manifest import read_manifest
+from curveguard.errors import ManifestError
 from curveguard.perception.data import FrameDataset
 from curveguard.perception.evaluate import evaluate_dataset, metrics
 from curveguard.perception.infer import Perception

@@ -81,7 +81,7 @@ def test_a_replay_gives_the_runs_levels_where_the_position_was_dead_reckoned(roa
         while k < fixes["time"].size and fixes["time"][k] <= min(t, 3.0):  # the receiver stops at 3 s
             stream.push_fix(fixes["time"][k], fixes["lat"][k], fixes["lon"][k], fixes["speed"][k])
             k += 1
-        offset = q["n_m"][i] + Vehicle().camera_height * np.sin(q["roll_rad"][i]) - 1.75
+        offset = q["n_m"][i] + stream.camera.height_m * np.sin(q["roll_rad"][i]) - 1.75
         run.append(stream.push_observation(float(t), float(offset), float(q["roll_rad"][i])))
     assert DEAD_RECKONING in {r.status for r in run}
     log = log_frames(run, WarningConfig())

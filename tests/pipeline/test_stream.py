@@ -64,7 +64,7 @@ def _frames(
         while k < fixes["time"].size and fixes["time"][k] <= t:
             stream.push_fix(fixes["time"][k], fixes["lat"][k], fixes["lon"][k], fixes["speed"][k])
             k += 1
-        offset = q["n_m"][i] + vehicle.camera_height * np.sin(q["roll_rad"][i]) - 1.75
+        offset = q["n_m"][i] + stream.camera.height_m * np.sin(q["roll_rad"][i]) - 1.75
         results.append(stream.push_observation(float(t), float(offset), float(q["roll_rad"][i])))
     return motion, results
 
@@ -238,8 +238,8 @@ def test_leaning_in_is_not_read_as_heading(road: SimRoad) -> None:
     """The rider holds his line (n constant, no heading) on the straight while leaning from 0 to
     20° in a second: the camera moves sideways by h·sin φ, the contact point does not. The plan
     starts from the contact point's drift, ṅ = u·sin α (DESIGN §3), so with no heading."""
-    u, n, width, h = 20.0, 1.9, 3.5, Vehicle().camera_height
     stream = _stream_on(road, Vehicle(), StreamOptions(plan_period_s=0.0))
+    u, n, width, h = 20.0, 1.9, 3.5, stream.camera.height_m
     for t in np.arange(0.0, 6.0, 1.0):  # perfect fixes
         x, y = road.scene.point(np.array([u * t]), np.array([n]))
         lon, lat = road.to_lonlat(x, y)

@@ -23,7 +23,7 @@ def _frame(plan: Any, status: str, level: str = "safe") -> FrameResult:
 
 
 def test_frames_between_plans_show_the_last_plan(case80: Any, tmp_path: Path) -> None:
-    writer = OverlayWriter(tmp_path / "o.mp4", 320, 180, 10.0, 1.1, Camera(width_px=320, height_px=180))
+    writer = OverlayWriter(tmp_path / "o.mp4", 320, 180, 10.0, Camera(width_px=320, height_px=180))
     blank = np.zeros((180, 320, 3), np.uint8)
     planned = writer.draw(blank, _frame(case80, "Solve_Succeeded"))
     held = writer.draw(blank, _frame(None, HELD))

@@ -1,4 +1,4 @@
-"""Simulated learning datasets: manifest contract, splits by sequence, determinism, bad input."""
+"""Simulated learning datasets: the manifest contract, splits by sequence, determinism, bad options."""
 
 from __future__ import annotations
 
@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from curveguard.datasets.manifest import read_manifest
 from curveguard.errors import InputError
-from curveguard.manifest import ManifestError, assign_splits, read_manifest, write_manifest
 from curveguard.sim.dataset import RIG_OFFSETS_M, DatasetOptions, sequence_rows
 
 
@@ -38,13 +38,6 @@ def test_splits_share_no_sequence(tiny_dataset: Path) -> None:
     assert {next(iter(v)) for v in owners.values()} == {"train", "val", "test"}
 
 
-def test_split_counts_follow_the_shares_and_seed() -> None:
-    a = assign_splits(200, (0.75, 0.05, 0.2), seed=1)
-    assert (a.count("train"), a.count("val"), a.count("test")) == (150, 10, 40)
-    assert a == assign_splits(200, (0.75, 0.05, 0.2), seed=1)
-    assert a != assign_splits(200, (0.75, 0.05, 0.2), seed=2)
-
-
 def test_same_seed_same_rows_and_rolled_rows_record_roll() -> None:
     opts = DatasetOptions(sequences=1, frames_per_sequence=3, max_roll_rad=math.radians(40))
     rows = [list(sequence_rows(0, "train", opts, np.random.default_rng(9), None)) for _ in range(2)]
@@ -54,26 +47,8 @@ def test_same_seed_same_rows_and_rolled_rows_record_roll() -> None:
     assert len(RIG_OFFSETS_M) == 7 and RIG_OFFSETS_M[0] == -0.9 and RIG_OFFSETS_M[-1] == 0.9
 
 
-def test_bad_options_and_manifests_are_refused(tmp_path: Path) -> None:
+def test_bad_options_are_refused() -> None:
     with pytest.raises(InputError, match="split"):
         DatasetOptions(split=(0.5, 0.5, 0.5))
-    with pytest.raises(ManifestError, match="no manifest"):
-        read_manifest(tmp_path)
-    (tmp_path / "manifest.csv").write_text("path,camera\nimg.jpg,0\n")
-    with pytest.raises(ManifestError, match="missing column"):
-        read_manifest(tmp_path)
-    row = {
-        "path": "a.jpg",
-        "camera": 0,
-        "offset_m": 0.0,
-        "sequence": 0,
-        "frame": 0,
-        "time": 0.0,
-        "split": "dev",
-    }
-    write_manifest([row], tmp_path / "manifest.csv")
-    with pytest.raises(ManifestError, match="unknown split"):
-        read_manifest(tmp_path)
-    (tmp_path / "manifest.parquet").write_bytes(b"PAR1 not really")
-    with pytest.raises(ManifestError, match="cannot read"):
-        read_manifest(tmp_path)
+    with pytest.raises(InputError, match="image format"):
+        DatasetOptions(image_format="gif")

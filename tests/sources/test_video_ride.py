@@ -69,7 +69,7 @@ def test_ride_folder_and_its_config(tmp_path: Path) -> None:
     ride = find_ride(tmp_path)
     assert ride.video.name == "video.mp4" and ride.gps.name == "ride.gpx"
     assert ride.config.camera.hfov_rad == pytest.approx(math.radians(120))
-    assert ride.config.vehicle.camera_height == 1.3
+    assert ride.config.camera.height_m == 1.3
     assert time_offset_s(ride, None, None) == (2.5, "ride.toml")
     assert ride.imu is None
     (tmp_path / "imu.csv").write_text("time,ax\n0,0\n0.01,0\n")  # an accelerometer, not a GPS file
@@ -81,9 +81,30 @@ def test_ride_folder_and_its_config(tmp_path: Path) -> None:
 
 
 @pytest.mark.parametrize(
+    "text, height",
+    [
+        ("", 1.1),
+        ("[vehicle]\ncamera_height = 1.3\nmass = 250\n", 1.3),  # an older file's camera height
+        ("[camera]\nhfov_deg = 120\n[vehicle]\ncamera_height = 1.3\n", 1.3),
+        ("[camera]\nheight_m = 1.2\n[vehicle]\ncamera_height = 1.3\n", 1.2),  # the camera's wins
+    ],
+)
+def test_the_camera_height_is_the_cameras_and_older_files_still_load(
+    tmp_path: Path, text: str, height: float
+) -> None:
+    (tmp_path / "ride.toml").write_text(text)
+    config = read_config(tmp_path / "ride.toml")
+    assert config.camera.height_m == height
+    assert not hasattr(config.vehicle, "camera_height")
+    assert config.vehicle.mass == (250.0 if "mass" in text else 270.0)
+
+
+@pytest.mark.parametrize(
     "text, message",
     [
         ("[camera\n", "not valid TOML"),
+        ("[vehicle]\ncamera_height = -1\n", "vehicle.camera_height must be a positive number"),
+        ('[vehicle]\ncamera_height = "high"\n', "vehicle.camera_height must be a positive number"),
         ("[wheels]\n", "unknown section"),
         ("[lane]\nwidth_m = 9\n", "lane.width_m"),
     ],

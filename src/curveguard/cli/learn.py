@@ -165,8 +165,8 @@ def from_rig_cmd(
 ) -> None:
     """Synchronise a camera rig's videos, extract frames at common instants and write the manifest
     (resumable: run the same command again after an interruption)."""
+    from curveguard.datasets.rig import RigOptions, write_rig_dataset
     from curveguard.errors import InputError
-    from curveguard.rig import RigOptions, write_rig_dataset
 
     if (offsets is None) == (spacing is None):
         raise InputError("give the cameras' positions as --offsets or as --spacing (one of the two)")
@@ -191,11 +191,10 @@ def from_rig_cmd(
         min_speed_mps=min_speed,
     )
     summary = write_rig_dataset(videos, offs, out_dir, opts, gps=gps, gps_offset_s=gps_offset_s)
-    sync = summary["sync"]
-    for k, (o, c) in enumerate(zip(sync.offsets_s, sync.confidence, strict=True)):  # type: ignore[attr-defined]
+    sync = summary.sync
+    for k, (o, c) in enumerate(zip(sync.offsets_s, sync.confidence, strict=True)):
         out.print(f"camera {k}: {videos[k].name}  offset {o:+.3f} s  confidence {c:.2f}")
-    method = sync.method  # type: ignore[attr-defined]
-    out.print(f"synchronised by {method}; {summary['images']} images in {summary['sequences']} sequences")
+    out.print(f"synchronised by {sync.method}; {summary.images} images in {summary.sequences} sequences")
     out.print(f"manifest: {out_dir / 'manifest.parquet'}")
 
 

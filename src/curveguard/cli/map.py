@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import csv
 from pathlib import Path
 from typing import Annotated
 
 import numpy as np
 import typer
 
-from curveguard._io import OutputFolder, atomic_open
+from curveguard._io import OutputFolder
 from curveguard.cli._common import err, out
 from curveguard.errors import CurveguardError, InputError
 
@@ -57,7 +56,7 @@ def profile(
     """The road profile along a route through the given points (SI units in the CSV)."""
     from curveguard.road.elevation import Dem
     from curveguard.road.maps import load_map
-    from curveguard.road.route import profile_along, route_via
+    from curveguard.road.route import profile_along, route_via, write_profile_csv
 
     if not ds > 0:
         raise InputError(f"--ds must be a positive number of metres, got {ds}")
@@ -75,15 +74,7 @@ def profile(
         route, note = profile_along_trace(net, trace, ds_m=ds, dem=elevation, use_advisory=advisory)
     else:
         route = profile_along(net, route_via(net, points), ds_m=ds, dem=elevation, use_advisory=advisory)
-    table = route.table()
-    with atomic_open(out_csv) as fh:
-        fh.write(",".join(table) + "\n")
-        cols = list(table.values())
-        for i in range(len(cols[0])):
-            fh.write(
-                f"{cols[0][i]:.2f},{cols[1][i]:.7f},{cols[2][i]:.7f},{cols[3][i]:.6f},{cols[4][i]:.5f},"
-                f"{cols[5][i]:.2f},{cols[6][i]:.3f},{int(cols[7][i])}\n"
-            )
+    write_profile_csv(out_csv, route)
     if plot is not None:
         from curveguard.report.plots import profile_figure, save_figure
 
@@ -117,7 +108,13 @@ def match_cmd(
     """Map-match GPS traces: per trace the matched edge of every fix and the route in travel order.
     Traces that share a stem are written under their whole file names; no output replaces an input."""
     from curveguard.matching.hmm import MatchParams
-    from curveguard.matching.output import MATCH_SUFFIXES, output_names, write_match
+    from curveguard.matching.output import (
+        MATCH_SUFFIXES,
+        MatchOutcome,
+        output_names,
+        write_match,
+        write_match_summary,
+    )
     from curveguard.road.maps import load_map
 
     names = output_names(gps_files)
@@ -129,23 +126,22 @@ def match_cmd(
         net = load_map(map_file, country=country)
         params = MatchParams(radius_m=radius, sigma_m=sigma)
         failures = 0
-        summary = [("trace", "status", "fixes", "matched", "message")]
+        outcomes: list[MatchOutcome] = []
         for path, name in zip(gps_files, names, strict=True):
-            targets = tuple(folder.stage(f"{name}{suffix}") for suffix in MATCH_SUFFIXES)
+            fixes_csv, route_csv, geojson = (folder.stage(f"{name}{suffix}") for suffix in MATCH_SUFFIXES)
             try:
-                fixes, matched, note = write_match(net, path, targets, params)  # type: ignore[arg-type]
+                fixes, matched, note = write_match(net, path, (fixes_csv, route_csv, geojson), params)
                 folder.commit()
-                summary.append((path.name, "ok", str(fixes), str(matched), note))
+                outcomes.append(MatchOutcome(path.name, True, fixes, matched, note))
                 said = f"{path.name}: {matched} of {fixes} fixes matched; {note} → {out_dir / name}.csv"
                 out.print(said, markup=False)
             except CurveguardError as exc:
                 failures += 1
-                summary.append((path.name, "failed", "", "", str(exc)))
+                outcomes.append(MatchOutcome(path.name, False, message=str(exc)))
                 err.print(f"curveguard: error: {exc}")
                 folder.discard()
         if len(gps_files) > 1:
-            with atomic_open(folder.stage("summary.csv")) as fh:
-                csv.writer(fh, lineterminator="\n").writerows(summary)
+            write_match_summary(folder.stage("summary.csv"), outcomes)
             folder.commit()
     if failures:
         raise typer.Exit(2)

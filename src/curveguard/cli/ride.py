@@ -12,13 +12,16 @@ from rich.table import Table
 from rich.text import Text
 
 from curveguard.cli._common import WARNING_HELP, err, out
-from curveguard.errors import InputError
+from curveguard.errors import InputError, RideError
 
 
 def analyze_cmd(
-    ride_dir: Annotated[
-        Path,
-        typer.Argument(help="Ride folder: video, one GPS file (or a GoPro MP4), ride.toml, imu.csv if any."),
+    rides: Annotated[
+        list[Path],
+        typer.Argument(
+            help="Ride folder (video and/or one GPS file or a GoPro MP4, ride.toml, imu.csv if any), a "
+            "bare GPS file (GPX, FIT, NMEA, CSV: a ride without a camera), or several, or a folder of them."
+        ),
     ],
     map_path: Annotated[
         Path, typer.Option("--map", help="OSM file or GIS line layer with the ride's roads.")
@@ -71,8 +74,26 @@ def analyze_cmd(
             help="Exit with an error (status 2, outputs kept) when most of the ride was not judged.",
         ),
     ] = False,
+    rider: Annotated[
+        Path | None,
+        typer.Option(
+            help="rider.toml (curveguard rider-profile): the warning's brake floor from his comfortable "
+            "braking, unless --warning sets brake_floor_mps2."
+        ),
+    ] = None,
+    scheduler: Annotated[
+        str | None,
+        typer.Option(
+            help="Many rides: a Dask scheduler's address (default: a LocalCluster on this machine)."
+        ),
+    ] = None,
+    workers: Annotated[
+        int | None, typer.Option(help="Many rides: the LocalCluster's workers (default: one per core).")
+    ] = None,
 ) -> None:
-    """Analyse a recorded ride: timeline.parquet/.csv, warnings.csv, report.html, overlay.mp4."""
+    """Analyse a recorded ride: timeline.parquet/.csv, warnings.csv, report.html, overlay.mp4.
+    Several rides (or a folder of them): each analysed into OUT/<ride>/ as a task on Dask, then
+    OUT/summary.csv (one row per ride) and OUT/season.html; a rerun analyses only what is missing."""
     from dataclasses import replace
 
     from curveguard.pipeline.analyze import AnalyzeOptions, analyze_ride
@@ -82,7 +103,6 @@ def analyze_cmd(
     from curveguard.sources.ride import find_ride
     from curveguard.warning.rule import WarningConfig, overrides_from_text
 
-    out_dir = out_dir or ride_dir / "analysis"
     if not 1.0 <= plan_hz <= 10.0:
         raise InputError(f"--plan-hz must lie in 1 … 10, not {plan_hz:g}")
     if act_within_s is not None and not act_within_s >= 0:
@@ -93,15 +113,68 @@ def analyze_cmd(
     for key, value in (("refractory_s", refractory_s), ("act_within_s", act_within_s)):
         if value is not None:
             given[key] = value
+    if rider is not None:
+        from curveguard.pipeline.rider_profile import RiderProfile
+
+        given.setdefault("brake_floor_mps2", RiderProfile.read(rider).brake_floor_mps2())
     WarningConfig.from_dict(given)  # bad settings fail here, before any work
     stream = replace(StreamOptions(), horizon_m=horizon_m, plan_period_s=1.0 / plan_hz)
     opts = AnalyzeOptions(stream=stream, use_imu=not no_imu, align_by_roll=not no_align, warning=given)
+    if workers is not None and workers < 1:
+        raise InputError(f"--workers must be at least 1, not {workers}")
+    single = len(rides) == 1 and (rides[0].is_file() or _is_ride_folder(rides[0]))
+    if not single:
+        if out_dir is None:
+            raise InputError("several rides: give --out, the folder for their analyses")
+        _analyze_many(rides, out_dir, map_path, dem, opts, not no_overlay, workers, scheduler)
+        return
+    ride_dir = rides[0]
+    out_dir = out_dir or (
+        ride_dir / "analysis" if ride_dir.is_dir() else ride_dir.with_name(f"{ride_dir.stem}-analysis")
+    )
     with analysis_folder(out_dir, find_ride(ride_dir)) as folder:  # checked and locked before any work
         overlay = None if no_overlay else overlay_to(folder.stage("overlay.mp4"))
         analysis = analyze_ride(ride_dir, map_path, dem, options=opts, frame_sink=overlay)
         write_outputs(analysis, folder)
         paths = folder.commit()
     say_coverage(analysis, paths, strict)
+
+
+def _is_ride_folder(path: Path) -> bool:
+    from curveguard.sources.ride import is_ride_folder
+
+    return path.is_dir() and is_ride_folder(path)
+
+
+def _analyze_many(
+    rides: list[Path], out_dir: Path, map_path: Path, dem: Path | None, opts: Any, overlay: bool,
+    workers: int | None, scheduler: str | None,
+) -> None:  # fmt: skip
+    from rich.progress import Progress, TaskID
+
+    from curveguard.report.batch import analyze_season
+
+    with Progress(console=err, transient=True) as bar:
+        job: list[TaskID] = []
+
+        def said(o: Any) -> None:
+            line = f"{o.name}: {o.status}" + (f": {o.error}" if o.error else f" → {o.out_dir}")
+            (err if o.status == "failed" else out).print(line, soft_wrap=True, markup=False)
+            bar.advance(job[0])
+
+        outcomes, paths = analyze_season(
+            rides, out_dir, map_path, dem, options=opts, overlay=overlay, workers=workers,
+            scheduler=scheduler, on_start=lambda n: job.append(bar.add_task(f"{n} rides", total=n)),
+            on_done=said,
+        )  # fmt: skip
+    failed = [o for o in outcomes if o.status == "failed"]
+    out.print(
+        f"{len(outcomes) - len(failed)} of {len(outcomes)} rides analysed; table: {paths['summary.csv']}; "
+        f"season: {paths['season.html']}",
+        soft_wrap=True, markup=False,
+    )  # fmt: skip
+    if failed:
+        raise RideError(f"{len(failed)} of {len(outcomes)} rides failed: {', '.join(o.name for o in failed)}")
 
 
 def say_coverage(analysis: Any, paths: dict[str, Path], strict: bool = False) -> None:
@@ -136,7 +209,6 @@ def align_cmd(
     The camera's roll (RNet) is correlated with the lean the GPS track asks for; the offset is printed
     beside what ride.toml, a GoPro container or the creation times say, with the line that puts it in
     ride.toml."""
-    from curveguard.errors import RideError
     from curveguard.perception.infer import Perception
     from curveguard.pipeline.align import offset_from_roll
     from curveguard.sources.gps import clean, read_gps
@@ -214,7 +286,54 @@ def demo_cmd(
     out.print(Text.assemble("report: ", (report, "bold"), f"  (ride folder: {ride})"))
 
 
+def rider_profile_cmd(
+    analyses: Annotated[
+        list[Path],
+        typer.Argument(
+            help="Analysis folders (each with timeline.parquet, from analyze), or folders of them "
+            "(analyze's --out of many rides)."
+        ),
+    ],
+    out_path: Annotated[Path, typer.Option("--out", help="rider.toml to write.")] = Path("rider.toml"),
+) -> None:
+    """Estimate how the rider rides from his analysed rides: comfortable lateral acceleration,
+    braking and acceleration (the mode of each as ridden; pipeline/rider_profile.py), into
+    rider.toml for analyze --rider."""
+    import numpy as np
+    import pyarrow.parquet as pq
+
+    from curveguard.params import Vehicle
+    from curveguard.pipeline.rider_profile import TIMELINE_COLUMNS, profile_from_timelines
+
+    files: list[Path] = []
+    for path in analyses:
+        if (path / "timeline.parquet").is_file():
+            files.append(path / "timeline.parquet")
+        elif path.is_dir():
+            files += sorted(path.glob("*/timeline.parquet"))
+        else:
+            raise InputError(f"not an analysis folder: {path}")
+    if not files:
+        raise InputError(f"no timeline.parquet in {', '.join(map(str, analyses))}: analyse the rides first")
+    timelines = []
+    for f in files:
+        try:
+            table = pq.read_table(f, columns=list(TIMELINE_COLUMNS)).to_pydict()
+        except Exception as exc:  # pyarrow's errors name the file and the column
+            raise InputError(f"{f}: not an analysis timeline ({str(exc).splitlines()[0]})") from None
+        timelines.append({k: np.asarray(v, float) for k, v in table.items()})
+    profile = profile_from_timelines(timelines, Vehicle())
+    path = profile.write(out_path)
+    out.print(
+        f"{len(files)} rides, {profile.minutes:.0f} min: lateral {profile.lateral_mps2:.2f} m/s² "
+        f"({profile.curves} curves), braking {profile.brake_mps2:.2f} m/s² ({profile.braking_runs} runs), "
+        f"acceleration {profile.accel_mps2:.2f} m/s² ({profile.accel_runs} runs) → {path}",
+        soft_wrap=True, markup=False,
+    )  # fmt: skip
+
+
 def register(app: typer.Typer, panel: str) -> None:
     app.command("analyze", rich_help_panel=panel)(analyze_cmd)
+    app.command("rider-profile", rich_help_panel=panel)(rider_profile_cmd)
     app.command("align", rich_help_panel=panel)(align_cmd)
     app.command("demo", rich_help_panel=panel)(demo_cmd)

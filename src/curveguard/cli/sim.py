@@ -104,9 +104,9 @@ def ride_cmd(
     )
     summary = write_ride(out_dir, opts, seed, map_path=map_path, dem_path=dem)
     out.print(
-        f"{summary['seconds']:.0f} s on a {summary['source']} road: {summary['frames']} frames, "
-        f"{summary['fixes']} GPS fixes, {summary['curves']} curves "
-        f"({summary['dangerous']} approached too fast); "
+        f"{summary.seconds:.0f} s on a {summary.source} road: {summary.frames} frames, "
+        f"{summary.fixes} GPS fixes, {summary.curves} curves "
+        f"({summary.dangerous} approached too fast); "
         f"folder: {out_dir}"
     )
 

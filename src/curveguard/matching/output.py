@@ -2,12 +2,15 @@
 ``point_index,way_id,from_node,to_node,lat,lon``, empty where a fix is unmatched or was dropped as
 unusable), ``<stem>.route.csv``
 (``way_id,from_node,to_node`` in travel order) and ``<stem>.geojson`` (fixes, matched positions and
-the route, for viewing). All written atomically."""
+the route, for viewing); for a run over several traces, ``summary.csv``
+(``trace,status,fixes,matched,message``: one row per trace). All written atomically."""
 
 from __future__ import annotations
 
 import csv
 import json
+from collections.abc import Iterable
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -59,6 +62,38 @@ def write_match(
     with atomic_open(targets[2]) as fh:
         json.dump(geojson(net, trace, result, report.kept), fh)
     return len(trace), int(result.matched.sum()), report.summary()
+
+
+@dataclass(frozen=True)
+class MatchOutcome:
+    """How one trace of a match run went: a row of ``summary.csv``."""
+
+    trace: str
+    """The GPS file's name."""
+    ok: bool
+    """Whether it was matched and written (status ``ok``, else ``failed``)."""
+    fixes: int | None = None
+    """Fixes kept by the clean-up (:func:`write_match`); None where it failed."""
+    matched: int | None = None
+    """Of those, the fixes matched to a road; None where it failed."""
+    message: str = ""
+    """The clean-up summary where it was matched, the error where it failed."""
+
+
+SUMMARY_COLUMNS = ("trace", "status", "fixes", "matched", "message")
+"""The columns of ``summary.csv``."""
+
+
+def write_match_summary(path: str | Path, outcomes: Iterable[MatchOutcome]) -> Path:
+    """Write ``summary.csv`` (:data:`SUMMARY_COLUMNS`, one row per trace; fixes and matched empty
+    where a trace failed) atomically; returns ``path``."""
+    with atomic_open(path) as fh:
+        w = csv.writer(fh, lineterminator="\n")
+        w.writerow(SUMMARY_COLUMNS)
+        for o in outcomes:
+            counts = ("", "") if o.fixes is None or o.matched is None else (str(o.fixes), str(o.matched))
+            w.writerow((o.trace, "ok" if o.ok else "failed", *counts, o.message))
+    return Path(path)
 
 
 def _feature(kind: str, geometry: dict[str, object], **props: object) -> dict[str, object]:

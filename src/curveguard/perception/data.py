@@ -15,7 +15,8 @@ import torch
 from PIL import Image, UnidentifiedImageError
 from torch.utils.data import Dataset
 
-from curveguard.manifest import Manifest, ManifestError
+from curveguard.datasets.manifest import Manifest
+from curveguard.errors import ManifestError
 from curveguard.perception.augment import lnet_augment, photometric, rnet_augment, roll_image, to_input
 from curveguard.perception.models import ModelSpec
 

@@ -16,7 +16,7 @@ import torch
 from numpy.typing import NDArray
 from torch.utils.data import DataLoader
 
-from curveguard.manifest import read_manifest
+from curveguard.datasets.manifest import read_manifest
 from curveguard.perception.data import FrameDataset
 from curveguard.perception.infer import batch_inputs
 from curveguard.perception.models import LoadedModel

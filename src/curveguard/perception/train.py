@@ -20,8 +20,8 @@ import torch
 from torch import nn
 from torch.utils.data import DataLoader
 
+from curveguard.datasets.manifest import read_manifest
 from curveguard.errors import InputError
-from curveguard.manifest import read_manifest
 from curveguard.perception.data import FrameDataset
 from curveguard.perception.models import build_model, get_spec, load_checkpoint, save_checkpoint
 

@@ -16,6 +16,10 @@ _WHERE = {
     "Coverage": "coverage",
     "ride_coverage": "coverage",
     "run_demo": "demo",
+    "CurvePass": "season",
+    "RideSummary": "season",
+    "curve_passes": "season",
+    "summarise_ride": "season",
 }
 __all__ = sorted(_WHERE)
 __getattr__, __dir__ = lazy_exports(__name__, _WHERE)

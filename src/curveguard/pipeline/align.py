@@ -42,7 +42,7 @@ from curveguard.params import GRAVITY_MPS2
 if TYPE_CHECKING:
     from pathlib import Path
 
-    from curveguard.perception.infer import Perception
+    from curveguard.perception.protocol import FramePerception
     from curveguard.sources.gps import GpsTrace
 
 FloatArray = NDArray[np.float64]
@@ -255,7 +255,7 @@ def trace_lean_rad(trace: GpsTrace, step_s: float = STEP_S) -> FloatArray:
 
 def video_roll_rad(
     video: str | Path,
-    perception: Perception,
+    perception: FramePerception,
     rate_hz: float = 2.0,
     step_s: float = STEP_S,
     max_s: float = MAX_VIDEO_S,
@@ -284,7 +284,7 @@ def video_roll_rad(
 
 
 def offset_from_roll(
-    video: str | Path, perception: Perception, trace: GpsTrace, around_s: float | None = None
+    video: str | Path, perception: FramePerception, trace: GpsTrace, around_s: float | None = None
 ) -> OffsetEstimate:
     """The video–GPS offset (GPS time = video time + offset, s) at which RNet's roll of the video
     follows the GPS track's lean best (:func:`best_offset`; within 2 minutes of ``around_s`` where

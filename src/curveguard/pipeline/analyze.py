@@ -23,6 +23,7 @@ from numpy.typing import NDArray
 
 from curveguard.errors import InputError, VideoError
 from curveguard.params import GRAVITY_MPS2, Vehicle
+from curveguard.perception.protocol import FramePerception
 from curveguard.pipeline.coverage import Coverage, ride_coverage
 from curveguard.pipeline.lean import LANE_CENTRE
 from curveguard.pipeline.sensors import ImuMeans, imu_feed, track_lean
@@ -174,7 +175,7 @@ def warning_events(results: list[FrameResult], route: RouteProfile, vehicle: Veh
 
 
 def _offset_by_roll(
-    video: Path, perception: Any, trace: GpsTrace, offset_s: float, how: str
+    video: Path, perception: FramePerception, trace: GpsTrace, offset_s: float, how: str
 ) -> tuple[float, str]:
     """The offset read from the camera's roll against the GPS track's lean, searched around the
     creation times' offset where there is one; the files' own (``offset_s``, ``how``), with why,
@@ -200,14 +201,15 @@ def analyze_ride(
     dem_path: str | Path | None = None,
     *,
     options: AnalyzeOptions = AnalyzeOptions(),
-    perception: Any = None,
+    perception: FramePerception | None = None,
     planner: Planner | None = None,
     frame_sink: FrameSinkFactory | None = None,
     progress: bool = True,
 ) -> Analysis:
-    """Analyse a ride folder end to end (see the module docstring). ``perception`` defaults to the
-    shipped LNet and RNet; ``frame_sink`` makes what each analysed frame and its result are handed
-    to while analysing (the overlay video: :func:`curveguard.report.overlay.overlay_to`)."""
+    """Analyse a ride folder end to end (see the module docstring). ``perception`` (the frames' lane
+    offset and roll) defaults to the shipped LNet and RNet; ``frame_sink`` makes what each analysed
+    frame and its result are handed to while analysing (the overlay video:
+    :func:`curveguard.report.overlay.overlay_to`)."""
     from rich.progress import Progress
 
     from curveguard.matching.along import profile_along_trace
@@ -260,7 +262,7 @@ def analyze_ride(
     stream_opts = replace(options.stream, warning=warning)
     if ride.config.lane_width_m is not None:
         stream_opts = replace(stream_opts, lane_width_m=ride.config.lane_width_m)
-    stream = RideStream(route, net.to_xy, planner, vehicle, options=stream_opts)
+    stream = RideStream(route, net.to_xy, planner, vehicle, options=stream_opts, camera=ride.config.camera)
     feed = SensorFeed(trace.time_s - offset, trace.lat, trace.lon, trace.speed_mps, *means)
     results: list[FrameResult] = []
     plans: dict[int, Any] = {}
@@ -280,6 +282,7 @@ def analyze_ride(
     def flush() -> None:
         if not batch:
             return
+        assert perception is not None  # frames come from a video, which is given its perception
         t_p = time.perf_counter()
         offsets, rolls = perception.predict([f for _, f in batch], batch_size=len(batch))
         timings["perception"] += time.perf_counter() - t_p
@@ -311,7 +314,7 @@ def analyze_ride(
         with Progress(disable=not progress, transient=True) as bar:
             task = bar.add_task("analysing the ride", total=total)
             if lean is not None:  # no camera: the frames on the GPS clock, the lean from the track
-                h, prof = vehicle.camera_height, route.profile
+                h, prof = ride.config.camera.height_m, route.profile
                 for t in np.arange(trace.time_s[0], trace.time_s[-1] + 1e-9, 1.0 / options.rate_hz):
                     feed.feed(stream, float(t))
                     s, u, _, _ = stream.track.state(float(t))

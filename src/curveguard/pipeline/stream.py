@@ -31,7 +31,8 @@ from numpy.typing import NDArray
 
 from curveguard._filters import LowPass
 from curveguard.errors import InputError, SolverError, StartStateError
-from curveguard.params import GRAVITY_MPS2, CostWeights, Vehicle
+from curveguard.params import GRAVITY_MPS2, Camera, CostWeights, Vehicle
+from curveguard.perception.protocol import FramePerception
 from curveguard.pipeline.estimate import AlongTrackFilter, EstimatorOptions, RouteProjector
 from curveguard.planning import Planner, PlannerOptions, PlanProblem, PlanSolution, RiderState
 from curveguard.planning.status import SolveStatus
@@ -190,7 +191,8 @@ def live_planner(deadline_s: float = 0.3, max_iter: int = STREAM_MAX_ITER, **opt
 
 
 class RideStream:
-    """Warnings for one ride along a route, one frame at a time."""
+    """Warnings for one ride along a route, one frame at a time; ``camera`` is the forward camera
+    (its height h_c places the contact point)."""
 
     def __init__(
         self,
@@ -202,9 +204,10 @@ class RideStream:
         vehicle: Vehicle = Vehicle(),
         weights: CostWeights = CostWeights(),
         options: StreamOptions = StreamOptions(),
+        camera: Camera = Camera(),
     ) -> None:
         self.route, self.to_xy, self.planner = route, to_xy, planner
-        self.vehicle, self.weights, self.options = vehicle, weights, options
+        self.vehicle, self.weights, self.options, self.camera = vehicle, weights, options, camera
         x, y = to_xy(route.lon, route.lat)
         self.projector = RouteProjector(route.profile.s_m, np.asarray(x), np.asarray(y))
         self.track = AlongTrackFilter(options.estimator)
@@ -301,7 +304,7 @@ class RideStream:
         here = prof.at(np.array([s_clip]))
         width = self.options.lane_width_m or float(here["width_m"][0])
         grade = float(here["grade"][0])
-        h = self.vehicle.camera_height
+        h = self.camera.height_m
         n = width / 2 + offset - h * math.sin(roll)
         if vision_ok:
             # the heading is the contact point's drift, not the camera's: leaning moves the camera
@@ -432,8 +435,8 @@ class RideStream:
         """1 − nκ: the bike's speed over the reference line's rate of arc length (kept ≥ 0.2)."""
         return max(1.0 - n_m * curvature, 0.2)
 
-    def push_frame(self, time_s: float, frame: NDArray[np.uint8], perception: object) -> FrameResult:
-        """One video frame: LNet and RNet (a :class:`~curveguard.perception.infer.Perception`) run
-        on it, then :meth:`push_observation`."""
-        offsets, rolls = perception.predict([frame])  # type: ignore[attr-defined]
+    def push_frame(self, time_s: float, frame: NDArray[np.uint8], perception: FramePerception) -> FrameResult:
+        """One video frame: the perception (LNet and RNet, as
+        :class:`~curveguard.perception.infer.Perception`) run on it, then :meth:`push_observation`."""
+        offsets, rolls = perception.predict([frame])
         return self.push_observation(time_s, float(offsets[0]), float(rolls[0]))

@@ -16,6 +16,8 @@ _WHERE = {
     "ride_figure": "plots",
     "route_map_figure": "plots",
     "save_figure": "plots",
+    "analyze_season": "batch",
+    "write_season_page": "season",
 }
 __all__ = sorted(_WHERE)
 __getattr__, __dir__ = lazy_exports(__name__, _WHERE)

@@ -57,14 +57,15 @@ def overlay_to(path: str | Path) -> Callable[[VideoInfo, RideFolder, float], Ove
     video to ``path`` (atomically), sized and timed as the ride's video and analysis."""
 
     def make(info: VideoInfo, ride: RideFolder, rate_hz: float) -> OverlayWriter:
-        height = ride.config.vehicle.camera_height
-        return OverlayWriter(path, info.width_px, info.height_px, rate_hz, height, ride.config.camera)
+        return OverlayWriter(path, info.width_px, info.height_px, rate_hz, ride.config.camera)
 
     return make
 
 
 class OverlayWriter:
-    """The overlay video: each analysed frame with its lane, roll and level drawn on it."""
+    """The overlay video: each analysed frame with its lane, roll and level drawn on it. ``camera``:
+    the ride's camera (height, field of view, pitch), resized to the frames' ``width_px`` ×
+    ``height_px``; ``fps``: the analysed frame rate, Hz."""
 
     def __init__(
         self,
@@ -72,7 +73,6 @@ class OverlayWriter:
         width_px: int,
         height_px: int,
         fps: float,
-        camera_height_m: float,
         camera: Camera,
     ) -> None:
         import av
@@ -87,9 +87,7 @@ class OverlayWriter:
             "yuv420p",
         )
         self.stream.options = {"crf": "26", "preset": "veryfast"}
-        self.cam = dataclasses.replace(
-            camera, width_px=width_px, height_px=height_px, height_m=camera_height_m
-        )
+        self.cam = dataclasses.replace(camera, width_px=width_px, height_px=height_px)
         self.scale = max(width_px / 640.0, 0.5)
         self._last_plan: Any = None
 

@@ -36,7 +36,22 @@ def find_curves(
     road: RoadProfile, vehicle: Vehicle, too_fast: NDArray[np.bool_] | None = None
 ) -> list[Curve]:
     """Curves of a road: runs of |κ| > 1/400 m⁻¹ at least 15 m long (neighbours closer than 10 m merge)."""
-    s, k = road.s_m, road.curvature
+    return curves_along(road.s_m, road.curvature, vehicle, too_fast)
+
+
+def curves_along(
+    s_m: NDArray[np.float64],
+    curvature: NDArray[np.float64],
+    vehicle: Vehicle,
+    too_fast: NDArray[np.bool_] | None = None,
+) -> list[Curve]:
+    """:func:`find_curves` on samples (s increasing, m; signed κ, 1/m): a timeline's, say.
+
+    >>> s = np.arange(0.0, 100.0, 2.0)
+    >>> [(c.start_m, c.end_m) for c in curves_along(s, np.where((s > 30) & (s < 60), 0.02, 0.0), Vehicle())]
+    [(32.0, 58.0)]
+    """
+    s, k = np.asarray(s_m, float), np.asarray(curvature, float)
     inside = np.abs(k) > CURVE_KAPPA
     edges = np.diff(np.concatenate([[0], inside.astype(np.int8), [0]]))
     starts, ends = np.nonzero(edges == 1)[0], np.nonzero(edges == -1)[0] - 1

@@ -14,10 +14,12 @@ from __future__ import annotations
 import collections
 import itertools
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
 
+from curveguard._io import atomic_open
 from curveguard.errors import InputError, NoRouteError
 from curveguard.road.elevation import Dem, grade_from_dem, smoothed_grade
 from curveguard.road.geometry import DEFAULT_JITTER_M, jitter_to_smooth_for, node_jitter_m, smooth_centreline
@@ -77,6 +79,23 @@ class RouteProfile:
             "s": p.s_m, "lat": self.lat, "lon": self.lon, "curvature": p.curvature, "grade": p.grade,
             "width": p.width_m, "speed_limit": p.speed_limit_mps, "way_id": self.way_id,
         }  # fmt: skip
+
+
+def write_profile_csv(path: str | Path, route: RouteProfile) -> Path:
+    """Write the ``curveguard profile`` CSV of a route (DESIGN §5; :meth:`RouteProfile.table`'s
+    columns) atomically, one row per station: ``s`` (m, to 0.01), ``lat`` and ``lon`` (degrees, to
+    1e-7), ``curvature`` (1/m, to 1e-6), ``grade`` (rise over run, to 1e-5), ``width`` (lane width,
+    m, to 0.01), ``speed_limit`` (m/s, to 0.001) and ``way_id``. Returns ``path``."""
+    table = route.table()
+    with atomic_open(path) as fh:
+        fh.write(",".join(table) + "\n")
+        s, lat, lon, curvature, grade, width, limit, way = table.values()
+        for i in range(len(s)):
+            fh.write(
+                f"{s[i]:.2f},{lat[i]:.7f},{lon[i]:.7f},{curvature[i]:.6f},{grade[i]:.5f},"
+                f"{width[i]:.2f},{limit[i]:.3f},{int(way[i])}\n"
+            )
+    return Path(path)
 
 
 def route_via(net: RoadNetwork, lonlat: list[tuple[float, float]]) -> NDArray[np.int64]:

@@ -5,6 +5,7 @@ from curveguard._lazy import lazy_exports
 
 _WHERE = {
     "RideOptions": "ride",
+    "SimRideSummary": "ride",
     "write_ride": "ride",
     "RiderStyle": "rider",
     "RIDER_PROFILES": "rider",

@@ -18,8 +18,8 @@ import numpy as np
 from PIL import Image
 
 from curveguard._io import atomic_path
+from curveguard.datasets.split import PAPER_SPLIT, assign_splits, check_split
 from curveguard.errors import InputError
-from curveguard.manifest import PAPER_SPLIT, assign_splits
 from curveguard.params import Camera
 from curveguard.perception.camera import lean_pose
 from curveguard.sim.render import render
@@ -28,19 +28,6 @@ from curveguard.sim.scene import RoadScene, make_world, random_style
 
 #: The paper's rig: 7 cameras from −0.9 to +0.9 m (index 0 … 6, left to right).
 RIG_OFFSETS_M = tuple(round(-0.9 + 0.3 * k, 1) for k in range(7))
-#: The paper's split sizes (1.5 M / 100 k / 400 k images) as shares.
-MANIFEST_COLUMNS = (
-    "path",
-    "camera",
-    "offset_m",
-    "sequence",
-    "frame",
-    "time",
-    "split",
-    "roll_deg",
-    "lane_width_m",
-    "camera_height_m",
-)
 
 
 @dataclass(frozen=True)
@@ -68,12 +55,7 @@ class DatasetOptions:
             raise InputError("a dataset needs at least one sequence of at least one frame")
         if not self.offsets_m:
             raise InputError("a rig needs at least one camera offset")
-        if (
-            len(self.split) != 3
-            or min(self.split) < 0
-            or not math.isclose(sum(self.split), 1.0, abs_tol=1e-6)
-        ):
-            raise InputError("the split must be three shares >= 0 summing to 1")
+        check_split(self.split)
         if self.image_format not in ("jpg", "png"):
             raise InputError(f"image format must be jpg or png, got {self.image_format!r}")
         if not 0 <= self.max_roll_rad <= math.radians(70):
@@ -152,7 +134,7 @@ def write_sim_dataset(
     manifest's path. The manifest is written last, so a folder without one is an unfinished run."""
     from rich.progress import Progress
 
-    from curveguard.manifest import write_manifest
+    from curveguard.datasets.manifest import write_manifest
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)

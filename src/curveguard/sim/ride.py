@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from fractions import Fraction
 from pathlib import Path
 
 import numpy as np
@@ -28,14 +27,13 @@ from numpy.typing import NDArray
 from curveguard._io import atomic_open, atomic_path
 from curveguard.errors import InputError
 from curveguard.params import Camera, Vehicle
-from curveguard.perception.camera import lean_pose
 from curveguard.road.network import local_projection
 from curveguard.road.profile import RoadProfile
 from curveguard.sim.imu import ImuOptions, imu_samples, write_imu_csv
-from curveguard.sim.render import render
 from curveguard.sim.rider import RiderMotion, RiderStyle, grip_usage, no_return_s, ride_motion
 from curveguard.sim.roads import random_road
-from curveguard.sim.scene import RoadScene, World, make_world, random_style
+from curveguard.sim.scene import RoadScene, make_world, random_style
+from curveguard.sim.video import write_ride_video
 
 FloatArray = NDArray[np.float64]
 START_UTC = "2025-06-21T08:00:00Z"
@@ -84,6 +82,24 @@ class RideOptions:
             raise InputError(f"map node jitter {self.map_jitter_m} m is outside 0 … 2 m")
         if not 0.2 <= self.gps_rate_hz <= 20:
             raise InputError(f"the GPS rate must be within 0.2 … 20 Hz, got {self.gps_rate_hz}")
+
+
+@dataclass(frozen=True)
+class SimRideSummary:
+    """What :func:`write_ride` wrote."""
+
+    frames: int
+    """Frames of ``video.mp4`` (0 for a ride without video)."""
+    fixes: int
+    """GPS fixes in ``ride.gpx`` (dropouts left out)."""
+    seconds: float
+    """Time of the last frame of ``truth.parquet``, s: the ride's length to within a frame."""
+    curves: int
+    """Curves in ``curves.parquet``: those entered before the ride ends."""
+    dangerous: int
+    """Of those, the curves ridden above the vehicle's grip (peak g-g usage above 1)."""
+    source: str
+    """The road: ``procedural``, or the path of the map a route was drawn from."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -218,48 +234,6 @@ def _ride_toml(opts: RideOptions, seed: int, source: str, imu_pitch_rad: float |
     )
 
 
-def _write_video(
-    path: Path, world: World, motion: RiderMotion, opts: RideOptions, rng: np.random.Generator, progress: bool
-) -> int:
-    import av
-    from rich.progress import Progress
-
-    cam = opts.camera
-    n_frames = math.floor(min(opts.seconds, float(motion.time_s[-1])) * opts.fps)
-    times = np.arange(n_frames) / opts.fps
-    q = motion.at_time(times)
-    pitch_jitter = np.radians(0.25) * rng.standard_normal(n_frames) + np.radians(0.3) * np.sin(
-        2 * np.pi * 1.3 * times
-    )
-    with atomic_path(path) as tmp:
-        container = av.open(str(tmp), mode="w", format="mp4")
-        stream = container.add_stream("libx264", rate=Fraction(opts.fps).limit_denominator(1001))
-        stream.width, stream.height, stream.pix_fmt = cam.width_px, cam.height_px, "yuv420p"
-        stream.options = {"crf": "23", "preset": "veryfast"}
-        with Progress(disable=not progress, transient=True) as bar:
-            task = bar.add_task("rendering the ride", total=n_frames)
-            for k in range(n_frames):
-                s = float(q["s_m"][k])
-                x, y = world.scene.point(s, q["n_m"][k])
-                heading = float(world.scene.heading_at(s)) - float(q["heading_rad"][k])
-                pose = lean_pose(
-                    (float(x), float(y)),
-                    heading,
-                    float(q["roll_rad"][k]),
-                    cam,
-                    pitch_offset_rad=float(pitch_jitter[k]),
-                )
-                img = render(world, cam, pose, np.random.default_rng([k, 77]), s_cam_m=s)
-                frame = av.VideoFrame.from_ndarray(img, format="rgb24")
-                for packet in stream.encode(frame):
-                    container.mux(packet)
-                bar.advance(task)
-        for packet in stream.encode(None):
-            container.mux(packet)
-        container.close()
-    return n_frames
-
-
 def truth_tables(
     motion: RiderMotion, road: SimRoad, opts: RideOptions
 ) -> tuple[dict[str, FloatArray], dict[str, NDArray]]:
@@ -355,8 +329,8 @@ def write_ride(
     map_path: str | Path | None = None,
     dem_path: str | Path | None = None,
     progress: bool = True,
-) -> dict[str, object]:
-    """Simulate a ride into ``out_dir``; returns a summary (frames, fixes, curves, dangerous)."""
+) -> SimRideSummary:
+    """Simulate a ride into ``out_dir`` (the module docstring's files); returns what was written."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     rng = np.random.default_rng(seed)
@@ -406,12 +380,12 @@ def write_ride(
         fh.write(_ride_toml(opts, seed, source, pitch))
     _write_parquet(out / "truth.parquet", frames)
     _write_parquet(out / "curves.parquet", curves)
-    n_video = _write_video(out / "video.mp4", world, motion, opts, rng, progress) if opts.video else 0
-    return {
-        "frames": n_video,
-        "fixes": int(fixes["time"].size),
-        "seconds": float(frames["time"][-1]) if frames["time"].size else 0.0,
-        "curves": int(curves["curve"].size),
-        "dangerous": int(curves["dangerous"].sum()) if curves["curve"].size else 0,
-        "source": source,
-    }
+    n_video = write_ride_video(out / "video.mp4", world, motion, opts, rng, progress) if opts.video else 0
+    return SimRideSummary(
+        frames=n_video,
+        fixes=int(fixes["time"].size),
+        seconds=float(frames["time"][-1]) if frames["time"].size else 0.0,
+        curves=int(curves["curve"].size),
+        dangerous=int(curves["dangerous"].sum()) if curves["curve"].size else 0,
+        source=source,
+    )

@@ -2,6 +2,15 @@
 and the ride folder that holds them."""
 
 from curveguard.sources.gps import CleanReport, GpsTrace, clean, read_gps
-from curveguard.sources.ride import RideConfig, RideFolder, find_ride
+from curveguard.sources.ride import RideConfig, RideFolder, find_ride, find_rides
 
-__all__ = ["CleanReport", "GpsTrace", "RideConfig", "RideFolder", "clean", "find_ride", "read_gps"]
+__all__ = [
+    "CleanReport",
+    "GpsTrace",
+    "RideConfig",
+    "RideFolder",
+    "clean",
+    "find_ride",
+    "find_rides",
+    "read_gps",
+]

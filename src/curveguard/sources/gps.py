@@ -338,7 +338,7 @@ def read_gopro_mp4(path: Path) -> GpsTrace:
 
     try:
         with av.open(str(path)) as container:
-            stream = next((s for s in container.streams if s.type == "data" and _is_gpmf(s)), None)
+            stream = next((s for s in container.streams if s.type == "data" and is_gpmf_stream(s)), None)
             if stream is None:
                 raise GpsError(f"{path.name}: no GoPro telemetry (GPMF) track in the video")
             chunks, times = [], []
@@ -360,8 +360,9 @@ def read_gopro_mp4(path: Path) -> GpsTrace:
     return _from_gpmf(read_gpmf(b"".join(chunks), payload_times_s=payload_times), path.name, on_clock=True)
 
 
-def _is_gpmf(stream: object) -> bool:
-    """GoPro names its telemetry track "GoPro MET" and tags it ``gpmd``."""
+def is_gpmf_stream(stream: object) -> bool:
+    """Whether a container's (PyAV) stream is GoPro telemetry: GoPro names its telemetry track
+    "GoPro MET" and tags it ``gpmd``."""
     handler = str(getattr(stream, "metadata", {}).get("handler_name", "")).lower()
     return "gopro met" in handler or str(getattr(stream, "codec_tag", "")) == "gpmd"
 

@@ -5,12 +5,13 @@ with a GPS file and no video is a ride without a camera (its times are the GPS f
 ``ride.toml`` (all optional)::
 
     [camera]            # Camera.from_dict: height_m, hfov_deg, pitch_deg, distortion, …
-    height_m = 1.1
+    height_m = 1.1      # the camera's height above the ground, m: the one the analysis uses
     [time]
     offset_s = 0.0      # GPS time (from its first fix) = video time + offset
     [lane]
     width_m = 3.5       # overrides the map's lane width
-    [vehicle]           # Vehicle fields, e.g. mass = 250
+    [vehicle]           # Vehicle fields, e.g. mass = 250; camera_height = 1.3 (m, as older files
+                        # give it) is the camera's height_m where [camera] gives none
     [warning]           # WarningConfig fields (curveguard.warning), e.g. danger_mps3 = -0.8,
     min_speed_kmh = 25  # refractory_s = 8, act_within_s = 8, limits = ["lane_left", "lane_right", "gg"]
 """
@@ -18,6 +19,7 @@ with a GPS file and no video is a ride without a camera (its times are the GPS f
 from __future__ import annotations
 
 import datetime as dt
+import math
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -33,6 +35,7 @@ GPS_SUFFIXES = (".gpx", ".fit", ".nmea", ".csv")
 @dataclass(frozen=True)
 class RideConfig:
     camera: Camera = field(default_factory=Camera)
+    """The forward camera; its ``height_m`` is the ride's one camera height."""
     offset_s: float | None = None
     """GPS time = video time + offset, s; None: from the files (a GoPro MP4: its container's clock;
     else creation times)."""
@@ -70,9 +73,10 @@ def read_config(path: Path) -> RideConfig:
     unknown = sorted(set(data) - known)
     if unknown:
         raise RideError(f"{path}: unknown section(s) {', '.join(unknown)}; known: {', '.join(sorted(known))}")
+    camera_table, vehicle_table = _camera_height_onto_camera(path, data.get("camera"), data.get("vehicle"))
     try:
-        camera = Camera.from_dict(data.get("camera"))
-        vehicle = Vehicle.from_dict(data.get("vehicle"))
+        camera = Camera.from_dict(camera_table)
+        vehicle = Vehicle.from_dict(vehicle_table)
     except InputError as exc:
         raise RideError(f"{path}: {exc}") from None
     warning = data.get("warning", {})
@@ -85,8 +89,6 @@ def read_config(path: Path) -> RideConfig:
             raise RideError(f"{path}: {name} must be a number, got {value!r}")
     if width is not None and not 2.0 <= width <= 6.0:
         raise RideError(f"{path}: lane.width_m must be within 2 … 6 m, got {width}")
-    if camera.height_m != vehicle.camera_height and "camera" in data and "height_m" in data["camera"]:
-        vehicle = Vehicle.from_dict({**vehicle.to_dict(), "camera_height": camera.height_m})
     return RideConfig(
         camera,
         None if offset is None else float(offset),
@@ -94,6 +96,27 @@ def read_config(path: Path) -> RideConfig:
         vehicle,
         warning,
     )
+
+
+def _camera_height_onto_camera(path: Path, camera: Any, vehicle: Any) -> tuple[Any, Any]:
+    """The ``[camera]`` and ``[vehicle]`` tables with an older file's ``[vehicle] camera_height``
+    (m) moved onto the camera's ``height_m``, where the camera gives none (its own wins)."""
+    if not isinstance(vehicle, dict) or "camera_height" not in vehicle:
+        return camera, vehicle
+    vehicle = dict(vehicle)
+    height = vehicle.pop("camera_height")
+    if (
+        isinstance(height, bool)
+        or not isinstance(height, int | float)
+        or not math.isfinite(height)
+        or height <= 0
+    ):
+        raise RideError(f"{path}: vehicle.camera_height must be a positive number of metres, got {height!r}")
+    if camera is None:
+        camera = {}
+    if isinstance(camera, dict) and "height_m" not in camera:
+        camera = {**camera, "height_m": height}
+    return camera, vehicle
 
 
 def _has_gpmf(video: Path) -> bool:
@@ -106,17 +129,23 @@ def _has_gpmf(video: Path) -> bool:
     return True
 
 
+NOT_GPS_STEMS = ("timeline", "truth", "imu", "warnings", "summary", "rides")
+"""CSV files a ride folder or an analysis holds that are not GPS tracks."""
+
+
 def find_ride(root: str | Path) -> RideFolder:
-    """The video (None where there is none), GPS file and configuration of a ride folder."""
+    """The video (None where there is none), GPS file and configuration of a ride folder; or a bare
+    GPS file (GPX, FIT, NMEA, CSV), a ride without a camera, an IMU or a ``ride.toml``."""
     root = Path(root)
+    if root.is_file() and root.suffix.lower() in GPS_SUFFIXES:
+        return RideFolder(root.parent, None, root, RideConfig())
     if not root.is_dir():
         raise RideError(f"ride folder not found: {root}")
     files = sorted(p for p in root.iterdir() if p.is_file() and not p.name.startswith("."))
     videos = [p for p in files if p.suffix.lower() in VIDEO_SUFFIXES and p.stem != "overlay"]
     preferred = [p for p in videos if p.stem == "video"]
     video = (preferred or videos)[0] if videos else None
-    not_gps = ("timeline", "truth", "imu")
-    gps_files = [p for p in files if p.suffix.lower() in GPS_SUFFIXES and p.stem not in not_gps]
+    gps_files = _gps_files(files)
     if len(gps_files) > 1:
         names = ", ".join(p.name for p in gps_files)
         raise RideError(f"{root}: more than one GPS file ({names}); keep one")
@@ -130,6 +159,45 @@ def find_ride(root: str | Path) -> RideFolder:
         raise RideError(f"{root}: no GPS file ({', '.join(GPS_SUFFIXES)}) and no GPS in the video")
     imu = root / "imu.csv"
     return RideFolder(root, video, gps, read_config(root / "ride.toml"), imu if imu.is_file() else None)
+
+
+def _gps_files(files: list[Path]) -> list[Path]:
+    return [p for p in files if p.suffix.lower() in GPS_SUFFIXES and p.stem not in NOT_GPS_STEMS]
+
+
+def find_rides(paths: list[Path], skip: Path | None = None) -> dict[str, Path]:
+    """The rides among ``paths``, by a name unique among them: a ride folder (a video or one GPS
+    file) is one ride; a bare GPS file is one (camera-less); any other folder holds rides, its
+    sub-folders that are ride folders and each of its GPS files. ``skip``: a folder left out (the
+    output folder, where it lies among the inputs). Nothing found raises :class:`RideError`."""
+    found: list[Path] = []
+    for path in paths:
+        if not path.exists():
+            raise RideError(f"ride not found: {path}")
+        if path.is_file() or is_ride_folder(path):
+            found.append(path)
+            continue
+        entries = sorted(p for p in path.iterdir() if not p.name.startswith("."))
+        subs = [p for p in entries if p.is_dir() and is_ride_folder(p)]
+        subs = [p for p in subs if skip is None or p.resolve() != skip.resolve()]
+        found += subs + _gps_files([p for p in entries if p.is_file()])
+    if not found:
+        kinds, where = ", ".join(GPS_SUFFIXES), ", ".join(map(str, paths))
+        raise RideError(f"no ride (a ride folder or a GPS file: {kinds}) in {where}")
+    names: dict[str, Path] = {}
+    for ride in found:
+        base = ride.stem if ride.is_file() else ride.name
+        name, k = base, 2
+        while name in names:
+            name, k = f"{base}-{k}", k + 1
+        names[name] = ride
+    return names
+
+
+def is_ride_folder(path: Path) -> bool:
+    files = [p for p in path.iterdir() if p.is_file() and not p.name.startswith(".")]
+    videos = [p for p in files if p.suffix.lower() in VIDEO_SUFFIXES and p.stem != "overlay"]
+    return bool(videos) or len(_gps_files(files)) == 1
 
 
 def time_offset_s(

@@ -19,40 +19,106 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 from PIL import Image
 
 from curveguard._io import atomic_path
+from curveguard.datasets.split import PAPER_SPLIT, assign_splits, check_split
 from curveguard.errors import InputError, RigError
-from curveguard.manifest import PAPER_SPLIT, assign_splits
 
 
 @dataclass(frozen=True)
 class RigOptions:
+    """How a rig's videos become a learning dataset."""
+
     rate_hz: float = 10.0
+    """Frames extracted per second of the common time, Hz."""
     sequence_s: float = 60.0
     """Length of a sequence, s; a new one also starts at any gap in the kept frames."""
     split: tuple[float, float, float] = PAPER_SPLIT
+    """Shares of the sequences in train, val and test (three shares >= 0 summing to 1)."""
     seed: int = 0
+    """Seed of the split's draw."""
     image_format: str = "jpg"
+    """``jpg`` (quality 95) or ``png``."""
     size: tuple[int, int] | None = None
-    """(width, height) to resize to; None keeps the frames as they are."""
+    """(width, height) to resize to, pixels; None keeps the frames as they are."""
     min_speed_mps: float = 0.0
-    """With GPS: drop frames where the rig moves slower than this (stationary, parking)."""
+    """With GPS: drop frames where the rig moves slower than this, m/s (stationary, parking)."""
     max_lag_s: float = 10.0
     """Largest offset between cameras searched for in the footage, s."""
+
+    def __post_init__(self) -> None:
+        check_split(self.split)
 
 
 @dataclass(frozen=True)
 class Sync:
+    """How the cameras' videos line up in time (written to ``sync.json``)."""
+
     offsets_s: tuple[float, ...]
     """Time of each camera's video at the reference instant 0, s (camera 0 is the reference)."""
     confidence: tuple[float, ...]
+    """Per camera, the peak normalised correlation of its motion energy with camera 0's (0 … 1;
+    1 for camera 0 itself)."""
     method: str
+    """How the offsets were found, in words (the clocks, confirmed or not, or the footage)."""
+
+
+@dataclass(frozen=True)
+class RigRow:
+    """One image written by the converter, as ``rows.jsonl`` records it: a manifest row
+    (:mod:`curveguard.datasets.manifest`) without its sequence and split."""
+
+    path: str
+    """The image's path relative to the dataset folder (``images/<frame>_<camera>.<format>``)."""
+    camera: int
+    """Index of the camera in the rig, in the order the videos were given."""
+    offset_m: float
+    """The camera's offset from the lane centre, m, positive right."""
+    frame: int
+    """Index of the instant at the output rate, from the start of the time all cameras cover."""
+    time_s: float
+    """Time of the instant from the start of the time all cameras cover, s (``frame / rate_hz``)."""
+
+    def to_dict(self) -> dict[str, object]:
+        """The row as ``rows.jsonl`` and the manifest write it (``time`` for ``time_s``)."""
+        return {
+            "path": self.path,
+            "camera": self.camera,
+            "offset_m": self.offset_m,
+            "frame": self.frame,
+            "time": self.time_s,
+        }
+
+    @classmethod
+    def from_dict(cls, row: Mapping[str, Any]) -> RigRow:
+        """A row read back from ``rows.jsonl``; raises KeyError, TypeError or ValueError where it is
+        not one of :meth:`to_dict`."""
+        path, camera, offset, frame, time = (row[k] for k in ("path", "camera", "offset_m", "frame", "time"))
+        return cls(str(path), int(camera), float(offset), int(frame), float(time))
+
+
+@dataclass(frozen=True)
+class RigSummary:
+    """What :func:`write_rig_dataset` did."""
+
+    interrupted: bool
+    """True where the run stopped (``stop_after``) before writing the manifest."""
+    frames: int
+    """Instants with every camera's image recorded (so far, where interrupted)."""
+    images: int
+    """Images recorded: the manifest's rows (so far, where interrupted)."""
+    sequences: int | None
+    """Sequences the frames were cut into; None where interrupted (they are cut at the end)."""
+    sync: Sync
+    """How the cameras were synchronised."""
 
 
 def motion_energy(
@@ -106,14 +172,14 @@ def _gpmf_clock(path: Path) -> float | None:
     time of the first telemetry packet; None without GPMF GPS."""
     import av
 
-    from curveguard.sources.gps import _is_gpmf, read_gopro_mp4
+    from curveguard.sources.gps import is_gpmf_stream, read_gopro_mp4
 
     try:
         trace = read_gopro_mp4(path)
         if trace.utc0 is None:
             return None
         with av.open(str(path)) as container:
-            stream = next(s for s in container.streams if s.type == "data" and _is_gpmf(s))
+            stream = next(s for s in container.streams if s.type == "data" and is_gpmf_stream(s))
             first = next(p for p in container.demux(stream) if p.pts is not None and p.size)
             start = float((first.pts or 0) * (first.time_base or 0))
     except (InputError, StopIteration, av.error.FFmpegError):
@@ -136,7 +202,8 @@ def synchronise(videos: list[Path], opts: RigOptions) -> Sync:
         clock_name = "creation times"
     # camera c's video time at reference time τ is τ + offset_c; a camera started later has a
     # later clock at its time zero, hence a negative offset
-    from_clock = [clocks[0] - c for c in clocks] if all(c is not None for c in clocks) else None  # type: ignore[operator]
+    known = [c for c in clocks if c is not None]
+    from_clock = [known[0] - c for c in known] if len(known) == len(clocks) else None
     energies = [motion_energy(v, max_s=120.0) for v in videos]
     ref, fps = energies[0]
     foot, conf = [0.0], [1.0]
@@ -168,15 +235,22 @@ def synchronise(videos: list[Path], opts: RigOptions) -> Sync:
     return Sync(tuple(foot), tuple(conf), "motion energy cross-correlation")
 
 
-def _load_done(path: Path) -> dict[int, list[dict[str, object]]]:
-    done: dict[int, list[dict[str, object]]] = {}
+def _load_done(path: Path) -> dict[int, list[RigRow]]:
+    """The rows an earlier run recorded in ``rows.jsonl``, by frame (none where there is no file)."""
+    done: dict[int, list[RigRow]] = {}
     if path.is_file():
-        for line in path.read_text(encoding="utf-8").splitlines():
+        for n, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
             try:
-                row = json.loads(line)
+                data = json.loads(line)
             except json.JSONDecodeError:
                 break  # a line cut by an interruption: the frame is done again
-            done.setdefault(int(row["frame"]), []).append(row)
+            try:
+                row = RigRow.from_dict(data)
+            except (KeyError, TypeError, ValueError):
+                raise RigError(
+                    f"{path}: line {n} is not a row of this converter; remove the file to start over"
+                ) from None
+            done.setdefault(row.frame, []).append(row)
     return done
 
 
@@ -190,12 +264,15 @@ def write_rig_dataset(
     gps_offset_s: float = 0.0,
     progress: bool = True,
     stop_after: int | None = None,
-) -> dict[str, object]:
-    """Synchronise, extract and write the dataset (resumable); returns a summary with the offsets.
-    ``stop_after`` (frames) simulates an interruption, for tests."""
+) -> RigSummary:
+    """Synchronise, extract and write the dataset (resumable) into ``out_dir``: ``images/``,
+    ``sync.json``, ``rows.jsonl`` and, last, ``manifest.parquet``. ``offsets_m``: each camera's
+    offset from the lane centre, m, positive right; ``gps`` (for ``opts.min_speed_mps``) is on
+    camera 0's video time plus ``gps_offset_s``, s. ``stop_after`` (frames) simulates an
+    interruption, for tests."""
     from rich.progress import Progress
 
-    from curveguard.manifest import write_manifest
+    from curveguard.datasets.manifest import write_manifest
     from curveguard.sources.video import iter_frames, video_info
 
     if len(videos) != len(offsets_m):
@@ -264,7 +341,7 @@ def write_rig_dataset(
                 continue
             if speed_at is not None and speed_at(t_start + t) < opts.min_speed_mps:
                 continue
-            rows = []
+            rows: list[RigRow] = []
             for cam, (_, img) in enumerate(frames):
                 rel = Path("images") / f"{k:07d}_{cam}.{opts.image_format}"
                 pil = Image.fromarray(img)
@@ -272,21 +349,14 @@ def write_rig_dataset(
                     pil = pil.resize(opts.size, Image.Resampling.BILINEAR)
                 with atomic_path(out / rel) as tmp:
                     pil.save(tmp, format="JPEG" if opts.image_format == "jpg" else "PNG", quality=95)
-                rows.append(
-                    {
-                        "path": rel.as_posix(),
-                        "camera": cam,
-                        "offset_m": float(offsets_m[cam]),
-                        "frame": k,
-                        "time": t,
-                    }
-                )
-            log.write("".join(json.dumps(r) + "\n" for r in rows))
+                rows.append(RigRow(rel.as_posix(), cam, float(offsets_m[cam]), k, t))
+            log.write("".join(json.dumps(r.to_dict()) + "\n" for r in rows))
             log.flush()
             done[k] = rows
             written += 1
             if stop_after is not None and written >= stop_after:
-                return {"interrupted": True, "frames": len(done), "sync": sync}
+                images = sum(len(v) for v in done.values())
+                return RigSummary(True, len(done), images, None, sync)
     # Sequences: every sequence_s seconds, and anew after any gap in the kept frames.
     kept = sorted(done)
     seq_of: dict[int, int] = {}
@@ -298,14 +368,10 @@ def write_rig_dataset(
         seq_of[k] = seq
         last_k = k
     splits = assign_splits(seq + 1, opts.split, opts.seed) if seq >= 0 else []
-    manifest_rows = [{**r, "sequence": seq_of[k], "split": splits[seq_of[k]]} for k in kept for r in done[k]]
+    manifest_rows = [
+        {**r.to_dict(), "sequence": seq_of[k], "split": splits[seq_of[k]]} for k in kept for r in done[k]
+    ]
     if not manifest_rows:
         raise RigError("no frames were kept (all filtered out?)")
     write_manifest(manifest_rows, out / "manifest.parquet")
-    return {
-        "interrupted": False,
-        "frames": len(kept),
-        "images": len(manifest_rows),
-        "sequences": seq + 1,
-        "sync": sync,
-    }
+    return RigSummary(False, len(kept), len(manifest_rows), seq + 1, sync)

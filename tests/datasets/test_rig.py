@@ -4,6 +4,7 @@ sequence, and an interrupted run resumes to the same result."""
 
 from __future__ import annotations
 
+import json
 import math
 from pathlib import Path
 
@@ -11,10 +12,11 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from curveguard.manifest import read_manifest
+from curveguard.datasets.manifest import read_manifest
+from curveguard.datasets.rig import RigOptions, lag_by_correlation, synchronise, write_rig_dataset
+from curveguard.errors import RigError
 from curveguard.params import Camera
 from curveguard.perception.camera import lean_pose
-from curveguard.rig import RigError, RigOptions, lag_by_correlation, synchronise, write_rig_dataset
 from curveguard.sim.render import render
 from curveguard.sim.roads import random_road
 from curveguard.sim.scene import RoadScene, make_world, random_style
@@ -86,7 +88,7 @@ def test_rows_show_the_right_instant_and_splits_share_no_sequence(
     opts = RigOptions(rate_hz=10.0, sequence_s=1.0, split=(0.5, 0.25, 0.25))
     summary = write_rig_dataset(videos, [-0.3, 0.0, 0.3], tmp_path, opts, progress=False)
     m = read_manifest(tmp_path)
-    assert len(m) == 3 * summary["frames"]
+    assert len(m) == 3 * summary.frames == summary.images
     t_start = max(s / FPS for s in STARTS)  # reference time zero is camera 0's video start
     for i in range(0, len(m), 5):
         cam = int(m.camera[i])
@@ -109,13 +111,20 @@ def test_an_interrupted_run_resumes_to_the_same_result(rig: tuple[list[Path], di
     opts = RigOptions(rate_hz=10.0, sequence_s=2.0)
     whole = write_rig_dataset(videos, [-0.3, 0.0, 0.3], tmp_path / "whole", opts, progress=False)
     part = write_rig_dataset(videos, [-0.3, 0.0, 0.3], tmp_path / "part", opts, progress=False, stop_after=6)
-    assert part["interrupted"] and not (tmp_path / "part" / "manifest.parquet").exists()
+    assert part.interrupted and part.sequences is None and (part.frames, part.images) == (6, 18)
+    assert not (tmp_path / "part" / "manifest.parquet").exists()
     write_rig_dataset(videos, [-0.3, 0.0, 0.3], tmp_path / "part", opts, progress=False)
     a, b = read_manifest(tmp_path / "whole"), read_manifest(tmp_path / "part")
     assert a.path.tolist() == b.path.tolist() and a.split.tolist() == b.split.tolist()
-    assert whole["frames"] == len(set(b.frame.tolist()))
+    assert not whole.interrupted and whole.frames == len(set(b.frame.tolist()))
     lines = (tmp_path / "part" / "rows.jsonl").read_text().splitlines()
     assert len(lines) == len(set(lines))  # no frame written twice
+    first = json.loads(lines[0])
+    assert list(first) == ["path", "camera", "offset_m", "frame", "time"]
+    assert (first["camera"], first["offset_m"], first["frame"], first["time"]) == (0, -0.3, 0, 0.0)
+    (tmp_path / "part" / "rows.jsonl").write_text('{"frame": 3}\n')
+    with pytest.raises(RigError, match="line 1 is not a row"):
+        write_rig_dataset(videos, [-0.3, 0.0, 0.3], tmp_path / "part", opts, progress=False)
 
 
 def test_unalignable_or_mismatched_input_is_refused(rig: tuple[list[Path], dict], tmp_path: Path) -> None:

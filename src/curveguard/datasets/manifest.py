@@ -19,11 +19,11 @@ import pyarrow.parquet as pq
 from numpy.typing import NDArray
 
 from curveguard._io import atomic_path
+from curveguard.datasets.split import SPLITS
 from curveguard.errors import ManifestError
 
 REQUIRED = ("path", "camera", "offset_m", "sequence", "frame", "time", "split")
 OPTIONAL = ("roll_deg", "lane_width_m", "camera_height_m")
-SPLITS = ("train", "val", "test")
 
 
 @dataclass(frozen=True, eq=False)
@@ -54,6 +54,7 @@ class Manifest:
         return np.nonzero(self.split == split)[0]
 
     def image_path(self, i: int) -> Path:
+        """The image file of row ``i``."""
         return self.root / str(self.path[i])
 
 
@@ -116,27 +117,3 @@ def write_manifest(rows: Iterable[Mapping[str, object]], target: str | Path) -> 
         else:
             pq.write_table(table, tmp)
     return target
-
-
-PAPER_SPLIT = (0.75, 0.05, 0.20)
-"""The paper's shares of the sequences in train, val and test."""
-
-
-def assign_splits(n_sequences: int, shares: tuple[float, float, float], seed: int) -> list[str]:
-    """``train``/``val``/``test`` per sequence: counts by largest remainder, order shuffled by seed;
-    every split with a positive share gets a sequence where there are enough.
-
-    >>> assign_splits(20, PAPER_SPLIT, 0).count("train"), assign_splits(20, PAPER_SPLIT, 0).count("test")
-    (15, 4)
-    """
-    raw = np.asarray(shares) * n_sequences
-    counts = np.floor(raw).astype(int)
-    for k in np.argsort(-(raw - counts))[: n_sequences - counts.sum()]:
-        counts[k] += 1
-    for k in range(3):  # a split with a share should not end up empty when it can be fed
-        if shares[k] > 0 and counts[k] == 0 and counts.max() > 1:
-            counts[int(np.argmax(counts))] -= 1
-            counts[k] += 1
-    names = ["train"] * counts[0] + ["val"] * counts[1] + ["test"] * counts[2]
-    order = np.random.default_rng(seed).permutation(n_sequences)
-    return [names[i] for i in order]

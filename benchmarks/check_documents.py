@@ -92,11 +92,20 @@ def pipeline_stages(d: dict[str, Any]) -> list[str]:
     return out
 
 
+def season_runs(d: dict[str, Any]) -> list[str]:
+    return [
+        f"| {name} | {r['rides']} | {r['km']:.2f} | {_f(r['wall_s'], 1)} | {_f(r['wall_s_per_km'], 1)} | "
+        f"{_f(r['cpu_s_per_km'], 1)} |"
+        for name, r in d["runs"].items()
+    ]
+
+
 TABLES: dict[str, tuple[str, Callable[[dict[str, Any]], list[str]]]] = {
     "planner": ("planner", planner_horizons),
     "receding": ("planner", planner_receding),
     "cameraless": ("cameraless", cameraless),
     "pipeline": ("pipeline", pipeline_stages),
+    "season": ("season", season_runs),
     "warning_tuning": ("warning_tuning", tables_warnings.tuning_table),
     "warning_test": ("warning_eval_test", tables_warnings.test_table),
     "warning_grid": ("warning_eval_test", tables_warnings.grid_table),
@@ -135,11 +144,13 @@ RESULT_NAME = re.compile(r"[\w\-{},.*<>/]+\.(?:json|parquet|png)")
 OUT_NAME = re.compile(r"--out\s+([\w\-]+)")
 
 
-def named_results(text: str) -> set[str]:
+def named_results(text: str, outs: bool = True) -> set[str]:
     """Result files a text names: by file name (not those of another folder, such as ``examples/``),
     or as a benchmark's ``--out NAME`` (``NAME.json`` and files beginning ``NAME_``)."""
     raws = [r for r in RESULT_NAME.findall(text) if "/" not in r or "results/" in r]
     names = {n for raw in raws for n in _expand(raw.split("/")[-1])}
+    if not outs:
+        return names
     return names | {
         f"{n}{tail}" for n in OUT_NAME.findall(text) for tail in (".json", "_*.json", "_*.parquet")
     }
@@ -152,7 +163,7 @@ def reference_problems(texts: dict[str, str]) -> list[str]:
             if not (ROOT / script).is_file():
                 problems.append(f"{doc}: names {script}, which does not exist")
         if doc in DOCUMENTS:
-            for name in sorted(named_results(text)):
+            for name in sorted(named_results(text, outs=False)):
                 if "<" in name or "*" in name:
                     continue
                 if not list(RESULTS.glob(name)) and not list(RESULTS.glob(f"**/{name}")):

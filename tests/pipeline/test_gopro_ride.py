@@ -39,3 +39,25 @@ def test_a_gopro_clip_is_analysed_on_its_container_clock(video_ride: Path, tmp_p
     assert np.median(np.hypot(north, east)) < 10.0
     speed = np.interp(t, truth["time"], truth["speed"])
     assert np.median(np.abs(tl["speed"][ok] - speed)) < 1.0
+
+
+def test_a_gopro_clip_for_its_telemetry_alone(video_ride: Path, tmp_path: Path) -> None:
+    """``--no-camera``: the same MP4 read for its GPS, accelerometer and gyroscope only, as a ride
+    without a camera (lean from the camera's gyroscope over the track's lean, the lane centre)."""
+    folder = tmp_path / "gopro"
+    folder.mkdir()
+    (folder / "GX010001.MP4").write_bytes(
+        gopro_mp4(video_ride / "video.mp4", ride_payloads(video_ride, gps_from_s=3))
+    )
+    options = AnalyzeOptions(overlay=False, use_video=False)
+    analysis = analyze_ride(folder, video_ride / "map.osm", options=options, progress=False)
+    notes = " | ".join(analysis.notes)
+    assert "video left out" in notes and "gyroscope: the camera's" in notes
+    tl = analysis.timeline()
+    assert set(tl["lane_source"]) == {"lane centre (no camera)"}
+    assert "gyroscope" in str(tl["lean_source"][0])
+    assert "perception" not in analysis.timings_s or analysis.timings_s["perception"] == 0.0
+    truth = pq.read_table(video_ride / "truth.parquet").to_pydict()
+    ok = tl["gps_valid"].astype(bool)
+    roll = np.interp(tl["time"][ok], truth["time"], truth["roll"])
+    assert np.median(np.abs(tl["roll"][ok] - roll)) < np.radians(3.0)

@@ -100,3 +100,15 @@ def test_several_rides_need_an_output_folder(tmp_path: Path) -> None:
     assert res.stderr.strip().splitlines() == [
         "curveguard: error: several rides: give --out, the folder for their analyses"
     ]
+
+
+def test_a_real_track_off_the_map_is_said_in_one_line_with_both_boxes(tmp_path: Path) -> None:
+    data = Path(__file__).resolve().parents[1] / "data"
+    gpx, monaco = data / "gps" / "around-visnjan-with-car.gpx", data / "monaco.osm.pbf"
+    res = run_cli("analyze", str(gpx), "--map", str(monaco), "--out", str(tmp_path / "a"))
+    assert res.returncode == 2
+    (line,) = res.stderr.strip().splitlines()
+    assert "no fix lies within 50 m of a drivable road of the map" in line
+    assert "the track spans lat 45.2725…45.2809, lon 13.7115…13.7224" in line
+    assert "the map's roads lat 43.72" in line
+    assert not (tmp_path / "a" / "timeline.parquet").exists()

@@ -39,6 +39,14 @@ def analyze_cmd(
     no_imu: Annotated[
         bool, typer.Option("--no-imu", help="Leave the ride's accelerometer (imu.csv) out: GPS alone.")
     ] = False,
+    no_camera: Annotated[
+        bool,
+        typer.Option(
+            "--no-camera",
+            help="Leave the video out: the ride from its GPS (a GoPro MP4's telemetry too) and IMU, "
+            "at the lane centre.",
+        ),
+    ] = False,
     no_align: Annotated[
         bool,
         typer.Option(
@@ -119,7 +127,9 @@ def analyze_cmd(
         given.setdefault("brake_floor_mps2", RiderProfile.read(rider).brake_floor_mps2())
     WarningConfig.from_dict(given)  # bad settings fail here, before any work
     stream = replace(StreamOptions(), horizon_m=horizon_m, plan_period_s=1.0 / plan_hz)
-    opts = AnalyzeOptions(stream=stream, use_imu=not no_imu, align_by_roll=not no_align, warning=given)
+    opts = AnalyzeOptions(
+        stream=stream, use_imu=not no_imu, align_by_roll=not no_align, use_video=not no_camera, warning=given
+    )
     if workers is not None and workers < 1:
         raise InputError(f"--workers must be at least 1, not {workers}")
     single = len(rides) == 1 and (rides[0].is_file() or _is_ride_folder(rides[0]))

@@ -163,6 +163,13 @@ def _subset(c: Candidates, fixes: IntArray) -> Candidates:
                       c.x_m[rows], c.y_m[rows], start)  # fmt: skip
 
 
+def _box(lat: np.ndarray, lon: np.ndarray) -> str:
+    """A bounding box as a reader takes it in: latitudes then longitudes, degrees."""
+    if lat.size == 0:
+        return "nothing"
+    return f"lat {np.min(lat):.4f}…{np.max(lat):.4f}, lon {np.min(lon):.4f}…{np.max(lon):.4f}"
+
+
 def match(net: RoadNetwork, trace: GpsTrace, params: MatchParams = MatchParams()) -> MatchResult:
     """Match a (cleaned) trace to the network.
 
@@ -176,7 +183,8 @@ def match(net: RoadNetwork, trace: GpsTrace, params: MatchParams = MatchParams()
     c_all = find_candidates(net, x, y, params)
     if c_all.seg.size == 0:
         raise MatchError(
-            f"{trace.source}: no fix lies within {params.radius_m:.0f} m of a drivable road of the map"
+            f"{trace.source}: no fix lies within {params.radius_m:.0f} m of a drivable road of the map "
+            f"(the track spans {_box(trace.lat, trace.lon)}, the map's roads {_box(net.lat, net.lon)})"
         )
     sigma = params.sigma_m if params.sigma_m is not None else estimate_sigma(c_all)
     n = x.size

@@ -86,6 +86,9 @@ class AnalyzeOptions:
     align_by_roll: bool = True
     """Where neither ``ride.toml`` nor a GoPro container gives the video–GPS offset, read it from
     the camera's roll against the GPS track's lean (:mod:`curveguard.pipeline.align`)."""
+    use_video: bool = True
+    """Analyse the ride's video; False: the ride without its camera (its GPS, a GoPro MP4's
+    telemetry included, and its IMU; the lane centre), as a ride that has none."""
     warning: dict[str, Any] = field(default_factory=dict)
     """Warning settings given for this run (the command line's), over ``ride.toml``'s ``[warning]``
     and ``stream.warning``: :meth:`~curveguard.warning.WarningConfig.from_dict` fields."""
@@ -223,6 +226,9 @@ def analyze_ride(
     timings: dict[str, float] = {k: 0.0 for k in stages}
     notes: list[str] = []
     ride = find_ride(ride_dir)
+    if not options.use_video and ride.video is not None:
+        ride = replace(ride, video=None)
+        notes.append("video left out (--no-camera): the ride analysed from its GPS and IMU")
     warning = warning_config(ride, options)
     info = video_info(ride.video) if ride.video is not None else None
     t0 = time.perf_counter()

@@ -20,6 +20,7 @@ drift of the tyre contact point (n, the local heading: ṅ = u·sin α) from the
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -160,6 +161,13 @@ def transition(dt_s: float, jerk_psd: float, accel_tau_s: float = math.inf) -> t
             ]
         )
         return F, Q
+    return _singer(float(dt), float(jerk_psd), float(accel_tau_s))
+
+
+@functools.lru_cache(maxsize=512)
+def _singer(dt: float, jerk_psd: float, accel_tau_s: float) -> tuple[FloatArray, FloatArray]:
+    """Van Loan's discretisation of Singer's model, remembered: most steps repeat one interval (the
+    frames' 0.1 s), and the matrix exponential is most of a filter step's cost. Read-only arrays."""
     from scipy.linalg import expm
 
     A = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, -1.0 / accel_tau_s]])
@@ -167,7 +175,10 @@ def transition(dt_s: float, jerk_psd: float, accel_tau_s: float = math.inf) -> t
     M[:3, :3], M[3:, 3:], M[2, 5] = -A, A.T, jerk_psd
     E = expm(M * dt)
     F = E[3:, 3:].T
-    return F, F @ E[:3, 3:]
+    Q = F @ E[:3, 3:]
+    F.setflags(write=False)
+    Q.setflags(write=False)
+    return F, Q
 
 
 class AlongTrackFilter:

@@ -59,8 +59,8 @@ def write_match(
         for seg in result.route:
             w.writerow([net.ways[int(net.seg_way[seg])].way_id, int(net.node_id[net.seg_from[seg]]),
                         int(net.node_id[net.seg_to[seg]])])  # fmt: skip
-    with atomic_open(targets[2]) as fh:
-        json.dump(geojson(net, trace, result, report.kept), fh)
+    with atomic_open(targets[2]) as fh:  # dumps, not dump: the same bytes, encoded in C at once
+        fh.write(json.dumps(geojson(net, trace, result, report.kept)))
     return len(trace), int(result.matched.sum()), report.summary()
 
 

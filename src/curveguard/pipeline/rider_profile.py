@@ -5,8 +5,11 @@ The method (each from the analyses' 10 Hz timelines: the along-track filter's sp
 acceleration u̇, the map's curvature κ and speed limit):
 
 - **lateral**: in each curve (:func:`curveguard.road.curves.find_curves`) that slowed him, the
-  largest u²|κ| he rode it at; a curve slowed him where his speed there stayed below 0.9× its speed
-  limit (elsewhere the limit, not his comfort, set his speed);
+  90th percentile of u²|κ| along it (the largest would read the speed's and the map's noise); a
+  curve slowed him where his lowest speed in it lies below 0.93× his highest in the 250 m before
+  it, and his speed in it stayed below 0.95× the speed-limit share he keeps on straights (the
+  median of u / limit where |κ| < 1/1000 m⁻¹): a curve he rode at the speed of the road before
+  it, or at the limit, says nothing of his comfort in curves;
 - **braking** and **acceleration**: each run of at least 2 s in which u̇ stays below −0.4 m/s²
   (above +0.3 m/s²), the run's median |u̇| (its plateau; a peak would read the filter's noise);
 - each of the three is the **mode** of its values (a Gaussian kernel density, Scott's bandwidth, on
@@ -36,8 +39,13 @@ from curveguard.errors import InputError
 from curveguard.params import Vehicle
 from curveguard.road.curves import Curve, curves_along
 
-SLOWED_BELOW_LIMIT = 0.9
-"""A curve slowed the rider where his speed there stayed below this share of its speed limit."""
+SLOWED_SHARE = 0.93
+"""A curve slowed the rider where his lowest speed in it lies below this share of his highest in
+the ``APPROACH_M`` before it."""
+APPROACH_M = 250.0
+LATERAL_PERCENTILE = 90.0
+AT_LIMIT_SHARE = 0.95
+"""A curve ridden at or above this share of the rider's usual speed-limit share is bound by the limit."""
 BRAKE_MPS2, ACCEL_MPS2 = 0.4, 0.3
 """The thresholds of a braking run (u̇ below −0.4 m/s²) and of an acceleration run (above +0.3)."""
 MIN_RUN_S = 2.0
@@ -128,20 +136,29 @@ def density_mode(values: NDArray[np.float64]) -> float:
 
 
 def curve_laterals(timeline: Mapping[str, NDArray[Any]], curves: Sequence[Curve]) -> list[float]:
-    """The largest u²|κ| of each curve that slowed the rider (module docstring), m/s²."""
+    """The lateral acceleration of each curve that slowed the rider (module docstring), m/s²."""
     s = np.asarray(timeline["s"], float)
     u = np.asarray(timeline["speed"], float)
     k = np.abs(np.asarray(timeline["curvature"], float))
-    limit = np.asarray(timeline["speed_limit"], float)
+    known = np.isfinite(s) & np.isfinite(u) & np.isfinite(k)
+    share = np.full(s.size, np.nan)
+    if "speed_limit" in timeline:
+        limit = np.asarray(timeline["speed_limit"], float)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            share = np.where(np.isfinite(limit) & (limit > 0), u / limit, np.nan)
+    straight = known & np.isfinite(share) & (k < 1e-3) & (u > 5.0)
+    usual = float(np.median(share[straight])) if straight.sum() >= 10 else math.nan
     out = []
     for c in curves:
-        inside = np.isfinite(s) & np.isfinite(u) & (s >= c.start_m) & (s <= c.end_m)
-        if inside.sum() < 3:
+        inside = known & (s >= c.start_m) & (s <= c.end_m)
+        before = known & (s >= c.start_m - APPROACH_M) & (s < c.start_m)
+        if inside.sum() < 3 or before.sum() < 3:
             continue
-        bounded = np.isfinite(limit[inside]) & (limit[inside] > 0)
-        if bounded.any() and np.max(u[inside][bounded] / limit[inside][bounded]) >= SLOWED_BELOW_LIMIT:
+        if np.min(u[inside]) >= SLOWED_SHARE * np.max(u[before]):
             continue
-        out.append(float(np.max(u[inside] ** 2 * k[inside])))
+        if math.isfinite(usual) and np.nanmax(share[inside], initial=0.0) >= AT_LIMIT_SHARE * usual:
+            continue
+        out.append(float(np.percentile(u[inside] ** 2 * k[inside], LATERAL_PERCENTILE)))
     return out
 
 

@@ -94,7 +94,8 @@ def main() -> None:
         for name in names:
             if name in failed:
                 continue
-            table = pq.read_table(work / "out" / name / "timeline.parquet", columns=list(TIMELINE_COLUMNS))
+            out_dir = next(t.out_dir for t in tasks if t.name == name)
+            table = pq.read_table(out_dir / "timeline.parquet", columns=list(TIMELINE_COLUMNS))
             tls.append({k: np.asarray(v, float) for k, v in table.to_pydict().items()})
         try:
             est = profile_from_timelines(tls, Vehicle())

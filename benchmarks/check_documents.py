@@ -100,12 +100,29 @@ def season_runs(d: dict[str, Any]) -> list[str]:
     ]
 
 
+def rider_recovery(d: dict[str, Any]) -> list[str]:
+    out = []
+    for name, c in d["cells"].items():
+        if "error" in c:
+            out.append(f"| {name} | {c['rides']} | {c['error']} | | |")
+            continue
+        cells = " | ".join(
+            f"{c['estimate'][q]:.2f} / {c['truth'][q]:.2f} ({100 * c['relative_error'][q]:+.0f} %)"
+            for q in ("lateral_mps2", "brake_mps2", "accel_mps2")
+        )
+        out.append(f"| {name} | {c['rides']} | {cells} |")
+    return out
+
+
 TABLES: dict[str, tuple[str, Callable[[dict[str, Any]], list[str]]]] = {
     "planner": ("planner", planner_horizons),
     "receding": ("planner", planner_receding),
     "cameraless": ("cameraless", cameraless),
     "pipeline": ("pipeline", pipeline_stages),
     "season": ("season", season_runs),
+    "rider_recovery": ("rider_profile", rider_recovery),
+    "rider_tuning": ("warning_rider_tuning", tables_warnings.tuning_table),
+    "rider_test": ("warning_rider_test", tables_warnings.tuning_table),
     "warning_tuning": ("warning_tuning", tables_warnings.tuning_table),
     "warning_test": ("warning_eval_test", tables_warnings.test_table),
     "warning_grid": ("warning_eval_test", tables_warnings.grid_table),

@@ -61,7 +61,7 @@ def test_rider_toml_round_trip_and_faults(tmp_path: Path) -> None:
     p = RiderProfile(2.4, 1.6, 1.1, curves=40, braking_runs=30, accel_runs=31, minutes=32.5)
     path = p.write(tmp_path / "rider.toml")
     assert RiderProfile.read(path) == p
-    assert p.brake_floor_mps2() == pytest.approx(0.5 * 1.6)
+    assert p.brake_floor_mps2() == pytest.approx(0.25 * 1.6)
     for text, said in (
         ("[rider]\nlateral_mps2 = 2\nbrake_mps2 = -1\naccel_mps2 = 1\n", "brake_mps2 must be a number"),
         ("[rider]\nlateral_mps2 = 2\n", "brake_mps2 must be a number"),

@@ -52,7 +52,7 @@ MIN_RUN_S = 2.0
 """The shortest run of braking or acceleration counted, s."""
 MIN_VALUES = 5
 """Fewer values than this of a quantity: not enough riding to tell it."""
-BRAKE_FLOOR_SHARE = 0.5
+BRAKE_FLOOR_SHARE = 0.25
 """``analyze --rider``: a plan that brakes no harder than this share of the rider's comfortable
 braking within the brake window is safe (``WarningConfig.brake_floor_mps2``)."""
 

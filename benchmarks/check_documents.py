@@ -100,6 +100,15 @@ def season_runs(d: dict[str, Any]) -> list[str]:
     ]
 
 
+def match_cli(d: dict[str, Any]) -> list[str]:
+    st, w = d["stages_s"], d["geojson_writers"]
+    return [
+        f"| {d['traces']} | {d['fixes']:,} | {_f(d['wall_s'], 1)} | {d['fixes_per_s']:,.0f} | {_f(st['load map'], 2)} | "
+        f"{_f(st['read'], 2)} | {_f(st['match'], 2)} | {_f(st['write'], 2)} | {_f(w['json_dump_s'], 2)} / "
+        f"{_f(w['json_dumps_s'], 2)} |"
+    ]
+
+
 def rider_recovery(d: dict[str, Any]) -> list[str]:
     out = []
     for name, c in d["cells"].items():
@@ -120,6 +129,7 @@ TABLES: dict[str, tuple[str, Callable[[dict[str, Any]], list[str]]]] = {
     "cameraless": ("cameraless", cameraless),
     "pipeline": ("pipeline", pipeline_stages),
     "season": ("season", season_runs),
+    "match_cli": ("match_cli", match_cli),
     "rider_recovery": ("rider_profile", rider_recovery),
     "rider_tuning": ("warning_rider_tuning", tables_warnings.tuning_table),
     "rider_test": ("warning_rider_test", tables_warnings.tuning_table),

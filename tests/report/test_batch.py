@@ -5,6 +5,7 @@ headless browser), the broken file reported in one line, and a rerun that redoes
 from __future__ import annotations
 
 import csv
+import os
 import shutil
 from pathlib import Path
 
@@ -60,6 +61,11 @@ def test_a_rerun_redoes_only_what_is_missing(season) -> None:
     assert res.returncode == 2
     assert "morning: done earlier" in res.stdout and "evening: done earlier" in res.stdout
     assert (out / "morning" / "ride.json").stat().st_mtime_ns == before
+    # a ride's file changed since: that ride, and that ride alone, is analysed again
+    gpx = rides / "evening.gpx"
+    os.utime(gpx, ns=(gpx.stat().st_atime_ns, gpx.stat().st_mtime_ns + 10**9))
+    res = run_cli("analyze", str(rides), "--map", str(ECRINS), "--out", str(out), "--workers", "1")
+    assert "evening: analysed" in res.stdout and "morning: done earlier" in res.stdout
 
 
 def test_the_season_page_opens_offline_with_its_table_figures_and_curves(season) -> None:
@@ -88,6 +94,11 @@ def test_find_rides_names_each_ride_once(tmp_path: Path) -> None:
     found = find_rides([tmp_path], skip=tmp_path / "out")
     assert found == {"a": tmp_path / "a", "a-2": tmp_path / "a.gpx", "b": tmp_path / "b.fit"}
     assert find_rides([tmp_path / "a.gpx"]) == {"a": tmp_path / "a.gpx"}
+    assert find_rides([tmp_path / "a", tmp_path / "a"]) == {"a": tmp_path / "a"}  # named twice: once
+    (tmp_path / "two").mkdir()  # two tracks beside a ride.toml: one ride folder, whose analysis says so
+    for name in ("x.gpx", "y.gpx", "ride.toml"):
+        (tmp_path / "two" / name).write_text("")
+    assert find_rides([tmp_path / "two"]) == {"two": tmp_path / "two"}
     with pytest.raises(RideError, match="no ride"):
         find_rides([tmp_path / "notes"])
     with pytest.raises(RideError, match="not found"):

@@ -132,6 +132,9 @@ def analyze_cmd(
     )
     if workers is not None and workers < 1:
         raise InputError(f"--workers must be at least 1, not {workers}")
+    missing = [str(r) for r in rides if not r.exists()]
+    if missing:
+        raise RideError(f"ride not found: {', '.join(missing)}")
     single = len(rides) == 1 and (rides[0].is_file() or _is_ride_folder(rides[0]))
     if not single:
         if out_dir is None:

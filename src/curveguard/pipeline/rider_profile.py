@@ -114,8 +114,12 @@ class RiderProfile:
             if not isinstance(value, int | float) or isinstance(value, bool) or not 0 < value < 20:
                 raise InputError(f"{path}: [rider] {key} must be a number in (0, 20) m/s², not {value!r}")
         evidence = {k: table.get(k, 0) for k in ("curves", "braking_runs", "accel_runs", "minutes")}
-        if not all(isinstance(v, int | float) and not isinstance(v, bool) for v in evidence.values()):
-            raise InputError(f"{path}: [rider] curves, braking_runs, accel_runs, minutes must be numbers")
+        if not all(
+            isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v) and v >= 0
+            for v in evidence.values()
+        ):
+            names = "curves, braking_runs, accel_runs, minutes"
+            raise InputError(f"{path}: [rider] {names} must be finite numbers >= 0")
         return cls(
             lateral_mps2=float(table["lateral_mps2"]), brake_mps2=float(table["brake_mps2"]),
             accel_mps2=float(table["accel_mps2"]), curves=int(evidence["curves"]),

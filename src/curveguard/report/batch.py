@@ -13,6 +13,7 @@ used rather than a process pool of our own because a set of rides outgrows one m
 from __future__ import annotations
 
 import json
+import math
 import os
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
@@ -20,6 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from curveguard._io import OutputFolder, atomic_open
+from curveguard.errors import CurveguardError, OutputError
 from curveguard.pipeline.analyze import AnalyzeOptions
 
 RIDE_JSON = "ride.json"
@@ -40,9 +42,17 @@ class RideTask:
     overlay: bool = False
 
     def settings(self) -> dict[str, str]:
-        """What the analysis depends on besides the ride: a stored ride with other settings is redone."""
+        """What the analysis depends on: the ride's files (name, size, time of change), the map, the
+        DEM, the options and the version; a stored ride with other settings is redone."""
+        from importlib.metadata import version
+
+        files = [self.ride] if self.ride.is_file() else sorted(p for p in self.ride.iterdir() if p.is_file())
+        stamp = ";".join(f"{p.name}:{p.stat().st_size}:{p.stat().st_mtime_ns}" for p in files)
         dem = "" if self.dem_path is None else str(self.dem_path.resolve())
-        return {"map": str(self.map_path.resolve()), "dem": dem, "options": repr(self.options)}
+        return {
+            "ride": str(self.ride.resolve()), "files": stamp, "map": str(self.map_path.resolve()), "dem": dem,
+            "options": repr(self.options), "overlay": str(self.overlay), "version": version("curveguard"),
+        }  # fmt: skip
 
     def done(self) -> bool:
         record = read_ride_record(self.out_dir)
@@ -65,10 +75,16 @@ def analyze_one(task: RideTask) -> RideOutcome:
         return RideOutcome(task.name, "done earlier", task.out_dir)
     try:
         _analyze(task)
-    except Exception as exc:  # one ride's failure, whatever it is, must not stop the rest
-        message = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        return RideOutcome(task.name, "failed", task.out_dir, message)
+    except CurveguardError as exc:  # the user's input: its own one line
+        return RideOutcome(task.name, "failed", task.out_dir, _first_line(exc))
+    except Exception as exc:  # anything else fails this ride alone, named by its type
+        return RideOutcome(task.name, "failed", task.out_dir, f"{type(exc).__name__}: {_first_line(exc)}")
     return RideOutcome(task.name, "analysed", task.out_dir)
+
+
+def _first_line(exc: BaseException) -> str:
+    text = str(exc).strip()
+    return text.splitlines()[0] if text else type(exc).__name__
 
 
 def _analyze(task: RideTask) -> None:
@@ -99,7 +115,9 @@ def _analyze(task: RideTask) -> None:
             "settings": task.settings(),
         }
         with open(folder.stage(RIDE_JSON), "w", encoding="utf-8") as fh:
-            json.dump(record, fh, indent=1, allow_nan=True)
+            json.dump(_finite(record), fh, indent=1, allow_nan=False)
+            fh.flush()
+            os.fsync(fh.fileno())
         folder.commit()
 
 
@@ -124,19 +142,29 @@ def run_tasks(
             on_done(outcome)
     if not todo:
         return done
-    n = max(1, min(workers or os.cpu_count() or 1, len(todo)))
+    n = max(1, min(workers or len(os.sched_getaffinity(0)) or 1, len(todo)))
     cluster = None
-    if scheduler is None:
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=processes, dashboard_address=None)
     try:
-        with Client(scheduler or cluster) as client:
+        if scheduler is None:
+            cluster = LocalCluster(
+                n_workers=n, threads_per_worker=1, processes=processes, dashboard_address=None
+            )
+        client = Client(scheduler or cluster)
+    except (OSError, TimeoutError, ValueError) as exc:
+        if cluster is not None:
+            cluster.close()
+        where = f"the scheduler at {scheduler}" if scheduler else "a local Dask cluster"
+        raise OutputError(f"could not start {where}: {_first_line(exc)}") from None
+    try:
+        with client:
             futures = {client.submit(analyze_one, t, pure=False): t for t in todo}
             for fut in as_completed(futures):
                 try:
                     outcome = fut.result()
                 except Exception as exc:  # a worker lost: that ride fails, the rest go on
                     t = futures[fut]
-                    outcome = RideOutcome(t.name, "failed", t.out_dir, f"{type(exc).__name__}: {exc}")
+                    why = f"{type(exc).__name__}: {_first_line(exc)}"
+                    outcome = RideOutcome(t.name, "failed", t.out_dir, why)
                 done.append(outcome)
                 if on_done:
                     on_done(outcome)
@@ -146,6 +174,20 @@ def run_tasks(
     return done
 
 
+def _finite(value: Any) -> Any:
+    """``value`` with NaN and ±∞ as None (JSON's null): a ``ride.json`` other tools can read."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: _finite(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_finite(v) for v in value]
+    return value
+
+
+RECORD_KEYS = ("summary", "passes", "vehicle", "settings")
+
+
 def read_ride_record(out_dir: Path) -> dict[str, Any] | None:
     """A ride's ``ride.json`` (None where there is none or it cannot be read)."""
     path = out_dir / RIDE_JSON
@@ -153,7 +195,8 @@ def read_ride_record(out_dir: Path) -> dict[str, Any] | None:
         record = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return None
-    return record if isinstance(record, dict) else None
+    complete = isinstance(record, dict) and all(k in record for k in RECORD_KEYS)
+    return record if complete else None
 
 
 SUMMARY_COLUMNS = (
@@ -170,11 +213,8 @@ def write_summary(path: Path, outcomes: list[RideOutcome]) -> list[dict[str, Any
     rows = []
     for o in sorted(outcomes, key=lambda o: o.name):
         record = read_ride_record(o.out_dir) if o.status != "failed" else None
-        row: dict[str, Any] = {
-            "ride": o.name,
-            "status": "failed" if record is None else "ok",
-            "error": o.error,
-        }
+        error = o.error or ("" if record is not None else f"{o.out_dir / RIDE_JSON}: missing or incomplete")
+        row: dict[str, Any] = {"ride": o.name, "status": "failed" if record is None else "ok", "error": error}
         if record is not None:
             row.update(record["summary"])
         rows.append(row)
@@ -187,7 +227,10 @@ def write_summary(path: Path, outcomes: list[RideOutcome]) -> list[dict[str, Any
 
 
 def _cell(value: Any) -> Any:
-    return f"{value:.4g}" if isinstance(value, float) else value
+    """A table cell: a number to 4 decimals, nothing for an unknown one (NaN, None)."""
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return ""
+    return f"{value:.4f}".rstrip("0").rstrip(".") if isinstance(value, float) else value
 
 
 def season_folder(out_dir: Path) -> OutputFolder:
@@ -215,9 +258,12 @@ def analyze_season(
     from curveguard.report.season import write_season_page
     from curveguard.sources.ride import find_rides
 
+    out_dir, map_path = out_dir.resolve(), map_path.resolve()  # the same paths on every worker
+    dem_path = None if dem_path is None else dem_path.resolve()
     found = find_rides(rides, skip=out_dir)
+    opts = options or AnalyzeOptions()
     tasks = [
-        RideTask(name, path, out_dir / name, map_path, dem_path, options, overlay)
+        RideTask(name, path.resolve(), out_dir / name, map_path, dem_path, opts, overlay)
         for name, path in found.items()
     ]
     with season_folder(out_dir) as folder:

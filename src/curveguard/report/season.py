@@ -15,6 +15,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
+import pyarrow as pa
 import pyarrow.parquet as pq
 from matplotlib.figure import Figure
 
@@ -103,12 +104,17 @@ PASS_HEADER = ["ride", "time (s)", "lat", "lon", "radius (m)", "speed (km/h)", "
                "ratio", "peak usage"]  # fmt: skip
 
 
+def _n(value: Any, digits: int = 1, scale: float = 1.0) -> str:
+    """A number cell; "–" for one unknown (None in ``ride.json``, NaN)."""
+    return "–" if value is None else _fmt(scale * float(value), digits)
+
+
 def _ride_cells(r: dict[str, Any]) -> list[str]:
     return [
-        _fmt(r["ride"]), _fmt(r["start_utc"] or "–"), _fmt(r["km"], 2), _fmt(r["minutes"]),
+        _fmt(r["ride"]), _fmt(r["start_utc"] or "–"), _n(r["km"], 2), _n(r["minutes"]),
         _fmt(r["curves"]), _fmt(r["dangerous"]), _fmt(r["caution"]), _fmt(r["danger"]),
-        f"{100 * r['judged_share']:.0f} %", _fmt(r["fastest_ratio"], 2), _fmt(r["fastest_radius_m"], 0),
-        _fmt(r["fastest_speed_kmh"], 0),
+        f"{100 * r['judged_share']:.0f} %", _n(r["fastest_ratio"], 2), _n(r["fastest_radius_m"], 0),
+        _n(r["fastest_speed_kmh"], 0),
     ]  # fmt: skip
 
 
@@ -118,9 +124,9 @@ def _failed_cells(r: dict[str, Any], width: int) -> list[str]:
 
 def _pass_cells(p: dict[str, Any]) -> list[str]:
     return [
-        _fmt(p["ride"]), _fmt(p["time_s"]), _fmt(p["lat"], 5), _fmt(p["lon"], 5), _fmt(p["radius_m"], 0),
-        _fmt(3.6 * p["speed_mps"], 0), _fmt(3.6 * p["grip_speed_mps"], 0), _fmt(p["speed_ratio"], 2),
-        _fmt(p["peak_usage"], 2),
+        _fmt(p["ride"]), _n(p["time_s"]), _n(p["lat"], 5), _n(p["lon"], 5), _n(p["radius_m"], 0),
+        _n(p["speed_mps"], 0, 3.6), _n(p["grip_speed_mps"], 0, 3.6), _n(p["speed_ratio"], 2),
+        _n(p["peak_usage"], 2),
     ]  # fmt: skip
 
 
@@ -128,14 +134,21 @@ def write_season_page(path: Path, rows: list[dict[str, Any]], out_dir: Path) -> 
     """Write ``season.html`` from the rides' rows (``batch.write_summary``) and their folders."""
     ok = [r for r in rows if r["status"] == "ok"]
     tracks, passes, limits = [], [], (4.0, 7.0)
+    unread: list[str] = []
     for r in ok:
         folder = out_dir / r["ride"]
         cols = ["lat", "lon", "level", "speed", "curvature", "accel"]
-        t = pq.read_table(folder / "timeline.parquet", columns=cols).to_pydict()
+        try:
+            t = pq.read_table(folder / "timeline.parquet", columns=cols).to_pydict()
+            record = json.loads((folder / "ride.json").read_text(encoding="utf-8"))
+            vehicle = (float(record["vehicle"]["ax_max_mps2"]), float(record["vehicle"]["ay_max_mps2"]))
+            ride_passes = [{**p, "ride": r["ride"]} for p in record["passes"]]
+        except (OSError, ValueError, KeyError, TypeError, pa.ArrowException) as exc:  # a damaged folder
+            unread.append(f"{r['ride']} ({type(exc).__name__})")
+            continue
         tracks.append({k: np.asarray(v, float if k != "level" else object) for k, v in t.items()})
-        record = json.loads((folder / "ride.json").read_text(encoding="utf-8"))
-        limits = (record["vehicle"]["ax_max_mps2"], record["vehicle"]["ay_max_mps2"])
-        passes += [{**p, "ride": r["ride"]} for p in record["passes"]]
+        limits = limits if tracks[:-1] else vehicle  # the first ride's vehicle draws the ellipse
+        passes += ride_passes
     km = sum(r["km"] for r in ok)
     hours = sum(r["minutes"] for r in ok) / 60
     parts = [
@@ -150,6 +163,10 @@ def write_season_page(path: Path, rows: list[dict[str, Any]], out_dir: Path) -> 
         "grip speed √(a<sub>y,max</sub>/|κ|) at its worst point.</p>",
         "<h2>Rides</h2>",
     ]
+    if unread:
+        parts.append(
+            f"<p class='failed'>Not drawn (their folders could not be read): {_fmt(', '.join(unread))}.</p>"
+        )
     header = ["ride", "start (UTC)", "km", "min", "curves", "beyond grip", "caution", "danger", "judged",
               "fastest ratio", "its radius (m)", "its speed (km/h)"]  # fmt: skip
     table_rows = [_ride_cells(r) if r["status"] == "ok" else _failed_cells(r, len(header)) for r in rows]
@@ -161,7 +178,7 @@ def write_season_page(path: Path, rows: list[dict[str, Any]], out_dir: Path) -> 
             "<h2>The g-g envelope as ridden</h2>",
             f"<img alt='g-g envelope' src='{_png(gg_figure(lat, lon, *limits))}'>",
         ]
-        top = sorted(passes, key=lambda p: -p["speed_ratio"])[:TOP_CURVES]
+        top = sorted(passes, key=lambda p: -(p["speed_ratio"] or 0.0))[:TOP_CURVES]
         parts.append(f"<h2>The {len(top)} curves approached fastest relative to their grip</h2>")
         parts.append(_table(PASS_HEADER, [_pass_cells(p) for p in top]))
         parts += [

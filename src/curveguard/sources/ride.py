@@ -162,7 +162,10 @@ def find_ride(root: str | Path) -> RideFolder:
 
 
 def _gps_files(files: list[Path]) -> list[Path]:
-    return [p for p in files if p.suffix.lower() in GPS_SUFFIXES and p.stem not in NOT_GPS_STEMS]
+    return [
+        p for p in files
+        if p.suffix.lower() in GPS_SUFFIXES and not (p.suffix.lower() == ".csv" and p.stem in NOT_GPS_STEMS)
+    ]  # fmt: skip
 
 
 def find_rides(paths: list[Path], skip: Path | None = None) -> dict[str, Path]:
@@ -174,6 +177,9 @@ def find_rides(paths: list[Path], skip: Path | None = None) -> dict[str, Path]:
     for path in paths:
         if not path.exists():
             raise RideError(f"ride not found: {path}")
+        if path.is_file() and path.suffix.lower() not in GPS_SUFFIXES:
+            kinds = ", ".join(GPS_SUFFIXES)
+            raise RideError(f"{path}: not a GPS file ({kinds}); give a ride folder for a video")
         if path.is_file() or is_ride_folder(path):
             found.append(path)
             continue
@@ -185,7 +191,11 @@ def find_rides(paths: list[Path], skip: Path | None = None) -> dict[str, Path]:
         kinds, where = ", ".join(GPS_SUFFIXES), ", ".join(map(str, paths))
         raise RideError(f"no ride (a ride folder or a GPS file: {kinds}) in {where}")
     names: dict[str, Path] = {}
+    seen: set[Path] = set()
     for ride in found:
+        if ride.resolve() in seen:  # the same ride named twice
+            continue
+        seen.add(ride.resolve())
         base = ride.stem if ride.is_file() else ride.name
         name, k = base, 2
         while name in names:
@@ -195,9 +205,13 @@ def find_rides(paths: list[Path], skip: Path | None = None) -> dict[str, Path]:
 
 
 def is_ride_folder(path: Path) -> bool:
+    """A folder is one ride where it holds a video, or one GPS file, or GPS files beside a
+    ``ride.toml`` or an ``imu.csv`` (whose analysis then says to keep one)."""
     files = [p for p in path.iterdir() if p.is_file() and not p.name.startswith(".")]
     videos = [p for p in files if p.suffix.lower() in VIDEO_SUFFIXES and p.stem != "overlay"]
-    return bool(videos) or len(_gps_files(files)) == 1
+    gps = _gps_files(files)
+    own = (path / "ride.toml").is_file() or (path / "imu.csv").is_file()
+    return bool(videos) or len(gps) == 1 or (bool(gps) and own)
 
 
 def time_offset_s(

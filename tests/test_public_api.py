@@ -19,6 +19,10 @@ PUBLIC = {
         "Manifest", "PAPER_SPLIT", "RigOptions", "RigSummary", "SPLITS", "Sync", "assign_splits",
         "check_split", "find_manifest", "read_manifest", "synchronise", "write_manifest", "write_rig_dataset",
     ],
+    "curveguard.live": [
+        "Dashboard", "Fix", "LineSource", "LiveConfig", "LiveEngine", "LiveFrame", "LiveOptions", "LiveSummary",
+        "ReplayServer", "parse_source", "run_live",
+    ],
     "curveguard.matching": [
         "MatchParams", "MatchResult", "MatchedFix", "OnlineMatcher", "emission_log", "match",
         "profile_along_trace", "transition_log",
@@ -29,7 +33,7 @@ PUBLIC = {
     ],
     "curveguard.pipeline": [
         "Analysis", "AnalyzeOptions", "Coverage", "CurvePass", "FrameResult", "RideStream", "RideSummary",
-        "SensorFeed", "StreamOptions", "analyze_ride", "curve_passes", "live_planner", "offline_planner",
+        "QueuedFeed", "SensorFeed", "StreamOptions", "analyze_ride", "curve_passes", "live_planner", "offline_planner",
         "ride_coverage", "run_demo", "summarise_ride",
     ],
     "curveguard.planning": [

@@ -98,3 +98,7 @@ class ModelError(InputError):
 
 class ManifestError(InputError):
     """A learning dataset's manifest is missing, unreadable or malformed."""
+
+
+class LiveError(InputError):
+    """A live source or output that cannot be opened or served (a bad address, a port in use)."""

@@ -1,6 +1,6 @@
 """The ``curveguard`` command line: parse, call the library, map errors to exit codes.
 
-Commands by task, in the order ``--help`` shows them: ride (analyze, align, demo), plan, map
+Commands by task, in the order ``--help`` shows them: ride (analyze, align, demo, live), plan, map
 (profile, match), learn (train, eval, export, dataset), simulate (sim). Every failure a user can
 cause is printed as one line, ``curveguard: error: …``, on stderr, with a non-zero exit status (2
 for bad input, 3 for a solver that could not run); Ctrl-C exits 130 and SIGTERM 143.
@@ -14,7 +14,7 @@ from typing import Annotated
 
 import typer
 
-from curveguard.cli import learn, plan, ride, sim
+from curveguard.cli import learn, live, plan, ride, sim
 from curveguard.cli import map as map_commands
 from curveguard.cli._common import err, out
 from curveguard.errors import CurveguardError
@@ -27,6 +27,7 @@ app = typer.Typer(
     pretty_exceptions_enable=False,
 )
 ride.register(app, "Ride")
+live.register(app, "Ride")
 plan.register(app, "Plan")
 map_commands.register(app, "Map")
 learn.register(app, "Learn")

@@ -8,6 +8,7 @@ _WHERE = {
     "StreamOptions": "stream",
     "FrameResult": "stream",
     "SensorFeed": "stream",
+    "QueuedFeed": "stream",
     "offline_planner": "stream",
     "live_planner": "stream",
     "Analysis": "analyze",

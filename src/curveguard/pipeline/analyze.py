@@ -15,6 +15,7 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
+from functools import partial
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Protocol
 
@@ -198,6 +199,16 @@ def _offset_by_roll(
     )
 
 
+def frame_times(first_s: float, last_s: float, rate_hz: float) -> list[float]:
+    """The frame times of a ride without a camera, s: every 1/``rate_hz`` from its first fix to its
+    last, on the GPS clock (the live path ticks on the same grid).
+
+    >>> frame_times(0.0, 0.25, 10.0)
+    [0.0, 0.1, 0.2]
+    """
+    return [float(t) for t in np.arange(first_s, last_s + 1e-9, 1.0 / rate_hz)]
+
+
 def analyze_ride(
     ride_dir: str | Path,
     map_path: str | Path,
@@ -294,13 +305,13 @@ def analyze_ride(
         timings["perception"] += time.perf_counter() - t_p
         for (t, frame), off, roll in zip(batch, offsets, rolls, strict=True):
             feed.feed(stream, t)
-            push(t, frame, float(off), float(roll))
+            push(t, frame, partial(stream.push_observation, t, float(off), float(roll)))
         batch.clear()
 
-    def push(t: float, frame: np.ndarray | None, off: float, roll: float) -> None:
+    def push(t: float, frame: np.ndarray | None, observe: Callable[[], FrameResult]) -> None:
         nonlocal last_kept, change_pending
         t_s = time.perf_counter()
-        res = stream.push_observation(t, off, roll)
+        res = observe()
         timings["planning"] += time.perf_counter() - t_s
         idx = len(results)
         # a level that changes on a frame between plans keeps the next plan (the report's figure)
@@ -320,13 +331,9 @@ def analyze_ride(
         with Progress(disable=not progress, transient=True) as bar:
             task = bar.add_task("analysing the ride", total=total)
             if lean is not None:  # no camera: the frames on the GPS clock, the lean from the track
-                h, prof = ride.config.camera.height_m, route.profile
-                for t in np.arange(trace.time_s[0], trace.time_s[-1] + 1e-9, 1.0 / options.rate_hz):
-                    feed.feed(stream, float(t))
-                    s, u, _, _ = stream.track.state(float(t))
-                    here = float(np.clip(s, prof.s_m[0], prof.s_m[-1])) if math.isfinite(s) else prof.s_m[0]
-                    roll = lean.at(float(t), u, float(prof.at(np.array([here]))["curvature"][0]))
-                    push(float(t), None, h * math.sin(roll), roll)  # the contact point at the centre
+                for t in frame_times(float(trace.time_s[0]), float(trace.time_s[-1]), options.rate_hz):
+                    feed.feed(stream, t)
+                    push(t, None, partial(stream.push_lean, t, lean))
                     bar.advance(task)
             frames = iter_frames(ride.video, options.rate_hz) if ride.video is not None else iter(())
             t_d = time.perf_counter()

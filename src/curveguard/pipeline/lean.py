@@ -62,6 +62,27 @@ class TrackLean:
         keep = np.isfinite(v)
         self.logger = (np.asarray(t, float)[keep], np.asarray(v, float)[keep])
 
+    def extend(
+        self,
+        logger: tuple[FloatArray, FloatArray] | None = None,
+        gyro: tuple[FloatArray, FloatArray] | None = None,
+        keep_s: float = 10.0,
+    ) -> None:
+        """Append samples as they arrive (the live path): ``logger`` (time s, lean rad), ``gyro``
+        (window end s, mean roll rate rad/s), each later than those held; only the last ``keep_s``
+        seconds of each are kept (a frame reads the samples around its own time)."""
+        for name, new in (("logger", logger), ("gyro", gyro)):
+            if new is None or not np.asarray(new[0]).size:
+                continue
+            t_new, v_new = (np.asarray(a, dtype=np.float64) for a in new)
+            if name == "logger":
+                keep = np.isfinite(v_new)
+                t_new, v_new = t_new[keep], v_new[keep]
+            t_old, v_old = getattr(self, name)
+            t, v = np.concatenate([t_old, t_new]), np.concatenate([v_old, v_new])
+            recent = t >= t[-1] - keep_s if t.size else np.zeros(0, bool)
+            setattr(self, name, (t[recent], v[recent]))
+
     @property
     def source(self) -> str:
         """Where the lean comes from (one of this module's ``LEAN_*``)."""

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
@@ -34,6 +35,7 @@ from curveguard.errors import InputError, SolverError, StartStateError
 from curveguard.params import GRAVITY_MPS2, Camera, CostWeights, Vehicle
 from curveguard.perception.protocol import FramePerception
 from curveguard.pipeline.estimate import AlongTrackFilter, EstimatorOptions, RouteProjector
+from curveguard.pipeline.lean import TrackLean
 from curveguard.planning import Planner, PlannerOptions, PlanProblem, PlanSolution, RiderState
 from curveguard.planning.status import SolveStatus
 from curveguard.road.route import RouteProfile
@@ -167,6 +169,42 @@ class SensorFeed:
             self._next[which] += 1
 
 
+@dataclass(eq=False)
+class QueuedFeed:
+    """The live counterpart of :class:`SensorFeed`: fixes and sensor means appended as they arrive
+    (each stream in time order), fed into a :class:`RideStream` by the same rule — every item not
+    later than the frame's time, at equal times a fix first, then the accelerometer, then the
+    gyroscope. Times on the stream's clock, s."""
+
+    fixes: deque[tuple[float, float, float, float]] = field(default_factory=deque)
+    """(time s, lat, lon, speed m/s)."""
+    accel: deque[tuple[float, float, int]] = field(default_factory=deque)
+    """(window end s, forward specific force mean m/s², sample count)."""
+    gyro: deque[tuple[float, float]] = field(default_factory=deque)
+    """(window end s, roll-rate mean rad/s)."""
+
+    @property
+    def queues(self) -> tuple[deque[Any], deque[Any], deque[Any]]:
+        """The fixes, accelerometer and gyroscope queues, in the order of equal times."""
+        return self.fixes, self.accel, self.gyro
+
+    def feed(self, stream: RideStream, until_s: float) -> None:
+        """Push, and drop, every item not later than ``until_s``."""
+        queues = self.queues
+        while True:
+            heads = [q[0][0] if q else math.inf for q in queues]
+            which = int(np.argmin(heads))  # the first of equal times: fix, accelerometer, gyroscope
+            if heads[which] > until_s:
+                return
+            item = queues[which].popleft()
+            if which == 0:
+                stream.push_fix(*item)
+            elif which == 1:
+                stream.push_accel(*item)
+            else:
+                stream.push_roll_rate(*item)
+
+
 GYRO_MAX_AGE_S = 0.25
 """How long a gyroscope roll rate stands for the bike's, s."""
 
@@ -222,6 +260,8 @@ class RideStream:
         self._last_hold = False
         self._last_jerk = math.nan
         self._planned_at = -math.inf
+        self.off_route = 0
+        """Fixes in a row too far from the route to be used."""
         self._gyro: tuple[float, float] | None = None
         """The last gyroscope roll rate: (time s, rate rad/s)."""
 
@@ -241,7 +281,9 @@ class RideStream:
                 prior=(s_pred, sigma_s, opts.gps_sigma_m),
             )  # fmt: skip
         if d > opts.max_offroute_m:
+            self.off_route += 1
             return False
+        self.off_route = 0
         prof = self.route.profile
         kappa = float(np.interp(s, prof.s_m, prof.curvature))
         sigma_s = opts.gps_sigma_m * (1.0 + opts.bend_inflation * opts.gps_sigma_m * abs(kappa))
@@ -434,6 +476,16 @@ class RideStream:
     def _ground_factor(n_m: float, curvature: float) -> float:
         """1 − nκ: the bike's speed over the reference line's rate of arc length (kept ≥ 0.2)."""
         return max(1.0 - n_m * curvature, 0.2)
+
+    def push_lean(self, time_s: float, lean: TrackLean) -> FrameResult:
+        """One frame of a ride without a camera: the rider at the lane centre (the contact point
+        there, so the camera's offset is h_c·sin φ), leaning as ``lean`` says at the estimated
+        speed and the curvature where the rider is (:mod:`curveguard.pipeline.lean`)."""
+        prof = self.route.profile
+        s, u, _, _ = self.track.state(time_s)
+        here = float(np.clip(s, prof.s_m[0], prof.s_m[-1])) if math.isfinite(s) else float(prof.s_m[0])
+        roll = lean.at(time_s, u, float(np.interp(here, prof.s_m, prof.curvature)))
+        return self.push_observation(time_s, self.camera.height_m * math.sin(roll), roll)
 
     def push_frame(self, time_s: float, frame: NDArray[np.uint8], perception: FramePerception) -> FrameResult:
         """One video frame: the perception (LNet and RNet, as

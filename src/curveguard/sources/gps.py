@@ -16,7 +16,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from curveguard.errors import GpsError
 from curveguard.sources.gpmf import GpmfStreams, parse_klv, read_gpmf
@@ -431,15 +431,29 @@ class CleanReport:
         return "; ".join(parts)
 
 
+def fix_faults(
+    lat: ArrayLike, lon: ArrayLike, fix: ArrayLike, hdop: ArrayLike, max_hdop: float = 20.0
+) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
+    """Which fixes are unusable, the rule :func:`clean` and the live path share: (invalid position —
+    not finite, out of range or (0, 0); no fix (type 0) or HDOP over ``max_hdop``).
+
+    >>> [m.tolist() for m in fix_faults([47.0, 0.0, 47.0], [8.0, 0.0, 8.0], [3, 3, 3], [1.0, 1.0, 25.0])]
+    [[False, True, False], [False, False, True]]
+    """
+    lat, lon = np.asarray(lat, dtype=np.float64), np.asarray(lon, dtype=np.float64)
+    invalid = ~(np.isfinite(lat) & np.isfinite(lon) & (np.abs(lat) <= 90) & (np.abs(lon) <= 180)) | (
+        (lat == 0) & (lon == 0)
+    )
+    hdop = np.nan_to_num(np.asarray(hdop, dtype=np.float64), nan=0.0)
+    bad = ~invalid & ((np.asarray(fix) == 0) | (hdop > max_hdop))
+    return invalid, bad
+
+
 def clean(trace: GpsTrace, max_hdop: float = 20.0, gap_s: float = 5.0) -> tuple[GpsTrace, CleanReport]:
     """Drop unusable fixes (invalid position, no fix or HDOP over ``max_hdop``, duplicate time, time
     going backwards) and list the gaps longer than ``gap_s`` seconds. Raises :class:`GpsError` if
     nothing usable is left."""
-    lat, lon = trace.lat, trace.lon
-    invalid = ~(np.isfinite(lat) & np.isfinite(lon) & (np.abs(lat) <= 90) & (np.abs(lon) <= 180)) | (
-        (lat == 0) & (lon == 0)
-    )
-    bad = ~invalid & ((trace.fix == 0) | (np.nan_to_num(trace.hdop, nan=0.0) > max_hdop))
+    invalid, bad = fix_faults(trace.lat, trace.lon, trace.fix, trace.hdop, max_hdop)
     keep = ~(invalid | bad) & np.isfinite(trace.time_s)
     dup = back = 0
     idx = np.nonzero(keep)[0]

@@ -129,7 +129,7 @@ def _has_gpmf(video: Path) -> bool:
     return True
 
 
-NOT_GPS_STEMS = ("timeline", "truth", "imu", "warnings", "summary", "rides")
+NOT_GPS_STEMS = ("timeline", "truth", "imu", "warnings", "summary", "rides", "levels")
 """CSV files a ride folder or an analysis holds that are not GPS tracks."""
 
 

@@ -20,8 +20,8 @@ PUBLIC = {
         "check_split", "find_manifest", "read_manifest", "synchronise", "write_manifest", "write_rig_dataset",
     ],
     "curveguard.live": [
-        "Dashboard", "Fix", "LineSource", "LiveConfig", "LiveEngine", "LiveFrame", "LiveOptions", "LiveSummary",
-        "ReplayServer", "parse_source", "run_live",
+        "Dashboard", "Fix", "LineSource", "LiveConfig", "LiveEngine", "LiveFrame", "LiveOptions",
+        "LiveSummary", "ReplayServer", "parse_source", "run_live",
     ],
     "curveguard.matching": [
         "MatchParams", "MatchResult", "MatchedFix", "OnlineMatcher", "emission_log", "match",
@@ -32,9 +32,9 @@ PUBLIC = {
         "export_onnx", "get_spec", "load_checkpoint", "shipped_model_path",
     ],
     "curveguard.pipeline": [
-        "Analysis", "AnalyzeOptions", "Coverage", "CurvePass", "FrameResult", "RideStream", "RideSummary",
-        "QueuedFeed", "SensorFeed", "StreamOptions", "analyze_ride", "curve_passes", "live_planner", "offline_planner",
-        "ride_coverage", "run_demo", "summarise_ride",
+        "Analysis", "AnalyzeOptions", "Coverage", "CurvePass", "FrameResult", "QueuedFeed", "RideStream",
+        "RideSummary", "SensorFeed", "StreamOptions", "analyze_ride", "curve_passes", "live_planner",
+        "offline_planner", "ride_coverage", "run_demo", "summarise_ride",
     ],
     "curveguard.planning": [
         "PlanProblem", "PlanSolution", "Planner", "PlannerOptions", "RiderState", "SolveStatus",

@@ -28,7 +28,7 @@ def live_cmd(
     ] = None,
     route: Annotated[
         Path | None,
-        typer.Option(help="A planned route (GPX, FIT, NMEA, CSV) to plan along; default: the most probable path."),
+        typer.Option(help="A planned route (a GPS file) to plan along; default: the most probable path."),
     ] = None,
     rider: Annotated[
         Path | None, typer.Option(help="rider.toml (curveguard rider-profile): the warning's brake floor.")
@@ -37,7 +37,9 @@ def live_cmd(
     dashboard: Annotated[
         int | None, typer.Option(help="Serve the dashboard on this port (0: any free port).")
     ] = None,
-    host: Annotated[str, typer.Option(help="The dashboard's address (0.0.0.0: the whole network).")] = "127.0.0.1",
+    host: Annotated[
+        str, typer.Option(help="The dashboard's address (0.0.0.0: the whole network).")
+    ] = "127.0.0.1",
     sound: Annotated[str, typer.Option(help="auto (a system player, else the bell), bell or off.")] = "auto",
     record: Annotated[
         Path | None, typer.Option(help="Record the streams and levels here (a ride folder analyze reads).")

@@ -208,6 +208,7 @@ class LiveEngine:
         self._arrival = {"gps": -math.inf, "imu": -math.inf}
         self._imu_last_t = -math.inf
         self._tick = 0
+        self._given_now: float | None = None
         self._done_t = -math.inf
         """The time of the last frame computed, s."""
         self._road_note = ""
@@ -301,6 +302,7 @@ class LiveEngine:
         # the waits run out against the instant of the call: a frame whose data came while the
         # frames before it were computed is not timed out for the engine's own delay
         now = time.monotonic() if mono_s is None else mono_s
+        self._given_now = mono_s
         while True:
             t = self._frame_time(self._tick)
             ready, since = self._ready(t, now)
@@ -314,6 +316,11 @@ class LiveEngine:
             self.counts.behind += int(frame.latency_ms > 1000.0 / self.options.rate_hz)
             out.append(frame)
 
+    def _latency_ms(self, since: float) -> float:
+        """From ``since`` to now, ms: the host's clock, or the one :meth:`poll` was given."""
+        now = time.monotonic() if self._given_now is None else self._given_now
+        return 1000.0 * max(now - since, 0.0)
+
     def next_due(self, mono_s: float) -> float:
         """The host instant by which the next frame will have been waited for, s (for a loop's sleep)."""
         if self._clock is None:
@@ -325,7 +332,7 @@ class LiveEngine:
         assert self.utc0 is not None  # frames tick only after the first fix
         utc = self.utc0 + dt.timedelta(seconds=t)
         last_fix = self._fixes[-1][0]
-        if t - last_fix > self.options.gps_lost_s:
+        if t - last_fix >= self.options.gps_lost_s - 1e-9:
             return self._none(t, utc, since, GPS_LOST)
         if self.stream is None or self._needs_road(t):
             note = self._build_road(t)
@@ -339,7 +346,7 @@ class LiveEngine:
 
     def _none(self, t: float, utc: dt.datetime, since: float, status: str) -> LiveFrame:
         self._drain(t)
-        return LiveFrame(t, utc, UNKNOWN, status, 1000 * (time.monotonic() - since))
+        return LiveFrame(t, utc, UNKNOWN, status, self._latency_ms(since))
 
     def _drain(self, t: float) -> None:
         """Items up to ``t`` leave the queue for the history, unpushed (no stream to take them)."""
@@ -434,6 +441,6 @@ class LiveEngine:
             speed_plan = (tuple(np.round(d, 1).tolist()), tuple(np.round(u, 2).tolist()))
             target = float(np.interp(3.0 * max(result.speed_mps, 0.0), d, u))
         return LiveFrame(
-            t, utc, result.level, result.status, 1000 * (time.monotonic() - since),
+            t, utc, result.level, result.status, self._latency_ms(since),
             replace(result, plan=None), nxt, tuple(ahead), speed_plan, target,
         )  # fmt: skip

@@ -194,13 +194,14 @@ def run_live(
             while not stop.is_set():
                 now = time.monotonic()
                 wait = min(max(engine.next_due(now) - now, 0.0), 0.05)
+                items: list[tuple[str, float, str]] = []
                 try:
-                    items = [lines.get(timeout=wait)]
+                    items.append(lines.get(timeout=wait))
                     while True:
                         items.append(lines.get_nowait())
                 except queue.Empty:
                     pass
-                for tag, arrival, line in (i for i in items if i):
+                for tag, arrival, line in items:
                     if tag == "gps":
                         fix = gps_decoder.feed(line)
                         if recorder is not None and gps_spec.protocol == "nmea":

@@ -1,0 +1,26 @@
+"""A short simulated ride without a camera (procedural road, GPS at 1 Hz, imu.csv with a logger's
+lean) and its offline analysis: what the live path must reproduce."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from curveguard.pipeline.analyze import Analysis
+
+
+@pytest.fixture(scope="session")
+def live_ride(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    from curveguard.sim.ride import RideOptions, write_ride
+
+    out = tmp_path_factory.mktemp("live-ride")
+    write_ride(out, RideOptions(seconds=24.0, video=False, dropouts_per_min=0.0), 3, progress=False)
+    return out
+
+
+@pytest.fixture(scope="session")
+def live_analysis(live_ride: Path) -> Analysis:
+    from curveguard.pipeline.analyze import analyze_ride
+
+    return analyze_ride(live_ride, live_ride / "map.osm", progress=False)

@@ -20,12 +20,13 @@ from curveguard.pipeline.stream import offline_planner
 from curveguard.road.maps import load_map
 from curveguard.sources.gps import clean, read_gps
 from curveguard.warning import UNKNOWN
+from tests.live.conftest import LIVE_STREAM
 
 
 def _engine(ride: Path, planned: bool) -> LiveEngine:
     net = load_map(ride / "map.osm")
     road = planned_road(net, clean(read_gps(ride / "ride.gpx"))[0]) if planned else None
-    return LiveEngine(net, offline_planner(), planned=road, imu=True)
+    return LiveEngine(net, offline_planner(), planned=road, imu=True, stream=LIVE_STREAM)
 
 
 def _run(engine: LiveEngine, ride: Path, protocol: str, until_s: float = math.inf) -> list:
@@ -49,7 +50,7 @@ def _run(engine: LiveEngine, ride: Path, protocol: str, until_s: float = math.in
     return frames
 
 
-@pytest.mark.parametrize("protocol", ["gpsd", "nmea"])
+@pytest.mark.parametrize("protocol", ["gpsd"])  # NMEA: over the sockets, tests/live/test_run.py
 def test_a_ride_fed_as_it_came_gives_the_analysis_levels(
     live_ride: Path, live_analysis: Analysis, protocol: str
 ) -> None:
@@ -100,7 +101,7 @@ def test_gps_lost_is_unknown_within_two_seconds_and_said_once(live_ride: Path) -
 
 
 def test_a_rider_off_the_map_is_told_so(live_ride: Path) -> None:
-    engine = LiveEngine(load_map(live_ride / "map.osm"), offline_planner())
+    engine = LiveEngine(load_map(live_ride / "map.osm"), offline_planner(), stream=LIVE_STREAM)
     t0 = dt.datetime(2025, 6, 21, 8, 0, tzinfo=dt.UTC)
     frames = []
     for k in range(6):  # riding north 20 m/s, 5 km from the road
@@ -122,3 +123,23 @@ def test_data_for_a_frame_already_computed_are_counted_late(live_ride: Path) -> 
 def test_options_are_checked() -> None:
     with pytest.raises(Exception, match="positive"):
         LiveOptions(rate_hz=0.0)
+
+
+def test_behind_its_frames_the_loop_plans_only_the_newest(live_ride: Path) -> None:
+    engine = _engine(live_ride, planned=True)
+    _run(engine, live_ride, "gpsd", until_s=5.0)  # on time
+    planned_before = engine.counts.frames - engine.counts.skipped
+    events, _ = ride_events(live_ride, "gpsd")
+    gps, imu = make_decoder("gpsd"), ImuDecoder()
+    for e in events:  # the next 3 s arrive while the loop was busy: all at 8.0 s
+        if 5.0 < e.time_s <= 8.0:
+            for line in e.payload.decode().splitlines():
+                if e.kind == "gps" and (fix := gps.feed(line)) is not None:
+                    engine.add_fix(fix, 8.0)
+                elif e.kind == "imu" and (sample := imu.feed(line)) is not None:
+                    engine.add_imu(sample, 8.0)
+    late = engine.poll(8.0)
+    assert len(late) >= 25
+    assert all(f.status in ("behind", "unknown") or f.level == UNKNOWN for f in late[:-1])
+    assert late[-1].status not in ("behind",) and late[-1].result is not None
+    assert engine.counts.skipped == len(late) - 1 and planned_before > 0

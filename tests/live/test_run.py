@@ -15,13 +15,14 @@ from curveguard.live.replay import ReplayServer, ride_events
 from curveguard.live.run import LiveConfig, run_live
 from curveguard.pipeline.analyze import Analysis
 from tests.browser import local_page
+from tests.live.conftest import LIVE_STREAM
 
 
 def _replay_config(ride: Path, server: ReplayServer, **kw: object) -> LiveConfig:
     base = dict(
         map_path=ride / "map.osm", gps=server.gps_url, imu="udp://127.0.0.1:0", route=ride / "ride.gpx",
-        sound="off", status_line=False, clock_rate=server.speed,
-        deadline_s=10.0, wait_s=3.0,  # a loaded machine must not change what is compared
+        sound="off", status_line=False, clock_rate=server.speed, plan_hz=1.0 / LIVE_STREAM.plan_period_s,
+        deadline_s=10.0, wait_s=3.0, catch_up=False,  # a loaded machine must not change what is compared
     )  # fmt: skip
     base.update(kw)
     return LiveConfig(**base)  # type: ignore[arg-type]
@@ -82,7 +83,7 @@ def test_malformed_sentences_are_skipped_and_counted(live_ride: Path) -> None:
     try:
         config = LiveConfig(
             live_ride / "map.osm", f"tcp://127.0.0.1:{port}", route=live_ride / "ride.gpx", sound="off",
-            status_line=False, seconds=12.0, deadline_s=10.0,
+            status_line=False, seconds=12.0, deadline_s=10.0, catch_up=False, plan_hz=2.0,
         )  # fmt: skip
         summary = run_live(config)
     finally:
@@ -103,7 +104,7 @@ def test_the_command_line_runs_a_replay(live_ride: Path, tmp_path: Path) -> None
     out = tmp_path / "summary.json"
     args = [
         "live", "--map", str(live_ride / "map.osm"), "--replay", str(live_ride), "--speed", "4",
-        "--seconds", "6", "--sound", "off", "--no-status", "--summary-json", str(out),
+        "--seconds", "6", "--sound", "off", "--no-status", "--summary-json", str(out), "--plan-hz", "2",
     ]  # fmt: skip
     result = CliRunner().invoke(app, args)
     assert result.exit_code == 0, result.output
@@ -144,8 +145,11 @@ def test_the_dashboard_follows_a_replayed_ride_in_a_browser(live_ride: Path, liv
         server = ReplayServer(live_ride, speed=2.0, protocol="gpsd")
         config = _replay_config(live_ride, server)
         result: dict[str, object] = {}
+        stop = threading.Event()
         thread = threading.Thread(
-            target=lambda: result.update(summary=run_live(config, replay=server, dashboard=dashboard)),
+            target=lambda: result.update(
+                summary=run_live(config, replay=server, dashboard=dashboard, stop=stop)
+            ),
             daemon=True,
         )
         thread.start()
@@ -158,6 +162,7 @@ def test_the_dashboard_follows_a_replayed_ride_in_a_browser(live_ride: Path, liv
                 seen.add(level)
             assert seen <= ride_levels
         finally:
+            stop.set()
             thread.join(120.0)
         assert "summary" in result
         assert requests == []

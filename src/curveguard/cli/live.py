@@ -26,6 +26,18 @@ def live_cmd(
         str | None,
         typer.Option(help="An IMU sending imu.csv lines (time in ISO 8601 UTC): udp://HOST:PORT or serial."),
     ] = None,
+    camera: Annotated[
+        str | None,
+        typer.Option(
+            help="The forward camera: a V4L2 device (/dev/video0), an RTSP/HTTP stream or a video file."
+        ),
+    ] = None,
+    no_camera: Annotated[
+        bool, typer.Option("--no-camera", help="--replay: leave the ride's video out (GPS and IMU only).")
+    ] = False,
+    torch_perception: Annotated[
+        bool, typer.Option("--torch", help="Run LNet and RNet in PyTorch instead of ONNX Runtime.")
+    ] = False,
     route: Annotated[
         Path | None,
         typer.Option(help="A planned route (a GPS file) to plan along; default: the most probable path."),
@@ -93,11 +105,17 @@ def live_cmd(
         gps = server.gps_url
         has_imu = any(e.kind == "imu" for e in server.events)
         imu = "udp://127.0.0.1:0" if has_imu else None
+        if server.video is not None and not no_camera:
+            if camera is not None:
+                raise InputError("--replay serves the ride's own video as the camera; leave --camera out")
+            camera = str(server.video)
     assert gps is not None
     config = LiveConfig(
-        map_path, gps, dem, imu, route, given, deadline_ms / 1000.0, horizon_m, plan_hz,
-        dashboard_port=dashboard, host=host, sound=sound, record=record, seconds=seconds,
-        clock_rate=speed if server is not None else 1.0, status_line=not no_status,
+        map_path, gps, dem_path=dem, imu=imu, route=route, warning=given, deadline_s=deadline_ms / 1000.0,
+        horizon_m=horizon_m, plan_hz=plan_hz, dashboard_port=dashboard, host=host, sound=sound,
+        record=record, seconds=seconds,
+        clock_rate=speed if server is not None else 1.0, status_line=not no_status, camera=camera,
+        onnx=not torch_perception,
     )  # fmt: skip
     if dashboard is not None:
         err.print(f"dashboard: http://{host}:{dashboard}/ (port 0: see the summary)")

@@ -30,6 +30,7 @@ import datetime as dt
 import math
 import time
 from collections import deque
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, Any
 
@@ -53,6 +54,11 @@ if TYPE_CHECKING:
 
 GPS_LOST, OFF_MAP, WAITING = "GPS lost", "off the map", "waiting for a heading"
 """Statuses of live frames without a plan, besides the stream's own."""
+CAMERA_NONE, CAMERA_OK, CAMERA_LOST = "none", "ok", "lost"
+
+Vision = Callable[[], "tuple[float, float, float] | None"]
+"""The camera's newest reading: (host arrival s, lane offset m, roll rad) of its newest frame
+through LNet and RNet, or None before the first."""
 
 
 @dataclass(frozen=True)
@@ -77,6 +83,13 @@ class LiveOptions:
     """Fixes with a larger HDOP are not used (as :func:`curveguard.sources.gps.clean`)."""
     imu_quiet_s: float = 1.0
     """An IMU silent this long (GPS clock) is no longer waited for, s."""
+    catch_up: bool = True
+    """When several frames are due at once (the loop fell behind), plan only the newest; the
+    others keep the last plan's level (status ``behind``). False: plan each as ``analyze`` would,
+    however late (the levels then match ``analyze``'s on any machine; only the latency moves)."""
+    camera_lost_s: float = 1.0
+    """A camera whose newest frame is older than this is lost: the frame goes on without it (the
+    lane centre, the lean from the IMU or the GPS track), s."""
 
     def __post_init__(self) -> None:
         if not self.rate_hz > 0 or not self.gps_lost_s > 0 or not self.wait_s >= 0:
@@ -102,6 +115,8 @@ class LiveFrame:
     """The plan's speed over the road ahead: (distance from the rider m, speed m/s)."""
     target_speed_mps: float = math.nan
     """The plan's speed 3 s of riding ahead, m/s."""
+    camera: str = CAMERA_NONE
+    """The camera's state at this frame: ``none`` (no camera), ``ok`` or ``lost``."""
 
     @property
     def speed_mps(self) -> float:
@@ -128,6 +143,8 @@ class LiveCounts:
     roads_built: int = 0
     behind: int = 0
     """Frames whose level came more than one frame period after their data."""
+    skipped: int = 0
+    """Frames not planned because a newer one was due (``catch_up``)."""
     waited_out: int = 0
     """Frames computed when their wait ran out, not when their data had come."""
 
@@ -185,11 +202,13 @@ class LiveEngine:
         planned: LiveRoad | None = None,
         imu: bool = False,
         clock_rate: float = 1.0,
+        vision: Vision | None = None,
     ) -> None:
         self.net, self.planner, self.dem = net, planner, dem
         self.vehicle, self.camera, self.stream_options, self.options = vehicle, camera, stream, options
         self.clock_rate = clock_rate
         self.imu_expected = imu
+        self.vision = vision
         self.counts = LiveCounts()
         self.road: LiveRoad | None = planned
         self.stream: RideStream | None = self._stream(planned) if planned is not None else None
@@ -267,11 +286,11 @@ class LiveEngine:
     def _frame_time(self, k: int) -> float:
         return k * (1.0 / self.options.rate_hz)  # as numpy.arange steps: analyze's frame times
 
-    def _ready(self, t: float, mono_s: float) -> tuple[bool, float]:
-        """Whether frame time ``t`` may be computed now, and the host instant its inputs were
-        complete (for its latency)."""
-        if not self._fixes:
-            return False, math.nan
+    def _ready(self, t: float, mono_s: float) -> tuple[bool, float, bool]:
+        """Whether frame time ``t`` may be computed now, the host instant its inputs were complete
+        (for its latency), and whether its wait ran out instead."""
+        if not self._fixes or self.clock(mono_s) < t - 1e-9:
+            return False, math.nan, False  # no clock yet, or the frame's time has not come
         came = self._clock[1] + (t - self._clock[0]) / self.clock_rate if self._clock else mono_s
         waits: list[float] = []
         last = self._fixes[-1][0]
@@ -288,11 +307,10 @@ class LiveEngine:
             # a sample after t: the logger's lean at t is read between two samples, as analyze reads it
             waits.append(self._arrival["imu"] if self._imu_last_t > t else math.inf)
         if all(math.isfinite(w) for w in waits):
-            return True, max([came, *waits]) if math.isfinite(came) else max(waits)
+            return True, (max([came, *waits]) if math.isfinite(came) else max(waits)), False
         if self.clock(mono_s) >= t + self.options.wait_s:
-            self.counts.waited_out += 1
-            return True, mono_s
-        return False, math.nan
+            return True, mono_s, True  # waited out: its inputs are what came
+        return False, math.nan, False
 
     # --- output ------------------------------------------------------------------------------------
 
@@ -303,32 +321,42 @@ class LiveEngine:
         # frames before it were computed is not timed out for the engine's own delay
         now = time.monotonic() if mono_s is None else mono_s
         self._given_now = mono_s
-        while True:
+        ready, since, waited = self._ready(self._frame_time(self._tick), now)
+        while ready:
             t = self._frame_time(self._tick)
-            ready, since = self._ready(t, now)
-            if not ready:
-                return out
+            self.counts.waited_out += int(waited)
+            # the next frame's readiness does not hang on this one's: known before this is computed
+            ready_next, since_next, waited_next = self._ready(self._frame_time(self._tick + 1), now)
+            behind = self.options.catch_up and ready_next
             self._tick += 1
             self._done_t = t
-            frame = self._step(t, since)
+            frame = self._step(t, since, plan=not behind)
             self.counts.frames += 1
+            self.counts.skipped += int(behind)
             self.counts.deadline_missed += int(frame.missed_deadline)
             self.counts.behind += int(frame.latency_ms > 1000.0 / self.options.rate_hz)
             out.append(frame)
+            ready, since, waited = ready_next, since_next, waited_next
+        return out
+
+    def _mono(self) -> float:
+        """Now on the host's clock, or the instant :meth:`poll` was given."""
+        return time.monotonic() if self._given_now is None else self._given_now
 
     def _latency_ms(self, since: float) -> float:
-        """From ``since`` to now, ms: the host's clock, or the one :meth:`poll` was given."""
-        now = time.monotonic() if self._given_now is None else self._given_now
-        return 1000.0 * max(now - since, 0.0)
+        """From ``since`` to now, ms."""
+        return 1000.0 * max(self._mono() - since, 0.0)
 
     def next_due(self, mono_s: float) -> float:
         """The host instant by which the next frame will have been waited for, s (for a loop's sleep)."""
         if self._clock is None:
             return mono_s + 0.1
-        t = self._frame_time(self._tick) + self.options.wait_s
+        t = self._frame_time(self._tick)
+        if self.clock(mono_s) >= t:  # its time has come: it waits for its data at most wait_s
+            t += self.options.wait_s
         return self._clock[1] + (t - self._clock[0]) / self.clock_rate
 
-    def _step(self, t: float, since: float) -> LiveFrame:
+    def _step(self, t: float, since: float, plan: bool = True) -> LiveFrame:
         assert self.utc0 is not None  # frames tick only after the first fix
         utc = self.utc0 + dt.timedelta(seconds=t)
         last_fix = self._fixes[-1][0]
@@ -341,8 +369,14 @@ class LiveEngine:
         stream = self.stream
         self._remember(t)
         self.pending.feed(stream, t)
-        result = stream.push_lean(t, self.lean)
-        return self._frame(t, utc, since, result)
+        seen = self.vision() if self.vision is not None else None
+        camera = CAMERA_NONE if self.vision is None else CAMERA_LOST
+        if seen is not None and t - self.clock(seen[0]) <= self.options.camera_lost_s:
+            camera = CAMERA_OK
+            result = stream.push_observation(t, seen[1], seen[2], plan)
+        else:  # no camera, or lost: the lane centre and the IMU's or the track's lean
+            result = stream.push_lean(t, self.lean, plan)
+        return replace(self._frame(t, utc, since, result), camera=camera)
 
     def _none(self, t: float, utc: dt.datetime, since: float, status: str) -> LiveFrame:
         self._drain(t)

@@ -24,6 +24,7 @@ import numpy as np
 from curveguard.errors import LiveError
 from curveguard.live.imu import ImuSample, imu_line
 from curveguard.live.nmea import Fix, gga_sentence, rmc_sentence, tpv_json
+from curveguard.sources.ride import find_ride
 
 PROTOCOLS = ("nmea", "gpsd")
 
@@ -40,7 +41,6 @@ def ride_events(ride_dir: str | Path, protocol: str = "nmea") -> tuple[list[_Eve
     """The ride's GPS and IMU as timed lines (seconds from its first fix), and the UTC of that fix."""
     from curveguard.sources.gps import clean, read_gps
     from curveguard.sources.imu import read_imu_csv
-    from curveguard.sources.ride import find_ride
 
     if protocol not in PROTOCOLS:
         raise LiveError(f"replay protocol {protocol!r}: use one of {', '.join(PROTOCOLS)}")
@@ -113,12 +113,25 @@ class ReplayServer:
         self.finished = threading.Event()
         """Set once the whole ride has been served (or the server stopped)."""
         self.sent = 0
+        self.started_at: float | None = None
+        """Host monotonic time the ride's first fix was due (None before the first client)."""
+        ride = find_ride(ride_dir)
+        self.video = ride.video
+        """The ride's video, to serve as its camera (:class:`~curveguard.live.camera.CameraSource`)."""
+        self.video_offset_s = float(ride.config.offset_s or 0.0)
+        """GPS time = video time + this, s (the ride's ``ride.toml``; 0 where it says none)."""
         self._thread = threading.Thread(target=self._run, name="curveguard-replay", daemon=True)
 
     @property
     def gps_url(self) -> str:
         host, port = self._server.getsockname()[:2]
         return f"{'gpsd' if self.protocol == 'gpsd' else 'tcp'}://{host}:{port}"
+
+    def video_begin(self) -> float | None:
+        """When the video's time 0 is due on the host's clock (None until the ride has begun)."""
+        if self.started_at is None:
+            return None
+        return self.started_at + self.video_offset_s / self.speed
 
     @property
     def duration_s(self) -> float:
@@ -163,6 +176,7 @@ class ReplayServer:
             while not self._clients and not self._stop.is_set():
                 self._accept()
             start = time.monotonic()
+            self.started_at = start
             for event in self.events:
                 due = start + event.time_s / self.speed
                 while not self._stop.is_set():

@@ -26,6 +26,7 @@ from curveguard.live.sound import Sound, onset
 from curveguard.warning import UNKNOWN
 
 if TYPE_CHECKING:
+    from curveguard.live.camera import CameraSource
     from curveguard.live.dashboard import Dashboard
     from curveguard.live.replay import ReplayServer
 
@@ -40,6 +41,10 @@ class LiveConfig:
     dem_path: Path | None = None
     imu: str | None = None
     """The IMU source, or None."""
+    camera: str | None = None
+    """The forward camera (:class:`~curveguard.live.camera.CameraSource`), or None."""
+    onnx: bool = True
+    """Run LNet and RNet through ONNX Runtime (else PyTorch)."""
     route: Path | None = None
     """A planned route (any GPS file); None: the most probable path."""
     warning: dict[str, Any] = field(default_factory=dict)
@@ -60,6 +65,8 @@ class LiveConfig:
     status_line: bool = True
     wait_s: float = 0.3
     """The longest a frame waits for its sources past its time, s (:class:`LiveOptions`)."""
+    catch_up: bool = True
+    """Behind its frames, plan only the newest (:class:`LiveOptions`)."""
 
 
 @dataclass(frozen=True)
@@ -89,15 +96,16 @@ class _Tagged:
         self.out.put((self.tag, *item), block, timeout)
 
 
-def dashboard_state(frame: LiveFrame | None, engine: LiveEngine, camera: str = "none") -> dict[str, Any]:
+def dashboard_state(frame: LiveFrame | None, engine: LiveEngine) -> dict[str, Any]:
     """What the dashboard shows of a frame (its page reads these keys); None: nothing yet."""
     if frame is None:
+        camera = "none" if engine.vision is None else "lost"
         return {"level": UNKNOWN, "status": "waiting for GPS", "gps": "lost", "camera": camera, "frames": 0}
     state: dict[str, Any] = {
         "level": frame.level, "time_utc": frame.utc.isoformat(timespec="milliseconds"),
         "speed_kmh": 3.6 * frame.speed_mps, "lean_deg": math.degrees(frame.roll_rad),
         "target_speed_kmh": 3.6 * frame.target_speed_mps, "status": frame.status,
-        "gps": "lost" if frame.status == GPS_LOST else "ok", "camera": camera,
+        "gps": "lost" if frame.status == GPS_LOST else "ok", "camera": frame.camera,
         "deadline_missed": engine.counts.deadline_missed, "frames": engine.counts.frames,
         "curves": [
             {"start_m": a, "end_m": b, "radius_m": r, "direction": d} for a, b, r, d in frame.curves_ahead
@@ -124,6 +132,8 @@ def status_text(frame: LiveFrame | None) -> str:
     if math.isfinite(frame.target_speed_mps):
         parts.append(f"target {3.6 * frame.target_speed_mps:3.0f} km/h")
     parts.append(frame.status)
+    if frame.camera == "lost":
+        parts.append("camera lost: lane centre, lean from the IMU or the track")
     return "  ".join(parts)
 
 
@@ -159,10 +169,12 @@ def run_live(
     stream = StreamOptions(horizon_m=config.horizon_m, plan_period_s=1.0 / config.plan_hz, warning=warning)
     planner = live_planner(config.deadline_s)
     warm_up(planner, stream)
-    options = LiveOptions(rate_hz=config.rate_hz, wait_s=config.wait_s)
+    options = LiveOptions(rate_hz=config.rate_hz, wait_s=config.wait_s, catch_up=config.catch_up)
+    camera = _camera(config, replay)
     engine = LiveEngine(
         net, planner, dem=dem, stream=stream, planned=planned, options=options,
         imu=imu_spec is not None, clock_rate=config.clock_rate,
+        vision=_vision(camera, config.onnx) if camera is not None else None,
     )  # fmt: skip
     stop = stop or threading.Event()
     lines: queue.Queue[tuple[str, float, str]] = queue.Queue(maxsize=100_000)
@@ -181,6 +193,8 @@ def run_live(
     try:
         for src in sources:
             src.start()
+        if camera is not None:
+            camera.start()
         if dashboard is not None:
             dashboard.start()
             dashboard.publish(dashboard_state(None, engine))
@@ -231,7 +245,10 @@ def run_live(
                         recorder.frame(frame)
                     if on_frame is not None:
                         on_frame(frame)
-                if dashboard is not None and (new or now - published > 0.5):
+                    if dashboard is not None:  # every frame: the page coalesces what it cannot show
+                        dashboard.publish(dashboard_state(frame, engine))
+                        published = now
+                if dashboard is not None and now - published > 0.5:  # at least twice a second
                     dashboard.publish(dashboard_state(last, engine))
                     published = now
                 show(status_text(last))
@@ -244,6 +261,8 @@ def run_live(
     finally:
         for src in sources:
             src.stop()
+        if camera is not None:
+            camera.stop()
         if replay is not None:
             replay.stop()
         if dashboard is not None:
@@ -252,6 +271,38 @@ def run_live(
         if recorder is not None and not recorder.closed:
             paths = recorder.close()  # interrupted: what was recorded up to here is whole lines
     return _summary(frames, tones, engine, gps_decoder.counts.malformed, imu_decoder.malformed, paths)
+
+
+def _camera(config: LiveConfig, replay: ReplayServer | None) -> CameraSource | None:
+    """The camera source: ``config.camera``, a replayed ride's video delivered in step with its GPS."""
+    from curveguard.live.camera import CameraSource
+
+    if config.camera is None:
+        return None
+    if replay is not None and replay.video is not None and Path(config.camera) == replay.video:
+        return CameraSource(config.camera, speed=replay.speed, begin=replay.video_begin)
+    return CameraSource(config.camera)
+
+
+def _vision(camera: CameraSource, onnx: bool) -> Callable[[], tuple[float, float, float] | None]:
+    """The camera's newest frame through LNet and RNet, each frame read once (the networks exported
+    to ONNX and run by ONNX Runtime where ``onnx``)."""
+    from curveguard.perception.infer import Perception
+
+    perception = Perception.from_files(backend="onnx" if onnx else "torch")
+    seen: dict[str, Any] = {"index": -1, "value": None}
+
+    def newest() -> tuple[float, float, float] | None:
+        frame = camera.latest()
+        if frame is None:
+            return None
+        if frame.index != seen["index"]:
+            offsets, rolls = perception.predict([frame.rgb])
+            seen.update(index=frame.index, value=(frame.arrival_s, float(offsets[0]), float(rolls[0])))
+        value: tuple[float, float, float] = seen["value"]
+        return value
+
+    return newest
 
 
 def _replay_done(replay: ReplayServer, engine: LiveEngine, lines: queue.Queue[Any]) -> bool:

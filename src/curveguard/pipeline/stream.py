@@ -60,6 +60,9 @@ TOO_SLOW_MPS = 2.0
 DEAD_RECKONING = "dead reckoning"
 """The status of a frame whose plan starts from a position dead-reckoned too long past the last fix
 (:attr:`StreamOptions.judged_fix_age_s`) and reads safe: not judged."""
+BEHIND = "behind"
+"""The status of a frame a live loop computed late, behind a newer one: the last plan's level holds
+(or, with none, the frame is not judged) and only the newest frame is planned."""
 HELD = "between plans"
 """The status of a frame that falls between two plans (``plan_period_s``): the last plan's level
 holds, passed through the warning policy with the frame's own speed."""
@@ -331,8 +334,12 @@ class RideStream:
             return self._gyro[1]
         return self.roll.rate
 
-    def push_observation(self, time_s: float, lane_offset_m: float, roll_rad: float) -> FrameResult:
-        """One frame whose LNet/RNet outputs are known (NaN where there are none)."""
+    def push_observation(
+        self, time_s: float, lane_offset_m: float, roll_rad: float, plan: bool = True
+    ) -> FrameResult:
+        """One frame whose LNet/RNet outputs are known (NaN where there are none). ``plan=False``:
+        a live loop behind its frames keeps the last plan's level here instead of planning (status
+        ``behind``; unjudged where there is none)."""
         prof = self.route.profile
         s, s_rate, s_accel, gps_ok = self.track.state(time_s)
         vision_ok = (
@@ -389,14 +396,17 @@ class RideStream:
         stale = time_s - self.track.last_fix_t > max(
             self.options.judged_fix_age_s, 1.5 * self.track.fix_interval_s
         )
-        if self._last_raw is not None and time_s - self._planned_at < self.options.plan_period_s - 1e-3:
+        between = time_s - self._planned_at < self.options.plan_period_s - 1e-3
+        if self._last_raw is not None and (between or not plan):
             if stale and self._last_raw == Level.SAFE:
                 return self._unjudged(common, DEAD_RECKONING, self._last_jerk, 0.0)
             level = self.warning.update(time_s, self._last_raw, u, self._last_hold)
             return FrameResult(
                 **common, level=str(level), raw_level=str(self._last_raw),
-                jerk_now_mps3=self._last_jerk, status=HELD, solve_ms=0.0,
+                jerk_now_mps3=self._last_jerk, status=HELD if between else BEHIND, solve_ms=0.0,
             )  # fmt: skip
+        if not plan:
+            return self._unjudged(common, BEHIND, math.nan, 0.0)
         alpha = float(np.clip(self.contact.rate / max(u, 1.0), -0.15, 0.15)) if vision_ok else 0.0
         state = RiderState(
             n=float(np.clip(n, 0.05, width - 0.05)),
@@ -477,7 +487,7 @@ class RideStream:
         """1 − nκ: the bike's speed over the reference line's rate of arc length (kept ≥ 0.2)."""
         return max(1.0 - n_m * curvature, 0.2)
 
-    def push_lean(self, time_s: float, lean: TrackLean) -> FrameResult:
+    def push_lean(self, time_s: float, lean: TrackLean, plan: bool = True) -> FrameResult:
         """One frame of a ride without a camera: the rider at the lane centre (the contact point
         there, so the camera's offset is h_c·sin φ), leaning as ``lean`` says at the estimated
         speed and the curvature where the rider is (:mod:`curveguard.pipeline.lean`)."""
@@ -485,7 +495,7 @@ class RideStream:
         s, u, _, _ = self.track.state(time_s)
         here = float(np.clip(s, prof.s_m[0], prof.s_m[-1])) if math.isfinite(s) else float(prof.s_m[0])
         roll = lean.at(time_s, u, float(np.interp(here, prof.s_m, prof.curvature)))
-        return self.push_observation(time_s, self.camera.height_m * math.sin(roll), roll)
+        return self.push_observation(time_s, self.camera.height_m * math.sin(roll), roll, plan)
 
     def push_frame(self, time_s: float, frame: NDArray[np.uint8], perception: FramePerception) -> FrameResult:
         """One video frame: the perception (LNet and RNet, as

@@ -1,6 +1,7 @@
 """``curveguard live`` at its own pace: a simulated ride without a camera (procedural road, GPS at
 1 Hz, imu.csv at 100 Hz with a logger's lean) replayed through the local sockets and parsers at 1×,
-once along the ride's own track as a planned route and once on the most probable path; latency
+along the ride's own track as a planned route (5 and 2 plans a second) and on the most probable
+path; latency
 from each datum's arrival to its level (p50, p99, all frames and planned frames), frames more than
 one frame period behind, plans past their deadline, and the levels against ``analyze`` of the same
 ride (equal, and where not, whether the frame missed its deadline).
@@ -26,14 +27,16 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import machine, write_result
 
 
-def run_mode(ride: Path, route: bool, offline: list[Any], deadline_s: float) -> dict[str, Any]:
+def run_mode(
+    ride: Path, route: bool, offline: list[Any], deadline_s: float, plan_hz: float
+) -> dict[str, Any]:
     from curveguard.live.replay import ReplayServer
     from curveguard.live.run import LiveConfig, run_live
 
     server = ReplayServer(ride, speed=1.0, protocol="nmea")
     config = LiveConfig(
         ride / "map.osm", server.gps_url, imu="udp://127.0.0.1:0", route=ride / "ride.gpx" if route else None,
-        sound="off", status_line=False, deadline_s=deadline_s,
+        sound="off", status_line=False, deadline_s=deadline_s, plan_hz=plan_hz,
     )  # fmt: skip
     s = run_live(config, replay=server)
     frames = s.results[: len(offline)]
@@ -48,13 +51,16 @@ def run_mode(ride: Path, route: bool, offline: list[Any], deadline_s: float) -> 
         "planned_latency_p99_ms": float(np.percentile(planned, 99)),
         "solve_p50_ms": float(np.percentile(solve, 50)),
         "solve_p99_ms": float(np.percentile(solve, 99)),
+        "plan_hz": plan_hz,
         "behind": s.counts["behind"],
+        "skipped": s.counts["skipped"],
         "deadline_missed": s.deadline_missed,
         "waited_out": s.counts["waited_out"],
         "roads_built": s.counts["roads_built"],
         "levels_equal": len(frames) - len(differ),
         "levels_differ_at_missed_deadline": sum(f.missed_deadline for _, f in differ),
-        "levels_differ_otherwise": sum(not f.missed_deadline for _, f in differ),
+        "levels_differ_at_skipped": sum(f.status == "behind" for _, f in differ),
+        "levels_differ_otherwise": sum(not f.missed_deadline and f.status != "behind" for _, f in differ),
         "levels": s.levels,
     }
 
@@ -66,20 +72,33 @@ def main() -> None:
     ap.add_argument("--deadline-ms", type=float, default=300.0)
     ap.add_argument("--out", default="live")
     args = ap.parse_args()
-    from curveguard.pipeline.analyze import analyze_ride
+    from curveguard.pipeline.analyze import AnalyzeOptions, analyze_ride
+    from curveguard.pipeline.stream import StreamOptions
     from curveguard.sim.ride import RideOptions, write_ride
 
     with tempfile.TemporaryDirectory(prefix="curveguard-bench-live-") as tmp:
         ride = Path(tmp)
         write_ride(ride, RideOptions(seconds=args.seconds, video=False), args.seed, progress=False)
-        offline = analyze_ride(ride, ride / "map.osm", progress=False).results
+        offline = {
+            hz: analyze_ride(ride, ride / "map.osm", options=AnalyzeOptions(stream=StreamOptions(
+                plan_period_s=1.0 / hz)), progress=False).results
+            for hz in (5.0, 2.0)
+        }  # fmt: skip
         runs = {}
-        for name, route in (("planned route", True), ("most probable path", False)):
-            runs[name] = run_mode(ride, route, offline, args.deadline_ms / 1000.0)
+        for name, route, hz in (
+            ("planned route, 5 Hz", True, 5.0), ("planned route, 2 Hz", True, 2.0),
+            ("most probable path, 5 Hz", False, 5.0),
+        ):  # fmt: skip
+            runs[name] = run_mode(ride, route, offline[hz], args.deadline_ms / 1000.0, hz)
             print(name, runs[name], flush=True)
+    offline_solve = {
+        f"{hz:g} Hz": {q: float(np.percentile([r.solve_ms for r in res if r.solve_ms > 0], v))
+                       for q, v in (("p50_ms", 50), ("p99_ms", 99))}
+        for hz, res in offline.items()
+    }  # fmt: skip
     result = {
         "machine": machine(), "seconds": args.seconds, "seed": args.seed, "deadline_ms": args.deadline_ms,
-        "offline_frames": len(offline), "runs": runs,
+        "offline_frames": len(offline[5.0]), "offline_solve": offline_solve, "runs": runs,
     }  # fmt: skip
     print(write_result(args.out, result))
 

@@ -123,6 +123,28 @@ def rider_recovery(d: dict[str, Any]) -> list[str]:
     return out
 
 
+def live_runs(d: dict[str, Any]) -> list[str]:
+    out = [
+        f"| analyze, {hz} (offline, no deadline) | {d['offline_frames']} | | | {_f(v['p50_ms'], 0)} / "
+        f"{_f(v['p99_ms'], 0)} | | | | |"
+        for hz, v in d["offline_solve"].items()
+    ]
+    for name, r in d["runs"].items():
+        differ = (
+            r["levels_differ_at_missed_deadline"]
+            + r["levels_differ_at_skipped"]
+            + r["levels_differ_otherwise"]
+        )
+        out.append(
+            f"| {name} | {r['frames']} | {_f(r['latency_p50_ms'], 0)} / {_f(r['latency_p99_ms'], 0)} | "
+            f"{_f(r['planned_latency_p50_ms'], 0)} / {_f(r['planned_latency_p99_ms'], 0)} | "
+            f"{_f(r['solve_p50_ms'], 0)} / {_f(r['solve_p99_ms'], 0)} | {r['behind']} | {r['skipped']} | "
+            f"{r['deadline_missed']} | {r['levels_equal']} ({differ} differ: {r['levels_differ_otherwise']} "
+            "neither skipped nor past the deadline) |"
+        )
+    return out
+
+
 TABLES: dict[str, tuple[str, Callable[[dict[str, Any]], list[str]]]] = {
     "planner": ("planner", planner_horizons),
     "receding": ("planner", planner_receding),
@@ -130,6 +152,7 @@ TABLES: dict[str, tuple[str, Callable[[dict[str, Any]], list[str]]]] = {
     "pipeline": ("pipeline", pipeline_stages),
     "season": ("season", season_runs),
     "match_cli": ("match_cli", match_cli),
+    "live": ("live", live_runs),
     "rider_recovery": ("rider_profile", rider_recovery),
     "rider_tuning": ("warning_rider_tuning", tables_warnings.tuning_table),
     "rider_test": ("warning_rider_test", tables_warnings.tuning_table),

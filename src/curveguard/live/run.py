@@ -9,6 +9,7 @@ the record. It sleeps only until the next line or the next frame's deadline.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import queue
 import threading
@@ -203,7 +204,8 @@ def run_live(
             if address is not None:
                 replay.send_imu_to(("127.0.0.1", int(address[1])))
             replay.start()
-        with _StatusLine(config.status_line) as show:
+        with _StatusLine(config.status_line) as show, contextlib.suppress(KeyboardInterrupt):
+            # Ctrl-C is how a ride ends: the summary follows, the record is finished
             published = time.monotonic()
             while not stop.is_set():
                 now = time.monotonic()

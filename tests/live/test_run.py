@@ -177,3 +177,49 @@ def _wait_for_url(dashboard: object) -> None:
             return
         time.sleep(0.05)
     raise AssertionError("the dashboard did not start")
+
+
+def test_over_the_sockets_a_gps_that_stops_is_lost_within_two_seconds(live_ride: Path) -> None:
+    server = ReplayServer(live_ride, speed=4.0, protocol="nmea")
+    stopped: dict[str, float] = {}
+
+    def cut(frame: object) -> None:  # the receiver goes silent 6 s into the ride
+        t = getattr(frame, "time_s", 0.0)
+        if t >= 6.0 and "at" not in stopped:
+            stopped["at"] = t
+            server.stop()
+
+    config = _replay_config(live_ride, server, catch_up=True, wait_s=0.3)
+    summary = run_live(config, replay=server, on_frame=cut)
+    last_fix = max(f.time_s for f in summary.results if f.result is not None and f.result.gps_valid)
+    after = [f for f in summary.results if f.time_s > last_fix]
+    lost = [f for f in after if f.status == "GPS lost"]
+    assert lost, "the frames go on by the clock and say the GPS is lost"
+    assert lost[0].time_s <= last_fix + 2.0 + 1e-9
+    assert all(f.level == "unknown" for f in lost)
+    assert "unknown" in [tone for _, tone in summary.tones]
+
+
+def test_over_the_sockets_a_rider_off_the_map_is_told_so(live_ride: Path) -> None:
+    import datetime as dt
+
+    from curveguard.live.nmea import rmc_sentence
+
+    t0 = dt.datetime(2025, 6, 21, 8, 0, tzinfo=dt.UTC)
+    lines = [
+        rmc_sentence(t0 + dt.timedelta(seconds=k), 45.1 + k * 20 / 111e3, 6.5, 20.0, 0.0).encode() + b"\r\n"
+        for k in range(8)
+    ]
+    server, thread = _serve_once(b"".join(lines))
+    try:
+        config = LiveConfig(
+            live_ride / "map.osm", f"tcp://127.0.0.1:{server.getsockname()[1]}", sound="off",
+            status_line=False, seconds=5.0,
+        )  # fmt: skip
+        summary = run_live(config)
+    finally:
+        thread.done.set()  # type: ignore[attr-defined]
+        thread.join(5.0)
+        server.close()
+    assert summary.frames and set(summary.levels) == {"unknown"}
+    assert any(f.status.startswith("off the map") for f in summary.results)

@@ -117,9 +117,17 @@ def live_cmd(
         clock_rate=speed if server is not None else 1.0, status_line=not no_status, camera=camera,
         onnx=not torch_perception,
     )  # fmt: skip
+    board = None
     if dashboard is not None:
-        err.print(f"dashboard: http://{host}:{dashboard}/ (port 0: see the summary)")
-    summary = run_live(config, replay=server)
+        from curveguard.live.dashboard import Dashboard
+
+        board = Dashboard(dashboard, host).start()  # bound before the sources open: a port in use fails first
+        err.print(f"dashboard: {board.url}")
+    try:
+        summary = run_live(config, replay=server, dashboard=board)
+    finally:
+        if board is not None:
+            board.stop()
     levels = ", ".join(f"{n} {k}" for k, n in sorted(summary.levels.items()))
     out.print(
         f"{summary.frames} frames ({levels}); latency p50 {summary.latency_p50_ms:.0f} ms, "

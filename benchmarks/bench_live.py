@@ -36,7 +36,7 @@ def run_mode(
     server = ReplayServer(ride, speed=1.0, protocol="nmea")
     config = LiveConfig(
         ride / "map.osm", server.gps_url, imu="udp://127.0.0.1:0", route=ride / "ride.gpx" if route else None,
-        sound="off", status_line=False, deadline_s=deadline_s, plan_hz=plan_hz,
+        sound="off", status_line=False, deadline_s=deadline_s, plan_hz=plan_hz, keep_frames=True,
     )  # fmt: skip
     s = run_live(config, replay=server)
     frames = s.results[: len(offline)]

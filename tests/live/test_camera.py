@@ -93,7 +93,7 @@ def test_a_video_ride_replayed_with_its_camera(video_ride: Path) -> None:
     config = LiveConfig(
         video_ride / "map.osm", server.gps_url, imu="udp://127.0.0.1:0", route=video_ride / "ride.gpx",
         camera=str(server.video), sound="off", status_line=False, clock_rate=2.0, deadline_s=10.0,
-        wait_s=3.0, seconds=16.0, plan_hz=2.0,
+        wait_s=3.0, seconds=16.0, plan_hz=2.0, keep_frames=True,
     )  # fmt: skip
     summary = run_live(config, replay=server)
     with_camera = [f for f in summary.results if f.camera == CAMERA_OK]

@@ -22,7 +22,8 @@ def _replay_config(ride: Path, server: ReplayServer, **kw: object) -> LiveConfig
     base = dict(
         map_path=ride / "map.osm", gps=server.gps_url, imu="udp://127.0.0.1:0", route=ride / "ride.gpx",
         sound="off", status_line=False, clock_rate=server.speed, plan_hz=1.0 / LIVE_STREAM.plan_period_s,
-        deadline_s=10.0, wait_s=3.0, catch_up=False,  # a loaded machine must not change what is compared
+        # a loaded machine must not change what is compared
+        deadline_s=10.0, wait_s=3.0, catch_up=False, keep_frames=True,
     )  # fmt: skip
     base.update(kw)
     return LiveConfig(**base)  # type: ignore[arg-type]
@@ -83,7 +84,7 @@ def test_malformed_sentences_are_skipped_and_counted(live_ride: Path) -> None:
     try:
         config = LiveConfig(
             live_ride / "map.osm", f"tcp://127.0.0.1:{port}", route=live_ride / "ride.gpx", sound="off",
-            status_line=False, seconds=12.0, deadline_s=10.0, catch_up=False, plan_hz=2.0,
+            status_line=False, seconds=12.0, deadline_s=10.0, catch_up=False, plan_hz=2.0, keep_frames=True,
         )  # fmt: skip
         summary = run_live(config)
     finally:
@@ -214,7 +215,7 @@ def test_over_the_sockets_a_rider_off_the_map_is_told_so(live_ride: Path) -> Non
     try:
         config = LiveConfig(
             live_ride / "map.osm", f"tcp://127.0.0.1:{server.getsockname()[1]}", sound="off",
-            status_line=False, seconds=5.0,
+            status_line=False, seconds=5.0, keep_frames=True,
         )  # fmt: skip
         summary = run_live(config)
     finally:

@@ -29,6 +29,7 @@ from curveguard.warning import UNKNOWN
 if TYPE_CHECKING:
     from curveguard.live.camera import CameraSource
     from curveguard.live.dashboard import Dashboard
+    from curveguard.live.record import Recorder
     from curveguard.live.replay import ReplayServer
 
 
@@ -68,6 +69,9 @@ class LiveConfig:
     """The longest a frame waits for its sources past its time, s (:class:`LiveOptions`)."""
     catch_up: bool = True
     """Behind its frames, plan only the newest (:class:`LiveOptions`)."""
+    keep_frames: bool = False
+    """Keep every frame for :attr:`LiveSummary.results` (tests, benchmarks); off, a long ride keeps
+    only its counts and latencies."""
 
 
 @dataclass(frozen=True)
@@ -82,6 +86,7 @@ class LiveSummary:
     counts: dict[str, int]
     record: list[Path]
     results: list[LiveFrame] = field(repr=False)
+    """Every frame, where ``LiveConfig.keep_frames`` (else empty)."""
 
 
 class _Tagged:
@@ -188,6 +193,8 @@ def run_live(
     recorder = Recorder(config.record) if config.record is not None else None
     gps_decoder, imu_decoder = make_decoder(gps_spec.protocol), ImuDecoder()
     frames: list[LiveFrame] = []
+    latencies: list[float] = []
+    levels: Counter[str] = Counter()
     tones: list[tuple[float, str]] = []
     last: LiveFrame | None = None
     paths: list[Path] = []
@@ -206,7 +213,7 @@ def run_live(
             replay.start()
         with _StatusLine(config.status_line) as show, contextlib.suppress(KeyboardInterrupt):
             # Ctrl-C is how a ride ends: the summary follows, the record is finished
-            published = time.monotonic()
+            published = flushed = time.monotonic()
             while not stop.is_set():
                 now = time.monotonic()
                 wait = min(max(engine.next_due(now) - now, 0.0), 0.05)
@@ -218,20 +225,7 @@ def run_live(
                 except queue.Empty:
                     pass
                 for tag, arrival, line in items:
-                    if tag == "gps":
-                        fix = gps_decoder.feed(line)
-                        if recorder is not None and gps_spec.protocol == "nmea":
-                            recorder.nmea(line)
-                        if fix is not None:
-                            engine.add_fix(fix, arrival)
-                            if recorder is not None and gps_spec.protocol != "nmea":
-                                recorder.fix(fix)
-                    else:
-                        sample = imu_decoder.feed(line)
-                        if sample is not None:
-                            engine.add_imu(sample, arrival)
-                            if recorder is not None:
-                                recorder.imu(sample)
+                    _take(tag, arrival, line, engine, gps_decoder, imu_decoder, recorder, gps_spec.protocol)
                 new = engine.poll()
                 for frame in new:
                     tone = onset(
@@ -242,7 +236,10 @@ def run_live(
                         sound.say(tone)
                         tones.append((frame.time_s, tone))
                     last = frame
-                    frames.append(frame)
+                    latencies.append(frame.latency_ms)
+                    levels[frame.level] += 1
+                    if config.keep_frames:
+                        frames.append(frame)
                     if recorder is not None:
                         recorder.frame(frame)
                     if on_frame is not None:
@@ -254,6 +251,9 @@ def run_live(
                     dashboard.publish(dashboard_state(last, engine))
                     published = now
                 show(status_text(last))
+                if recorder is not None and now - flushed > 1.0:
+                    recorder.flush()
+                    flushed = now
                 if config.seconds is not None and last is not None and last.time_s >= config.seconds:
                     break
                 if replay is not None and _replay_done(replay, engine, lines):
@@ -272,7 +272,42 @@ def run_live(
         sound.close()
         if recorder is not None and not recorder.closed:
             paths = recorder.close()  # interrupted: what was recorded up to here is whole lines
-    return _summary(frames, tones, engine, gps_decoder.counts.malformed, imu_decoder.malformed, paths)
+    lat = np.asarray(latencies)
+    p50, p99 = (float(np.percentile(lat, q)) for q in (50, 99)) if lat.size else (math.nan, math.nan)
+    counts = {k: int(v) for k, v in vars(engine.counts).items()}
+    counts.update(malformed_gps_lines=gps_decoder.counts.malformed, malformed_imu_lines=imu_decoder.malformed)
+    return LiveSummary(
+        engine.counts.frames,
+        dict(levels),
+        p50,
+        p99,
+        engine.counts.deadline_missed,
+        tones,
+        counts,
+        paths,
+        frames,
+    )
+
+
+def _take(
+    tag: str, arrival: float, line: str, engine: LiveEngine, gps: Any, imu: Any, recorder: Recorder | None,
+    protocol: str,
+) -> None:  # fmt: skip
+    """One line from a source: decoded, handed to the engine, recorded."""
+    if tag == "gps":
+        fix = gps.feed(line)
+        if recorder is not None and protocol == "nmea":
+            recorder.nmea(line)
+        if fix is not None:
+            engine.add_fix(fix, arrival)
+            if recorder is not None and protocol != "nmea":
+                recorder.fix(fix)
+        return
+    sample = imu.feed(line)
+    if sample is not None:
+        engine.add_imu(sample, arrival)
+        if recorder is not None:
+            recorder.imu(sample)
 
 
 def _camera(config: LiveConfig, replay: ReplayServer | None) -> CameraSource | None:
@@ -312,20 +347,6 @@ def _replay_done(replay: ReplayServer, engine: LiveEngine, lines: queue.Queue[An
     if not (replay.finished.is_set() and lines.empty()):
         return False
     return engine.clock(time.monotonic()) > replay.duration_s + 2 * engine.options.wait_s
-
-
-def _summary(
-    frames: list[LiveFrame], tones: list[tuple[float, str]], engine: LiveEngine, bad_gps: int, bad_imu: int,
-    paths: list[Path],
-) -> LiveSummary:  # fmt: skip
-    lat = np.array([f.latency_ms for f in frames])
-    p50, p99 = (float(np.percentile(lat, q)) for q in (50, 99)) if lat.size else (math.nan, math.nan)
-    counts = {k: int(v) for k, v in vars(engine.counts).items()}
-    counts.update(malformed_gps_lines=bad_gps, malformed_imu_lines=bad_imu)
-    levels = dict(Counter(f.level for f in frames))
-    return LiveSummary(
-        len(frames), levels, p50, p99, engine.counts.deadline_missed, tones, counts, paths, frames
-    )
 
 
 class _StatusLine:

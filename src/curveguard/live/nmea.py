@@ -74,6 +74,13 @@ class DecoderCounts:
     no_fix: int = 0
     fixes: int = 0
 
+    def tally(self, outcome: str, fix: Fix | None) -> None:
+        """Count one usable sentence: its outcome (``ignored``, ``no_fix`` or another) and its fix."""
+        self.sentences += 1
+        self.ignored += outcome == "ignored"
+        self.no_fix += outcome == "no_fix"
+        self.fixes += fix is not None
+
 
 def _utc_now() -> dt.datetime:
     return dt.datetime.now(dt.UTC)
@@ -165,13 +172,8 @@ class NmeaDecoder:
         except (ValueError, TypeError, AttributeError, IndexError, OverflowError):
             c.malformed += 1
             return None
-        c.sentences += 1
-        if outcome == "ignored":
-            c.ignored += 1
-        elif outcome == "no_fix":
-            c.no_fix += 1
+        c.tally(outcome, fix)
         if fix is not None:
-            c.fixes += 1
             self._emitted = fix.utc.time().replace(tzinfo=None)
             self._ref = fix.utc
         return fix
@@ -261,13 +263,7 @@ class GpsdDecoder:
         except (ValueError, TypeError, OverflowError, RecursionError):
             c.malformed += 1
             return None
-        c.sentences += 1
-        if outcome == "ignored":
-            c.ignored += 1
-        elif outcome == "no_fix":
-            c.no_fix += 1
-        if fix is not None:
-            c.fixes += 1
+        c.tally(outcome, fix)
         return fix
 
     def _interpret(self, obj: dict[str, Any]) -> tuple[Fix | None, str]:

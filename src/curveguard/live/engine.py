@@ -122,7 +122,6 @@ class LiveEngine:
         self._given_now: float | None = None
         self._done_t = -math.inf
         """The time of the last frame computed, s."""
-        self._road_note = ""
 
     # --- input -----------------------------------------------------------------------------------
 
@@ -301,16 +300,12 @@ class LiveEngine:
         if stream is None or road is None:
             return True
         if stream.off_route >= self.options.off_route_fixes:
-            self._road_note = "left the road"
             return True
         if road.kind != HORIZON:
             return False  # a planned road is kept to its end, as analyze keeps the ride's route
         s, _, _, ok = stream.track.state(t)
         near_end = ok and s > road.length_m - self.options.renew_before_end_m
-        if near_end and road.length_m >= self.options.renew_before_end_m + 1.0:
-            self._road_note = "near the end of the road ahead"
-            return True
-        return False
+        return bool(near_end and road.length_m >= self.options.renew_before_end_m + 1.0)
 
     def _build_road(self, t: float) -> str:
         """Build the road ahead from the latest fix; the status to show where none could be."""

@@ -60,7 +60,7 @@ def receding(road_km: float, horizon_m: int, solver: str, cold_every: int, seed:
     road = random_road(road_km * 1000, seed=seed)
     planner = Planner(PlannerOptions(solver=solver))
     build = planner.build(horizon_m, 1.0) + (
-        planner.build(horizon_m, 1.0, warm=True) if solver == "ipopt" else 0.0
+        planner.build(horizon_m, 1.0, "warm") if solver == "ipopt" else 0.0
     )
     s_now, state = 0.0, RiderState(n=1.75, speed=float(road.speed_limit_mps[0]))
     prev: PlanSolution | None = None

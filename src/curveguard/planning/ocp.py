@@ -22,7 +22,11 @@ model's domain (speed, heading, roll) from stage ``free_stages`` on; :func:`chec
 refuses a start state that leaves that domain before the inputs can act.
 
 Variables and constraints are ordered stage by stage (``x_k, v_k`` then ``x_{k+1}``; the dynamics
-gap of stage k, then its path constraints), the layout FATROP needs; IPOPT does not care.
+gap of stage k, then its path constraints), the layout FATROP and HPIPM need; IPOPT does not care.
+The last stage holds the terminal set alone: its soft limits are imposed on the step that reaches it,
+``x_{N−1} + ds·x'(x_{N−1}, v_{N−1})`` (equal to ``x_N`` once the gap closes, so the problem is the
+same), with their slacks among stage N−1's controls, because HPIPM's interface takes no controls at
+the last stage.
 """
 
 from __future__ import annotations
@@ -38,6 +42,7 @@ from curveguard.errors import InputError, RoadProfileError, StartStateError
 from curveguard.params import GRAVITY_MPS2, CostWeights, Vehicle
 from curveguard.planning import model
 from curveguard.planning.backends import backend
+from curveguard.planning.backends.base import Mode
 from curveguard.road.profile import RoadProfile
 
 SLACK_NAMES = ("speed", "lane_left", "lane_right", "gg")
@@ -82,7 +87,9 @@ class PlannerOptions:
     """Lane limits depend on roll through the rider's head (off: plain 0 ≤ n ≤ b_r)."""
     solver: str = "ipopt"
     """NLP solver, by its backend's name (:func:`curveguard.planning.backends.names`): ``ipopt``
-    (IPOPT with MUMPS) or ``fatrop`` (both ship in the CasADi wheel)."""
+    (IPOPT with MUMPS), ``fatrop``, or ``rti`` (real-time iterations: SQP steps with HPIPM from the
+    shifted previous plan, IPOPT for the first plan and whenever they have not converged); all
+    ship in the CasADi wheel."""
     penalty_speed: float = 10.0
     """L1 weight of speed over the limit, per (m/s) per metre; far above the limit's multiplier."""
     penalty_lane: float = 1000.0
@@ -112,6 +119,11 @@ class PlannerOptions:
     warm_tol: float = 1e-6
     """Convergence tolerance of warm-started IPOPT re-solves (a receding-horizon loop): one iteration
     fewer; j_x*(0) stays within 5e-4 m/s³ of the tight optimum (tests/planning/test_planner.py)."""
+    rti_steps: int = 1
+    """SQP steps of each warm ``rti`` solve (≥ 1): one is the real-time iteration proper."""
+    rti_tol: float = 1e-2
+    """Residual bound of a warm ``rti`` solve (largest constraint violation and largest gradient of
+    the Lagrangian, after its steps); above it the planner makes a full solve instead."""
     deadline_s: float = math.inf
     """Wall-clock bound on each solve, s (> 0; inf: none). Only a live loop sets one: a solve it cuts
     short ends with status ``deadline missed``, and how far IPOPT got by then depends on the
@@ -124,10 +136,16 @@ class PlannerOptions:
                 f"the planner needs a deadline > 0 s and max_iter >= 1, not {self.deadline_s!r}, "
                 f"{self.max_iter!r}"
             )
+        if not (self.rti_steps >= 1 and self.rti_tol > 0):
+            raise InputError(
+                f"real-time iterations need rti_steps >= 1 and rti_tol > 0, not {self.rti_steps!r}, "
+                f"{self.rti_tol!r}"
+            )
         backend(self.solver).check(self)
 
     extra: dict[str, Any] = field(default_factory=dict, hash=False, compare=False)
-    """Further solver options passed through as given (e.g. ``{"ipopt.mu_strategy": "adaptive"}``)."""
+    """Further options of the full solves (cold and warm), passed through as given (e.g.
+    ``{"ipopt.mu_strategy": "adaptive"}``)."""
 
 
 @dataclass(frozen=True)
@@ -262,20 +280,24 @@ class Transcription:
         )
         cost_f = ca.Function("cost", [x, v, k_, g_, vh, wt], [stage_cost])
 
-        # variables, stage by stage: x_0, v_0, x_1, v_1, …, x_N, then the slacks of the last stage
+        # variables, stage by stage: x_0, v_0, x_1, v_1, …, x_{N−1}, v_{N−1}, the slacks of the last
+        # stage's limits, x_N (those slacks are stage N−1's: the last stage holds no controls)
         stage = nx + nv
         n_slack = len(SLACK_NAMES)
-        self.n_w = N * stage + nx + n_slack
+        self.n_w = N * stage + n_slack + nx
         W = ca.SX.sym("w", self.n_w)
         M = ca.reshape(W[: N * stage], stage, N)
-        X = ca.horzcat(M[:nx, :], W[N * stage : N * stage + nx])
+        slack_N = W[N * stage : N * stage + n_slack]
+        X = ca.horzcat(M[:nx, :], W[N * stage + n_slack :])
         V = M[nx:, :]
-        slack_N = W[N * stage + nx :]
         veh_N = ca.repmat(veh, 1, N)
         gaps = X[:, 1:] - step_f.map(N)(X[:, :N], V, kap[:N], grd[:N], veh_N)
         paths = path_f.map(N - 1)(X[:, 1:N], V[:, 1:], kap[1:N], grd[1:N], wid[1:N], vlim[1:N], veh_N[:, 1:])
+        # the last stage's limits, on the step into it (x_N once the gap closes): a constraint of
+        # stage N−1, so that stage N holds the terminal set alone
+        x_last = step_f(X[:, N - 1], V[:, N - 1], kap[N - 1], grd[N - 1], veh)
         path_N = path_f(
-            X[:, N], ca.vertcat(ca.SX.zeros(model.NU), slack_N), kap[N], grd[N], wid[N], vlim[N], veh
+            x_last, ca.vertcat(ca.SX.zeros(model.NU), slack_N), kap[N], grd[N], wid[N], vlim[N], veh
         )
         J = ca.sum2(cost_f.map(N)(X[:, :N], V, kap[:N], grd[:N], veh_N, ca.repmat(wts, 1, N)))
         J += ds * (
@@ -303,12 +325,21 @@ class Transcription:
         n_g = int(G.numel())
         self.lbg, self.ubg = np.zeros(n_g), np.zeros(n_g)
         self.lbg[self.gi_path] = -np.inf
-        self.wi_x = np.array([np.arange(nx) + k * stage for k in range(N + 1)])
+        starts = [k * stage for k in range(N)] + [N * stage + n_slack]
+        self.wi_x = np.array([np.arange(nx) + start for start in starts])
         self.wi_v = np.array([np.arange(nv) + k * stage + nx for k in range(N)])
-        self.wi_slack_N = N * stage + nx + np.arange(n_slack)
+        self.wi_slack_N = N * stage + np.arange(n_slack)
         self.lbw, self.ubw = self._variable_bounds()
+        self.stages = {
+            "N": N,
+            "nx": [nx] * (N + 1),
+            "nu": [nv] * (N - 1) + [nv + n_slack, 0],
+            "ng": [nx] + [n_path] * (N - 2) + [2 * n_path, N_TERMINAL],
+        }
+        """The stage structure of variables and constraints, as structure-exploiting solvers read it
+        (per stage: states, controls, and the constraints besides the gap)."""
         self.nlp = {"x": W, "p": P, "f": J, "g": G}
-        self._solvers: dict[bool, ca.Function] = {}
+        self._solvers: dict[str, ca.Function] = {}
 
     def _variable_bounds(self) -> tuple[np.ndarray, np.ndarray]:
         o, N = self.options, self.N
@@ -322,7 +353,8 @@ class Transcription:
         lbw[self.wi_v[:, 1]], ubw[self.wi_v[:, 1]] = -o.jerk_yaw_max, o.jerk_yaw_max
         lbw[self.wi_v[:, model.NU :]] = 0.0
         lbw[self.wi_slack_N] = 0.0
-        ubw[self.wi_v[0, model.NU :]] = 0.0  # stage 0 has no path constraints: no slack
+        # stage 0 has no path constraints: its slacks only cost, and the optimum holds them at 0 (no
+        # upper bound: a box with equal ends would leave an interior-point QP solver no interior)
         return lbw, ubw
 
     def parameters(self, problem: PlanProblem) -> np.ndarray:
@@ -334,15 +366,18 @@ class Transcription:
             model.vehicle_vector(problem.vehicle), [wts.time, wts.accel, wts.jerk_x, wts.jerk_yaw],
         ])  # fmt: skip
 
-    def solver(self, warm: bool) -> ca.Function:
-        """The CasADi NLP solver (built on first use; IPOPT keeps a second one tuned for warm starts)."""
-        if not backend(self.options.solver).warm_duals:
-            warm = False  # one solver: a primal warm start needs no options of its own
-        if warm not in self._solvers:
-            self._solvers[warm] = self._make_solver(warm)
-        return self._solvers[warm]
+    def solver(self, mode: Mode) -> ca.Function:
+        """The CasADi NLP solver for a solve of this :data:`~curveguard.planning.backends.base.Mode`
+        (built on first use; IPOPT keeps a second one tuned for warm starts)."""
+        if mode == "warm" and not backend(self.options.solver).warm_duals:
+            mode = "cold"  # one solver: a primal warm start needs no options of its own
+        if mode not in self._solvers:
+            self._solvers[mode] = self._make_solver(mode)
+        return self._solvers[mode]
 
-    def _make_solver(self, warm: bool) -> ca.Function:
+    def _make_solver(self, mode: Mode) -> ca.Function:
         chosen = backend(self.options.solver)
-        opts = {**chosen.nlp_options(self, warm), **self.options.extra}
-        return ca.nlpsol("curveguard_ocp", chosen.name, self.nlp, opts)
+        opts = chosen.nlp_options(self, mode)
+        if mode != "step":  # the extra options are the full solver's
+            opts.update(self.options.extra)
+        return ca.nlpsol("curveguard_ocp", chosen.plugin(mode), self.nlp, opts)

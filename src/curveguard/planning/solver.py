@@ -10,6 +10,7 @@ between stages, the end held).
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import os
 import signal
 import sys
@@ -26,6 +27,7 @@ from curveguard.errors import SolverError
 from curveguard.params import GRAVITY_MPS2
 from curveguard.planning import model
 from curveguard.planning.backends import backend
+from curveguard.planning.backends.base import Mode
 from curveguard.planning.ocp import (
     PlannerOptions,
     PlanProblem,
@@ -117,10 +119,10 @@ class Planner:
             self._cache[key] = Transcription(n_steps, ds_m, self.options)
         return self._cache[key]
 
-    def build(self, n_steps: int, ds_m: float, warm: bool = False) -> float:
-        """Build (if not yet built) the solver for this grid; return the seconds it took."""
+    def build(self, n_steps: int, ds_m: float, mode: Mode = "cold") -> float:
+        """Build (if not yet built) the solver for this grid and mode; return the seconds it took."""
         t0 = time.perf_counter()
-        self.transcription(n_steps, ds_m).solver(warm)
+        self.transcription(n_steps, ds_m).solver(mode)
         return time.perf_counter() - t0
 
     def initial_guess(self, problem: PlanProblem, tr: Transcription) -> np.ndarray:
@@ -155,19 +157,32 @@ class Planner:
     ) -> PlanSolution:
         """Solve ``problem``; with ``warm_start``, start from that solution moved ``shift_m`` metres
         ahead (primal and dual). A solve that does not converge is returned as a solution with its
-        :class:`~curveguard.planning.status.SolveStatus`, not raised."""
+        :class:`~curveguard.planning.status.SolveStatus`, not raised. A backend that
+        :attr:`~curveguard.planning.backends.base.SolverBackend.steps` (``rti``) first takes its
+        real-time iteration steps from the warm start, and makes the full warm solve only where
+        they have not converged; the solution then counts the time and iterations of both."""
         check_start_state(problem, self.options)
         tr = self.transcription(problem.n_steps, problem.ds_m)
-        p = tr.parameters(problem)
-        args: dict[str, Any] = {"p": p, "lbx": tr.lbw, "ubx": tr.ubw, "lbg": tr.lbg, "ubg": tr.ubg}
+        bounds = {"p": tr.parameters(problem), "lbx": tr.lbw, "ubx": tr.ubw, "lbg": tr.lbg, "ubg": tr.ubg}
         # only a solved plan on the same grid is worth starting from (FATROP takes only its primal)
-        warm = warm_start is not None and warm_start.solved and warm_start.w.size == tr.n_w
-        if warm:
-            assert warm_start is not None
-            args.update(self._shifted(warm_start, tr, shift_m / problem.ds_m, problem))
-        else:
-            args["x0"] = self.initial_guess(problem, tr)
-        solver = tr.solver(warm)
+        if warm_start is None or not warm_start.solved or warm_start.w.size != tr.n_w:
+            return self._run(problem, tr, {**bounds, "x0": self.initial_guess(problem, tr)}, "cold")
+        args = {**bounds, **self._shifted(warm_start, tr, shift_m / problem.ds_m, problem)}
+        if not backend(self.options.solver).steps:
+            return self._run(problem, tr, args, "warm")
+        step = self._run(problem, tr, args, "step")
+        if step.solved:
+            return step
+        sol = self._run(problem, tr, args, "warm")
+        return dataclasses.replace(
+            sol,
+            solve_time_s=step.solve_time_s + sol.solve_time_s,
+            iterations=step.iterations + sol.iterations,
+            solver_status=f"{step.solver_status}, then a full solve: {sol.solver_status}",
+        )
+
+    def _run(self, problem: PlanProblem, tr: Transcription, args: dict[str, Any], mode: Mode) -> PlanSolution:
+        solver = tr.solver(mode)
         t0 = time.perf_counter()
         try:
             with _native_stdout_to_stderr(backend(self.options.solver).native_stdout), _interruptible():
@@ -175,8 +190,7 @@ class Planner:
         except RuntimeError as exc:  # CasADi raises on evaluation errors (NaN in the model, …)
             raise SolverError(f"the NLP solver stopped with an error: {_last_line(exc)}") from None
         solve_time = time.perf_counter() - t0
-        stats = solver.stats()
-        return self._solution(problem, tr, res, stats, solve_time)
+        return self._solution(problem, tr, res, solver.stats(), solve_time, mode)
 
     def _shifted(
         self, prev: PlanSolution, tr: Transcription, steps: float, problem: PlanProblem
@@ -205,10 +219,11 @@ class Planner:
         res: dict[str, ca.DM],
         stats: dict[str, Any],
         solve_time: float,
+        mode: Mode = "cold",
     ) -> PlanSolution:
         w = np.asarray(res["x"]).ravel()
         xs, vs = w[tr.wi_x], w[tr.wi_v]
-        status = backend(self.options.solver).status(stats)
+        status = backend(self.options.solver).status(stats, mode)
         kap = problem.road.curvature[:-1]
         dt = problem.ds_m * (1 - xs[:-1, 0] * kap) / (xs[:-1, 3] * np.cos(xs[:-1, 1]))
         slacks = np.vstack([vs[:, model.NU :], w[tr.wi_slack_N]])

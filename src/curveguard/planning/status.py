@@ -15,7 +15,8 @@ class SolveStatus(StrEnum):
     OPTIMAL = "optimal"
     """Converged to the requested tolerance."""
     ACCEPTABLE = "acceptable"
-    """Converged to IPOPT's looser "acceptable" tolerances: a plan, judged as an optimal one."""
+    """Converged to a looser tolerance — IPOPT's "acceptable" level, or a real-time iteration's
+    residual bound (``PlannerOptions.rti_tol``): a plan, judged as an optimal one."""
     ITERATION_LIMIT = "iteration limit"
     """Stopped by the iteration bound (offline analyses are bounded this way only)."""
     DEADLINE = "deadline missed"

@@ -2,9 +2,9 @@
 through :func:`backend` (see :mod:`.base` for what one owns).
 
 >>> names()
-('ipopt', 'fatrop')
->>> backend("ipopt").warm_duals, backend("fatrop").warm_duals
-(True, False)
+('ipopt', 'fatrop', 'rti')
+>>> backend("ipopt").warm_duals, backend("fatrop").warm_duals, backend("rti").plugin("step")
+(True, False, 'sqpmethod')
 """
 
 from __future__ import annotations
@@ -13,10 +13,11 @@ from curveguard.errors import InputError
 from curveguard.planning.backends.base import SolverBackend
 from curveguard.planning.backends.fatrop import FATROP
 from curveguard.planning.backends.ipopt import IPOPT
+from curveguard.planning.backends.rti import RTI
 
 __all__ = ["SolverBackend", "backend", "names"]
 
-_REGISTRY: dict[str, SolverBackend] = {b.name: b for b in (IPOPT, FATROP)}
+_REGISTRY: dict[str, SolverBackend] = {b.name: b for b in (IPOPT, FATROP, RTI)}
 
 
 def names() -> tuple[str, ...]:

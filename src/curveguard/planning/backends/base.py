@@ -8,16 +8,21 @@ third solver is one new module and one line in the registry (:mod:`curveguard.pl
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, Protocol
+from typing import TYPE_CHECKING, Any, Literal, Protocol
 
 from curveguard.planning.status import SolveStatus
 
 if TYPE_CHECKING:
     from curveguard.planning.ocp import PlannerOptions, Transcription
 
+Mode = Literal["cold", "warm", "step"]
+"""What a solve starts from and how far it goes: ``cold`` (from the road-only guess, to convergence),
+``warm`` (from the shifted previous plan, to convergence), ``step`` (from the shifted previous plan,
+a bounded number of real-time iteration steps; only backends that :attr:`~SolverBackend.steps`)."""
+
 
 class SolverBackend(Protocol):
-    """A CasADi ``nlpsol`` plugin behind the planner."""
+    """A CasADi ``nlpsol`` plugin (or one per :data:`Mode`) behind the planner."""
 
     @property
     def name(self) -> str:
@@ -34,14 +39,24 @@ class SolverBackend(Protocol):
         """Whether its native code prints to stdout (the planner sends that to stderr)."""
         ...
 
+    @property
+    def steps(self) -> bool:
+        """Whether a warm start first takes real-time iteration steps (mode ``step``), with a full
+        warm solve only where they have not converged."""
+        ...
+
+    def plugin(self, mode: Mode) -> str:
+        """The CasADi ``nlpsol`` plugin for a solve of this mode."""
+        ...
+
     def check(self, options: PlannerOptions) -> None:
         """Raise :class:`~curveguard.errors.InputError` for options it cannot honour."""
         ...
 
-    def nlp_options(self, tr: Transcription, warm: bool) -> dict[str, Any]:
-        """The ``nlpsol`` options for this transcription (cold, or tuned for warm starts)."""
+    def nlp_options(self, tr: Transcription, mode: Mode) -> dict[str, Any]:
+        """The ``nlpsol`` options for this transcription and mode."""
         ...
 
-    def status(self, stats: dict[str, Any]) -> SolveStatus:
-        """How a solve ended, from CasADi's ``stats()`` of the run."""
+    def status(self, stats: dict[str, Any], mode: Mode) -> SolveStatus:
+        """How a solve of this mode ended, from CasADi's ``stats()`` of the run."""
         ...

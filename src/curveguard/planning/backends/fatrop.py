@@ -18,6 +18,7 @@ from curveguard.errors import InputError
 from curveguard.planning.status import SolveStatus
 
 if TYPE_CHECKING:
+    from curveguard.planning.backends.base import Mode
     from curveguard.planning.ocp import PlannerOptions, Transcription
 
 
@@ -25,30 +26,27 @@ if TYPE_CHECKING:
 class Fatrop:
     name: str = "fatrop"
     warm_duals: bool = False
+    steps: bool = False
     native_stdout: bool = True
 
     def check(self, options: PlannerOptions) -> None:
         if math.isfinite(options.deadline_s):
             raise InputError("FATROP takes no deadline here: use IPOPT for a live loop")
 
-    def nlp_options(self, tr: Transcription, warm: bool) -> dict[str, Any]:
-        from curveguard.planning import model
-        from curveguard.planning.ocp import N_TERMINAL, NV, SLACK_NAMES
-
-        N = tr.N
+    def nlp_options(self, tr: Transcription, mode: Mode) -> dict[str, Any]:
         return {
             "print_time": False,
             "structure_detection": "manual",
-            "N": N,
-            "nx": [model.NX] * (N + 1),
-            "nu": [NV] * N + [len(SLACK_NAMES)],
-            "ng": [model.NX] + [tr.n_path] * (N - 1) + [tr.n_path + N_TERMINAL],
+            **tr.stages,
             "fatrop.print_level": 0,
             "fatrop.max_iter": tr.options.max_iter,
             "fatrop.tol": tr.options.tol,
         }
 
-    def status(self, stats: dict[str, Any]) -> SolveStatus:
+    def plugin(self, mode: Mode) -> str:
+        return self.name
+
+    def status(self, stats: dict[str, Any], mode: Mode = "cold") -> SolveStatus:
         if stats.get("success"):
             return SolveStatus.OPTIMAL
         if "iter" in str(stats.get("return_status", "")).lower():

@@ -3,7 +3,7 @@
 The statuses are those of IPOPT's ``ApplicationReturnStatus`` (Ipopt's ``IpReturnCodes_inc.h``,
 as CasADi reports them in ``stats()["return_status"]``).
 
->>> IPOPT.status({"return_status": "Maximum_WallTime_Exceeded"})
+>>> IPOPT.status({"return_status": "Maximum_WallTime_Exceeded"}, "warm")
 <SolveStatus.DEADLINE: 'deadline missed'>
 >>> IPOPT.status({"return_status": "Restoration_Failed"})
 <SolveStatus.FAILED: 'failed'>
@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING, Any
 from curveguard.planning.status import SolveStatus
 
 if TYPE_CHECKING:
+    from curveguard.planning.backends.base import Mode
     from curveguard.planning.ocp import PlannerOptions, Transcription
 
 _STATUS = {
@@ -34,12 +35,13 @@ _STATUS = {
 class Ipopt:
     name: str = "ipopt"
     warm_duals: bool = True
+    steps: bool = False
     native_stdout: bool = False
 
     def check(self, options: PlannerOptions) -> None:
         """Every option is honoured."""
 
-    def nlp_options(self, tr: Transcription, warm: bool) -> dict[str, Any]:
+    def nlp_options(self, tr: Transcription, mode: Mode) -> dict[str, Any]:
         o = tr.options
         opts: dict[str, Any] = {
             "print_time": False,
@@ -52,7 +54,7 @@ class Ipopt:
         }
         if math.isfinite(o.deadline_s):
             opts["ipopt.max_wall_time"] = o.deadline_s
-        if warm:
+        if mode == "warm":
             # start close to the central path of the shifted solution: a small barrier and hardly
             # any push away from the bounds (measured in benchmarks/bench_planner.py)
             opts.update({
@@ -66,7 +68,10 @@ class Ipopt:
             })  # fmt: skip
         return opts
 
-    def status(self, stats: dict[str, Any]) -> SolveStatus:
+    def plugin(self, mode: Mode) -> str:
+        return self.name
+
+    def status(self, stats: dict[str, Any], mode: Mode = "cold") -> SolveStatus:
         return _STATUS.get(str(stats.get("return_status", "")), SolveStatus.FAILED)
 
 

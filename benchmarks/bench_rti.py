@@ -9,7 +9,8 @@ of the converged value, and every plan whose warning level differs from the conv
 
     python benchmarks/bench_rti.py [--road-km 1] [--seeds 7,8] [--grids 200x1,500x1,300x2]
 
-Writes benchmarks/results/planner_modes.json and prints a Markdown table.
+Writes benchmarks/results/planner_modes.json; ``python benchmarks/check_documents.py --print
+planner_modes`` prints its table for BENCHMARKS.md.
 """
 
 from __future__ import annotations
@@ -112,20 +113,7 @@ def main() -> None:
         "wall_s": time.perf_counter() - t0,
     }  # fmt: skip
     path = write_result("planner_modes", result)
-    print(f"\nmachine: {result['machine']}\n")
-    print(
-        "| mode | horizon / ds | seed | plans | median (ms) | p99 (ms) | max (ms) | iterations | "
-        "full solves | j_x*(0) within 0.02 | largest gap | levels differing |"
-    )
-    print("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
-    for r in rows:
-        full = str(r["full_solves"]) if r["mode"] == "rti" else "–"
-        print(
-            f"| {r['mode']} | {r['horizon_m']:g} m / {r['ds_m']:g} m | {r['seed']} | {r['plans']} | "
-            f"{r['median_ms']:.1f} | {r['p99_ms']:.1f} | {r['max_ms']:.1f} | {r['iterations_median']:.0f} | "
-            f"{full} | {r['jerk_within_share']:.1%} | {r['jerk_gap_max']:.4f} | {r['level_differences']} |"
-        )
-    print(f"\nwritten to {path}")
+    print(f"written to {path}")
 
 
 if __name__ == "__main__":

@@ -123,6 +123,19 @@ def rider_recovery(d: dict[str, Any]) -> list[str]:
     return out
 
 
+def planner_modes(d: dict[str, Any]) -> list[str]:
+    out = []
+    for r in d["rows"]:
+        full = str(r["full_solves"]) if r["mode"] == "rti" else "–"
+        out.append(
+            f"| {r['mode']} | {r['horizon_m']:g} m / {r['ds_m']:g} m | {r['seed']} | {r['plans']} | "
+            f"{_f(r['median_ms'], 1)} | {_f(r['p99_ms'], 1)} | {_f(r['max_ms'], 1)} | "
+            f"{r['iterations_median']:.0f} | {full} | {r['jerk_within_share']:.1%} | "
+            f"{r['jerk_gap_max']:.4f} | {r['level_differences']} |"
+        )
+    return out
+
+
 def live_runs(d: dict[str, Any]) -> list[str]:
     out = [
         f"| analyze, {hz} (offline, no deadline) | {d['offline_frames']} | | | {_f(v['p50_ms'], 0)} / "
@@ -148,6 +161,7 @@ def live_runs(d: dict[str, Any]) -> list[str]:
 TABLES: dict[str, tuple[str, Callable[[dict[str, Any]], list[str]]]] = {
     "planner": ("planner", planner_horizons),
     "receding": ("planner", planner_receding),
+    "planner_modes": ("planner_modes", planner_modes),
     "cameraless": ("cameraless", cameraless),
     "pipeline": ("pipeline", pipeline_stages),
     "season": ("season", season_runs),

@@ -25,7 +25,9 @@ def live_ride(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 @pytest.fixture(scope="session")
 def live_analysis(live_ride: Path) -> Analysis:
+    from curveguard.live.run import LiveConfig
     from curveguard.pipeline.analyze import AnalyzeOptions, analyze_ride
 
-    options = AnalyzeOptions(stream=LIVE_STREAM)
+    # the live path's own planner (real-time iterations by default): the same plans, the same levels
+    options = AnalyzeOptions(stream=LIVE_STREAM, solver=LiveConfig.solver)
     return analyze_ride(live_ride, live_ride / "map.osm", options=options, progress=False)

@@ -14,6 +14,7 @@ from curveguard.live.imu import ImuDecoder
 from curveguard.live.nmea import Fix, make_decoder
 from curveguard.live.replay import ride_events
 from curveguard.live.road import PLANNED, planned_road
+from curveguard.live.run import LiveConfig
 from curveguard.live.sound import onset
 from curveguard.pipeline.analyze import Analysis
 from curveguard.pipeline.stream import offline_planner
@@ -26,7 +27,8 @@ from tests.live.conftest import LIVE_STREAM
 def _engine(ride: Path, planned: bool) -> LiveEngine:
     net = load_map(ride / "map.osm")
     road = planned_road(net, clean(read_gps(ride / "ride.gpx"))[0]) if planned else None
-    return LiveEngine(net, offline_planner(), planned=road, imu=True, stream=LIVE_STREAM)
+    planner = offline_planner(solver=LiveConfig.solver)  # the live path's own
+    return LiveEngine(net, planner, planned=road, imu=True, stream=LIVE_STREAM)
 
 
 def _run(engine: LiveEngine, ride: Path, protocol: str, until_s: float = math.inf) -> list:
@@ -101,7 +103,8 @@ def test_gps_lost_is_unknown_within_two_seconds_and_said_once(live_ride: Path) -
 
 
 def test_a_rider_off_the_map_is_told_so(live_ride: Path) -> None:
-    engine = LiveEngine(load_map(live_ride / "map.osm"), offline_planner(), stream=LIVE_STREAM)
+    planner = offline_planner(solver=LiveConfig.solver)
+    engine = LiveEngine(load_map(live_ride / "map.osm"), planner, stream=LIVE_STREAM)
     t0 = dt.datetime(2025, 6, 21, 8, 0, tzinfo=dt.UTC)
     frames = []
     for k in range(6):  # riding north 20 m/s, 5 km from the road

@@ -5,6 +5,7 @@ a ride folder ``analyze`` reads; the dashboard follows the ride in a real browse
 from __future__ import annotations
 
 import json
+import math
 import socket
 import threading
 from pathlib import Path
@@ -53,6 +54,22 @@ def test_a_replayed_ride_gives_the_analysis_levels_and_a_record_analyze_reads(
     assert abs(len(again.results) - len(offline)) <= 1
     levels = (tmp_path / "rec" / "levels.csv").read_text().splitlines()
     assert len(levels) == summary.frames + 1 and levels[0].startswith("utc,time,level,status")
+
+
+def test_the_live_planner_gives_the_converged_levels(live_ride: Path, live_analysis: Analysis) -> None:
+    """The live path's real-time iterations against IPOPT's converged plans, frame by frame, on the
+    same ride analysed offline: the same levels."""
+    from curveguard.pipeline.analyze import AnalyzeOptions, analyze_ride
+
+    converged = analyze_ride(
+        live_ride, live_ride / "map.osm", options=AnalyzeOptions(stream=LIVE_STREAM), progress=False
+    )
+    assert LiveConfig.solver == "rti"
+    pairs = list(zip(converged.results, live_analysis.results, strict=True))
+    assert [a.level for a, _ in pairs] == [b.level for _, b in pairs]
+    planned = [(a, b) for a, b in pairs if math.isfinite(a.jerk_now_mps3) and math.isfinite(b.jerk_now_mps3)]
+    assert len(planned) > 10
+    assert max(abs(a.jerk_now_mps3 - b.jerk_now_mps3) for a, b in planned) < 0.02
 
 
 def _serve_once(payload: bytes) -> tuple[socket.socket, threading.Thread]:

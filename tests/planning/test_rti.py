@@ -9,7 +9,7 @@ import pytest
 from curveguard.errors import InputError
 from curveguard.planning import Planner, PlannerOptions, PlanProblem, RiderState, SolveStatus
 from curveguard.planning.ocp import Transcription
-from curveguard.sim.roads import random_road
+from curveguard.sim.roads import case_study, random_road
 from curveguard.warning import WarningConfig, assess
 
 
@@ -22,19 +22,18 @@ def follow(sol, dt_s=0.1):
     return d, RiderState(*[float(np.interp(d, sol.s_m, col)) for col in x.T])
 
 
-@pytest.fixture(scope="module")
-def receding():
-    """A 10 Hz receding-horizon loop over 150 m ahead along a procedural road, each plan made by
-    real-time iterations and, independently, by a converged cold IPOPT solve."""
-    road = random_road(2500, seed=21)
+@pytest.fixture(scope="module", params=["procedural road", "case study"])
+def receding(request):
+    """A 10 Hz receding-horizon loop over 150 m ahead (a procedural road; the paper's case study at
+    100 km/h, braking for its curves), each plan made by real-time iterations and, independently, by
+    a converged cold IPOPT solve."""
+    if request.param == "case study":
+        road, state = case_study(100.0)
+    else:
+        road = random_road(2500, seed=21)
+        state = RiderState(n=1.75, speed=float(road.speed_limit_mps[0]))
     rti, ref = Planner(PlannerOptions(solver="rti")), Planner(PlannerOptions())
-    state, s, shift, prev, pairs = (
-        RiderState(n=1.75, speed=float(road.speed_limit_mps[0])),
-        0.0,
-        0.0,
-        None,
-        [],
-    )
+    s, shift, prev, pairs = 0.0, 0.0, None, []
     for _ in range(30):
         problem = PlanProblem(road.ahead(s, 150, 1.0, pad=True), state)
         sol = rti.solve(problem, warm_start=prev, shift_m=shift)

@@ -11,6 +11,7 @@ import typer
 
 from curveguard.cli._common import WARNING_HELP, err, finite, out
 from curveguard.errors import InputError
+from curveguard.planning.backends import backend, names
 
 SOURCE_HELP = (
     "tcp://HOST:PORT (NMEA over TCP), udp://HOST:PORT (listen), gpsd://HOST[:PORT], "
@@ -70,6 +71,7 @@ def live_cmd(
     ] = 300.0,
     horizon_m: Annotated[float, typer.Option(help="Planning look-ahead, m.")] = 300.0,
     plan_hz: Annotated[float, typer.Option(help="Plans per second (1 … 10).")] = 5.0,
+    solver: Annotated[str, typer.Option(help=f"Planner: {' or '.join(names())}.")] = "rti",
     no_status: Annotated[bool, typer.Option("--no-status", help="No status line on the terminal.")] = False,
     summary_json: Annotated[
         Path | None, typer.Option("--summary-json", help="Write the run's summary (levels, latency) as JSON.")
@@ -115,7 +117,7 @@ def live_cmd(
         horizon_m=horizon_m, plan_hz=plan_hz, dashboard_port=dashboard, host=host, sound=sound,
         record=record, seconds=seconds,
         clock_rate=speed if server is not None else 1.0, status_line=not no_status, camera=camera,
-        onnx=not torch_perception,
+        onnx=not torch_perception, solver=backend(solver).name,
     )  # fmt: skip
     board = None
     if dashboard is not None:

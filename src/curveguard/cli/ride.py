@@ -13,6 +13,7 @@ from rich.text import Text
 
 from curveguard.cli._common import WARNING_HELP, err, out
 from curveguard.errors import InputError, RideError
+from curveguard.planning.backends import backend, names
 
 
 def analyze_cmd(
@@ -31,6 +32,7 @@ def analyze_cmd(
         Path | None, typer.Option("--out", help="Output folder (default: RIDE_DIR/analysis).")
     ] = None,
     horizon_m: Annotated[float, typer.Option(help="Planning look-ahead, m.")] = 300.0,
+    solver: Annotated[str, typer.Option(help=f"Planner: {' or '.join(names())}.")] = "ipopt",
     plan_hz: Annotated[
         float,
         typer.Option(help="Plans per second (1 … 10); frames between plans keep the last plan's level."),
@@ -128,7 +130,12 @@ def analyze_cmd(
     WarningConfig.from_dict(given)  # bad settings fail here, before any work
     stream = replace(StreamOptions(), horizon_m=horizon_m, plan_period_s=1.0 / plan_hz)
     opts = AnalyzeOptions(
-        stream=stream, use_imu=not no_imu, align_by_roll=not no_align, use_video=not no_camera, warning=given
+        stream=stream,
+        use_imu=not no_imu,
+        align_by_roll=not no_align,
+        use_video=not no_camera,
+        warning=given,
+        solver=backend(solver).name,
     )
     if workers is not None and workers < 1:
         raise InputError(f"--workers must be at least 1, not {workers}")

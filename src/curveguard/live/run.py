@@ -53,6 +53,9 @@ class LiveConfig:
     """Warning settings (:meth:`~curveguard.warning.WarningConfig.from_dict` fields)."""
     deadline_s: float = 0.3
     """Wall-clock bound of each plan, s: a plan that misses it is not judged (never safe)."""
+    solver: str = "rti"
+    """The planner's solver, by name (:func:`curveguard.planning.backends.names`): real-time
+    iterations by default, the fastest that agrees with the converged plans (BENCHMARKS.md)."""
     horizon_m: float = 300.0
     plan_hz: float = 5.0
     rate_hz: float = 10.0
@@ -173,7 +176,7 @@ def run_live(
     dem = Dem.read(config.dem_path) if config.dem_path is not None else None
     planned = planned_road(net, clean(read_gps(config.route))[0], dem) if config.route else None
     stream = StreamOptions(horizon_m=config.horizon_m, plan_period_s=1.0 / config.plan_hz, warning=warning)
-    planner = live_planner(config.deadline_s)
+    planner = live_planner(config.deadline_s, solver=config.solver)
     warm_up(planner, stream)
     options = LiveOptions(rate_hz=config.rate_hz, wait_s=config.wait_s, catch_up=config.catch_up)
     camera = _camera(config, replay)

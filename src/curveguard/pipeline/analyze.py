@@ -93,6 +93,9 @@ class AnalyzeOptions:
     warning: dict[str, Any] = field(default_factory=dict)
     """Warning settings given for this run (the command line's), over ``ride.toml``'s ``[warning]``
     and ``stream.warning``: :meth:`~curveguard.warning.WarningConfig.from_dict` fields."""
+    solver: str = "ipopt"
+    """The planner's solver, by name (:func:`curveguard.planning.backends.names`), where no planner
+    is passed in."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -274,7 +277,7 @@ def analyze_ride(
         if options.use_imu
         else (np.zeros(0), np.zeros(0), np.zeros(0, np.int64), np.zeros(0), np.zeros(0))
     )
-    planner = planner or offline_planner()
+    planner = planner or offline_planner(solver=options.solver)
     vehicle = ride.config.vehicle
     stream_opts = replace(options.stream, warning=warning)
     if ride.config.lane_width_m is not None:

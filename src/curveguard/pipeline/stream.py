@@ -215,20 +215,32 @@ GYRO_MAX_AGE_S = 0.25
 STREAM_MAX_ITER = 150
 """Iteration bound of each solve in a receding-horizon loop, live or offline."""
 
+STREAM_RTI_STEPS = 2
+"""SQP steps of each real-time iteration (solver ``rti``) in a ride's loop: its plans are 0.2 s
+apart and start from noisy estimates, where one step leaves the residual above its bound too often
+and the full solves cost more than a second step (BENCHMARKS.md "On the bike")."""
+
+
+def _stream_options(max_iter: int, options: dict[str, Any]) -> PlannerOptions:
+    if options.get("solver") == "rti":
+        options = {"rti_steps": STREAM_RTI_STEPS, **options}
+    return PlannerOptions(max_iter=max_iter, **options)
+
 
 def offline_planner(max_iter: int = STREAM_MAX_ITER, **options: Any) -> Planner:
-    """The planner for offline analyses (``analyze``, ``demo``, benchmarks): IPOPT bounded by
-    iterations alone, so that the same ride gives the same plans on any machine under any load (a
-    solve that reaches the bound is not judged). Further keyword arguments are
-    :class:`PlannerOptions` fields (``slope=False``, …)."""
-    return Planner(PlannerOptions(max_iter=max_iter, **options))
+    """The planner for offline analyses (``analyze``, ``demo``, benchmarks): IPOPT (or the solver
+    named, ``solver="rti"`` with :data:`STREAM_RTI_STEPS` steps) bounded by iterations alone, so
+    that the same ride gives the same plans on any machine under any load (a solve that reaches the
+    bound is not judged). Further keyword arguments are :class:`PlannerOptions` fields
+    (``slope=False``, …)."""
+    return Planner(_stream_options(max_iter, options))
 
 
 def live_planner(deadline_s: float = 0.3, max_iter: int = STREAM_MAX_ITER, **options: Any) -> Planner:
     """The planner for a live loop: as :func:`offline_planner`, and each solve also bounded by a
     wall-clock deadline (s), so that the latency per frame is bounded. A plan that misses it has
     status ``deadline missed`` and is not judged: its frame is never shown as safe."""
-    return Planner(PlannerOptions(max_iter=max_iter, deadline_s=deadline_s, **options))
+    return Planner(_stream_options(max_iter, {"deadline_s": deadline_s, **options}))
 
 
 class RideStream:

@@ -4,8 +4,8 @@ The scheme of Diehl, Bock and Schlöder ("A real-time iteration scheme for nonli
 optimal feedback control", SIAM J. Control Optim. 43(5), 2005): in a receding-horizon loop the
 previous solution, shifted along the road, is close to the new optimum, so one Newton-type (SQP) step
 from it tracks the optimum, and the next period's step goes on from there. Here the step is CasADi's
-``sqpmethod`` with the exact Hessian of the Lagrangian (no convexification: near the optimum of a
-warm start the reduced Hessian is positive definite); nothing here reimplements it.
+``sqpmethod`` with the exact Hessian of the Lagrangian, not convexified (a step whose QP fails ends
+unsolved, and the full solve follows); nothing here reimplements it.
 
 A warm start takes at most ``PlannerOptions.rti_steps`` SQP steps (mode ``step``) and is a plan only
 when the iteration's own residual — the largest constraint violation and the largest gradient of the
@@ -17,7 +17,7 @@ shows as such a residual.
 The QP solver is PIQP (Schwan, Jiang, Kuhn and Jones, "PIQP: a proximal interior-point quadratic
 programming solver", IEEE CDC 2023), sparse, in CasADi's wheel. HPIPM, which reads the stage
 structure, is in the wheel too, but its BLASFEO there is the generic (non-AVX) build: on these QPs it
-took 2–4× PIQP's time (``docs/notes/real-time-iterations.md``).
+took 1.7× PIQP's time (``benchmarks/studies/rti_qp_solvers.py``, ``docs/notes/real-time-iterations.md``).
 
 >>> RTI.status({"return_status": "Solve_Succeeded"}, "step")
 <SolveStatus.ACCEPTABLE: 'acceptable'>

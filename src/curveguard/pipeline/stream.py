@@ -216,9 +216,9 @@ STREAM_MAX_ITER = 150
 """Iteration bound of each solve in a receding-horizon loop, live or offline."""
 
 STREAM_RTI_STEPS = 2
-"""SQP steps of each real-time iteration (solver ``rti``) in a ride's loop: its plans are 0.2 s
-apart and start from noisy estimates, where one step leaves the residual above its bound too often
-and the full solves cost more than a second step (BENCHMARKS.md "On the bike")."""
+"""SQP steps of each real-time iteration (solver ``rti``) in a ride's loop, whose plans are 0.2 s
+apart and start from noisy estimates (one, the planner's default, suits a 10 Hz loop that follows its
+own plans); the live latency with it is in BENCHMARKS.md "On the bike"."""
 
 
 def _stream_options(max_iter: int, options: dict[str, Any]) -> PlannerOptions:

@@ -1,9 +1,12 @@
 """``curveguard match`` the way a user runs it: real-shaped 1 Hz traces of the Monaco extract written
-as GPX files, matched from the command line (start-up, reading, clean-up, matching and writing
-included), fixes per second end to end; then the same work in-process under a profiler, split by
-stage (read, clean, match, write).
+as GPX files and matched from the command line (start-up, reading, clean-up, matching and writing
+included), fixes per second end to end; with ``--baseline REV``, the same command of that commit (a
+git worktree) side by side, run for run in turn, and whether both wrote the same bytes. Then the
+work of the command split by stage, timed in-process by wall clock around each stage's function
+(no profiler: it slows the Python-level parts most), the rest of the command's wall time being its
+start-up (interpreter, imports) and console output.
 
-    python benchmarks/bench_match_cli.py [--traces 50] [--seed 800] [--out match_cli]
+    python benchmarks/bench_match_cli.py [--traces 50] [--seed 800] [--repeat 3] [--baseline REV]
 """
 
 from __future__ import annotations
@@ -13,13 +16,16 @@ import os
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import argparse
-import cProfile
-import pstats
+import contextlib
+import filecmp
+import io
 import shutil
+import statistics
 import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -30,12 +36,12 @@ from _common import machine, write_result
 
 ROOT = Path(__file__).resolve().parents[1]
 MONACO = ROOT / "tests" / "data" / "monaco.osm.pbf"
-STAGES = {
-    "read": ("sources/gps.py", "read_gps"),
-    "clean": ("sources/gps.py", "clean"),
-    "match": ("matching/matcher.py", "match"),
-    "per trace": ("matching/output.py", "write_match"),
-    "load map": ("road/maps.py", "load_map"),
+STAGES = {  # stage: (module, function) as the command calls it
+    "load map": ("curveguard.road.maps", "load_map"),
+    "read": ("curveguard.matching.output", "read_gps"),
+    "clean": ("curveguard.matching.output", "clean"),
+    "match": ("curveguard.matching.output", "match"),
+    "per trace": ("curveguard.matching.output", "write_match"),
 }
 
 
@@ -56,89 +62,121 @@ def write_traces(folder: Path, n: int, seed: int) -> int:
     return fixes
 
 
+@contextlib.contextmanager
+def timed(stages: dict[str, tuple[str, str]]) -> Iterator[dict[str, float]]:
+    """Wall seconds spent in each stage's function (inclusive), while the block runs."""
+    import importlib
+
+    spent = dict.fromkeys(stages, 0.0)
+    saved: list[tuple[Any, str, Callable[..., Any]]] = []
+
+    def wrap(name: str, fn: Callable[..., Any]) -> Callable[..., Any]:
+        def run(*args: Any, **kwargs: Any) -> Any:
+            t0 = time.perf_counter()
+            try:
+                return fn(*args, **kwargs)
+            finally:
+                spent[name] += time.perf_counter() - t0
+
+        return run
+
+    for name, (module, attr) in stages.items():
+        mod = importlib.import_module(module)
+        saved.append((mod, attr, getattr(mod, attr)))
+        setattr(mod, attr, wrap(name, getattr(mod, attr)))
+    try:
+        yield spent
+    finally:
+        for mod, attr, fn in saved:
+            setattr(mod, attr, fn)
+
+
 def stage_split(gpx: list[Path], out: Path) -> dict[str, float]:
-    """Seconds per stage of the match command's own function, in-process, under cProfile."""
+    """Wall seconds per stage of the match command's own function, in-process (after one warm-up
+    run, so that imports are not counted in the stages)."""
     from curveguard.cli.map import match_cmd
 
-    prof = cProfile.Profile()
-    prof.enable()
-    match_cmd(gpx, MONACO, out)  # the command's body, as the CLI calls it
-    prof.disable()
-    stats = pstats.Stats(prof).stats  # type: ignore[attr-defined]
-    total = max(v[3] for v in stats.values())
-    split = {"total": total}
-    for name, (file, func) in STAGES.items():
-        split[name] = sum(v[3] for (f, _, fn), v in stats.items() if f.endswith(file) and fn == func)
+    with contextlib.redirect_stdout(io.StringIO()):
+        match_cmd(gpx[:1], MONACO, out / "warm")
+        with timed(STAGES) as spent:
+            t0 = time.perf_counter()
+            match_cmd(gpx, MONACO, out / "split")
+            total = time.perf_counter() - t0
+    split = {"total": total, **spent}
     split["write"] = split.pop("per trace") - split["read"] - split["clean"] - split["match"]
+    split["other"] = total - sum(split[k] for k in ("load map", "read", "clean", "match", "write"))
     return split
 
 
-def writers(gpx: list[Path], out: Path) -> dict[str, float]:
-    """The GeoJSON of every trace written both ways, side by side: ``json.dump`` (the stream
-    encoder, in Python, as before) and ``json.dumps`` then one write (as now); the same bytes."""
-    import json
+def run_cli(src: Path | None, gpx: list[Path], out: Path) -> float:
+    """Wall seconds of one ``curveguard match`` run (``python -m curveguard.cli``, as the installed
+    ``curveguard`` script runs it), of the working tree or of the sources at ``src``."""
+    env = dict(os.environ)
+    if src is not None:
+        env["PYTHONPATH"] = str(src)
+    cmd = [sys.executable, "-m", "curveguard.cli", "match", "--map", str(MONACO), *map(str, gpx), "--out", str(out)]
+    t0 = time.perf_counter()
+    run = subprocess.run(cmd, capture_output=True, text=True, check=False, env=env)
+    wall = time.perf_counter() - t0
+    if run.returncode != 0:
+        raise SystemExit(run.stderr)
+    return wall
 
-    from curveguard.matching.hmm import MatchParams
-    from curveguard.matching.matcher import match
-    from curveguard.matching.output import geojson
-    from curveguard.road.maps import load_map
-    from curveguard.sources.gps import clean, read_gps
 
-    net = load_map(MONACO)
-    docs = []
-    for path in gpx:
-        trace, report = clean(read_gps(path))
-        docs.append(geojson(net, trace, match(net, trace, MatchParams()), report.kept))
-    times = {}
-    for name in ("dump", "dumps"):
-        t0 = time.perf_counter()
-        for k, doc in enumerate(docs):
-            with open(out / f"{k}.{name}.geojson", "w", encoding="utf-8") as fh:
-                json.dump(doc, fh) if name == "dump" else fh.write(json.dumps(doc))
-        times[name] = time.perf_counter() - t0
-    same = all((out / f"{k}.dump.geojson").read_bytes() == (out / f"{k}.dumps.geojson").read_bytes()
-               for k in range(len(docs)))  # fmt: skip
-    return {"json_dump_s": times["dump"], "json_dumps_s": times["dumps"], "same_bytes": float(same)}
+def same_outputs(a: Path, b: Path) -> bool:
+    names = sorted(p.name for p in a.iterdir() if not p.name.startswith("."))
+    if names != sorted(p.name for p in b.iterdir() if not p.name.startswith(".")):
+        return False
+    return all(filecmp.cmp(a / n, b / n, shallow=False) for n in names)
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--traces", type=int, default=50)
     ap.add_argument("--seed", type=int, default=800)
+    ap.add_argument("--repeat", type=int, default=3, help="Runs of each command line (the median is kept).")
+    ap.add_argument("--baseline", help="A git revision whose `curveguard match` runs side by side.")
     ap.add_argument("--out", default="match_cli")
     args = ap.parse_args()
     work = Path(tempfile.mkdtemp(prefix="match-cli-"))
+    result: dict[str, Any] = {"machine": machine(), "traces": args.traces}
     try:
         traces = work / "traces"
         traces.mkdir()
         fixes = write_traces(traces, args.traces, args.seed)
         gpx = sorted(traces.glob("*.gpx"))
-        cmd = [
-            str(Path(sys.executable).with_name("curveguard")),
-            "match",
-            "--map",
-            str(MONACO),
-            *map(str, gpx),
-            "--out",
-        ]
-        t0 = time.perf_counter()
-        run = subprocess.run([*cmd, str(work / "out")], capture_output=True, text=True, check=False)
-        wall = time.perf_counter() - t0
-        if run.returncode != 0:
-            raise SystemExit(run.stderr)
-        split = stage_split(gpx, work / "out2")
-        (work / "w").mkdir()
-        write = writers(gpx, work / "w")
+        versions: dict[str, Path | None] = {"this tree": None}
+        if args.baseline:
+            tree = work / "baseline"
+            subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", "-q", str(tree), args.baseline],
+                           check=True)  # fmt: skip
+            versions = {f"baseline {args.baseline}": tree / "src", **versions}
+        walls: dict[str, list[float]] = {name: [] for name in versions}
+        for _ in range(args.repeat):
+            for name, src in versions.items():
+                out = work / f"out-{len(walls[name])}-{name.split()[0]}"
+                walls[name].append(run_cli(src, gpx, out))
+        outs = [work / f"out-0-{name.split()[0]}" for name in versions]
+        result.update(fixes=fixes, runs={
+            name: {"wall_s": w, "median_s": statistics.median(w), "fixes_per_s": fixes / statistics.median(w)}
+            for name, w in walls.items()
+        })  # fmt: skip
+        if len(outs) == 2:
+            result["same_outputs"] = same_outputs(*outs)
+        split = stage_split(gpx, work)
+        split["start-up and console"] = result["runs"]["this tree"]["median_s"] - split["total"]
+        result["stages_s"] = split
     finally:
+        if args.baseline:
+            subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(work / "baseline")],
+                           check=False, capture_output=True)  # fmt: skip
         shutil.rmtree(work, ignore_errors=True)
-    result: dict[str, Any] = {
-        "machine": machine(), "traces": args.traces, "fixes": fixes, "wall_s": wall,
-        "fixes_per_s": fixes / wall, "stages_s": split, "geojson_writers": write,
-    }  # fmt: skip
-    print(f"{fixes} fixes in {wall:.1f} s from the command line: {fixes / wall:,.0f} fixes/s")
-    print("in-process: " + ", ".join(f"{k} {v:.2f} s" for k, v in split.items()))
-    print(f"GeoJSON: json.dump {write['json_dump_s']:.2f} s, json.dumps {write['json_dumps_s']:.2f} s "
-          f"(same bytes: {bool(write['same_bytes'])})")  # fmt: skip
+    for name, run in result["runs"].items():
+        print(f"{name}: {fixes} fixes in {run['median_s']:.2f} s (median of {args.repeat}): "
+              f"{run['fixes_per_s']:,.0f} fixes/s")  # fmt: skip
+    if "same_outputs" in result:
+        print("same output bytes:", result["same_outputs"])
+    print("stages: " + ", ".join(f"{k} {v:.2f} s" for k, v in result["stages_s"].items()))
     print("wrote", write_result(args.out, result))
 
 

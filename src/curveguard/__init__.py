@@ -2,35 +2,27 @@
 
 Public surface: the road profile, the parameters, the planner, the warning and the errors. Everything
 else lives in sub-packages (``curveguard.road``, ``curveguard.planning``, …) and the ``curveguard``
-command line.
+command line. Each name is imported on first use, so that a command which needs no planner (``match``,
+``profile``) does not load CasADi.
 """
 
-from curveguard.errors import CurveguardError
-from curveguard.params import CostWeights, Vehicle, WarningThresholds
-from curveguard.planning import (
-    Planner,
-    PlannerOptions,
-    PlanProblem,
-    PlanSolution,
-    RiderState,
-)
-from curveguard.road import RoadProfile
-from curveguard.warning import Level, WarningConfig
+from curveguard._lazy import lazy_exports
 
 __version__ = "0.1.0"
 
-__all__ = [
-    "CostWeights",
-    "CurveguardError",
-    "Level",
-    "PlanProblem",
-    "PlanSolution",
-    "Planner",
-    "PlannerOptions",
-    "RiderState",
-    "RoadProfile",
-    "Vehicle",
-    "WarningConfig",
-    "WarningThresholds",
-    "__version__",
-]
+_WHERE = {
+    "CostWeights": "params",
+    "CurveguardError": "errors",
+    "Level": "warning",
+    "PlanProblem": "planning",
+    "PlanSolution": "planning",
+    "Planner": "planning",
+    "PlannerOptions": "planning",
+    "RiderState": "planning",
+    "RoadProfile": "road",
+    "Vehicle": "params",
+    "WarningConfig": "warning",
+    "WarningThresholds": "params",
+}
+__all__ = [*sorted(_WHERE), "__version__"]
+__getattr__, __dir__ = lazy_exports(__name__, _WHERE)

@@ -57,3 +57,22 @@ def test_the_fairmont_hairpin_comes_out_as_a_hairpin(monaco):
     assert abs(route.lat[j] - 43.74023) < 4e-4 and abs(route.lon[j] - 7.42969) < 5e-4
     radius = 1 / np.abs(route.profile.curvature[j - 25 : j + 25]).max()
     assert 7 < radius < 20  # the Fairmont hairpin: the tightest corner of the Monaco circuit
+
+
+def test_distances_within_reach_are_the_whole_graphs(monaco):
+    """The reach-bounded search (subgraphs of the nodes within reach) against scipy's Dijkstra on
+    the whole graph, for random node pairs of Monaco and limits from 20 m to 2 km."""
+    from scipy.sparse.csgraph import dijkstra
+
+    rng = np.random.default_rng(5)
+    src = rng.integers(0, monaco.n_nodes, 400)
+    near = monaco.segments_near(monaco.x_m[src], monaco.y_m[src], 300.0)  # targets near and far
+    dst = np.where(rng.random(400) < 0.7, monaco.seg_to[near[1][np.searchsorted(near[0], np.arange(400))]],
+                   rng.integers(0, monaco.n_nodes, 400))  # fmt: skip
+    limit = rng.uniform(20.0, 2000.0, 400)
+    got = monaco.distances_within(src, dst, limit, group=16)
+    full = dijkstra(monaco.graph, directed=True, indices=src)[np.arange(400), dst]
+    want = np.where(full <= limit, full, np.inf)
+    assert np.isfinite(want).sum() > 150 and np.isinf(want).sum() > 50  # both kinds are tried
+    np.testing.assert_allclose(got[np.isfinite(want)], want[np.isfinite(want)], rtol=1e-12)
+    assert np.array_equal(np.isinf(got), np.isinf(want))

@@ -6,16 +6,17 @@ import json
 import math
 import sys
 from pathlib import Path
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 from rich.console import Console
 from rich.table import Table
 
 from curveguard.cli._common import WARNING_HELP, finite
-from curveguard.planning import Planner, PlannerOptions, PlanSolution
 from curveguard.planning.backends import backend, names
-from curveguard.planning.scenario import load_scenario_file, parse_scenario, solution_to_json
+
+if TYPE_CHECKING:
+    from curveguard.planning import PlanSolution
 
 styled = Console()
 _LEVEL_STYLE = {"safe": "bold green", "caution": "bold yellow", "danger": "bold red"}
@@ -54,6 +55,8 @@ def plan(
     warning: Annotated[list[str] | None, typer.Option("--warning", help=WARNING_HELP)] = None,
 ) -> None:
     """Solve one optimal control problem and class its warning level."""
+    from curveguard.planning import Planner, PlannerOptions
+    from curveguard.planning.scenario import load_scenario_file, parse_scenario
     from curveguard.warning import UNKNOWN, WarningConfig, assess
     from curveguard.warning.rule import overrides_from_text
 
@@ -66,6 +69,8 @@ def plan(
     if plot is not None:
         _plot(sol, level, config.thresholds, plot, scenario.stem)
     if as_json:
+        from curveguard.planning.scenario import solution_to_json
+
         sys.stdout.write(json.dumps(finite(solution_to_json(sol, level))) + "\n")
     else:
         styled.print(_summary(sol, level, f"plan: {scenario}"))

@@ -12,7 +12,8 @@ Krumm, "Hidden Markov Map Matching Through Noise and Sparseness" (ACM SIGSPATIAL
 σ_z is estimated from the trace itself as N&K do, by the median absolute deviation of the distances
 to the nearest road (1.4826 · median), kept within 2–30 m. Route distances come from bounded
 shortest paths (scipy's Dijkstra with a distance limit, as FMM's upper-bounded origin-destination
-table bounds them), computed once per source node for the whole trace.
+table bounds them), computed once per source node for the whole trace, on the part of the map
+within reach (:meth:`RoadNetwork.distances_within`).
 """
 
 from __future__ import annotations
@@ -22,7 +23,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.sparse.csgraph import dijkstra
 
 from curveguard.road.network import RoadNetwork
 
@@ -140,40 +140,25 @@ def estimate_sigma(c: Candidates) -> float:
 
 
 def route_distances(
-    net: RoadNetwork,
-    c: Candidates,
-    pairs_a: IntArray,
-    pairs_b: IntArray,
-    limit_m: float,
-    chunk: int = 256,
+    net: RoadNetwork, c: Candidates, pairs_a: IntArray, pairs_b: IntArray, limit_m: float | FloatArray
 ) -> FloatArray:
     """Route distance, m, from candidate ``pairs_a[k]`` to candidate ``pairs_b[k]`` along directed
-    segments (``inf`` beyond ``limit_m``): the rest of a's segment, the shortest path from its end
-    node to the start node of b's segment, and b's part of its segment; along one segment forward,
-    just the difference. Turning back onto the same segment's other direction is not allowed."""
+    segments (``inf`` beyond ``limit_m``, a scalar or one limit per pair): the rest of a's segment,
+    the shortest path from its end node to the start node of b's segment, and b's part of its
+    segment; along one segment forward, just the difference. Turning back onto the same segment's
+    other direction is not allowed."""
     sa, sb = c.seg[pairs_a], c.seg[pairs_b]
     la, lb = net.seg_length_m[sa], net.seg_length_m[sb]
+    limit = np.broadcast_to(np.asarray(limit_m, dtype=np.float64), sa.shape)
     out = np.full(pairs_a.size, np.inf)
     same = (sa == sb) & (c.t[pairs_b] >= c.t[pairs_a] - 1e-9)
     out[same] = (c.t[pairs_b[same]] - c.t[pairs_a[same]]) * la[same]
     rest = ~same
-    src = net.seg_to[sa[rest]]
-    dst = net.seg_from[sb[rest]]
     base = (1.0 - c.t[pairs_a[rest]]) * la[rest] + c.t[pairs_b[rest]] * lb[rest]
-    node_d = np.full(src.size, np.inf)
-    node_d[src == dst] = 0.0
-    todo = np.nonzero(src != dst)[0]
-    if todo.size:
-        graph = net.graph
-        uniq, inv = np.unique(src[todo], return_inverse=True)
-        for lo in range(0, uniq.size, chunk):
-            rows = dijkstra(graph, directed=True, indices=uniq[lo : lo + chunk], limit=limit_m)
-            sel = (inv >= lo) & (inv < lo + chunk)
-            node_d[todo[sel]] = rows[inv[sel] - lo, dst[todo[sel]]]
-    out[rest] = base + node_d
+    out[rest] = base + net.distances_within(net.seg_to[sa[rest]], net.seg_from[sb[rest]], limit[rest])
     # no U-turn onto the other direction of the segment just travelled: it would cost no distance at
     # the node and let noise flip the direction of travel
     twin = (net.seg_from[sb] == net.seg_to[sa]) & (net.seg_to[sb] == net.seg_from[sa])
     out[twin & ~same] = np.inf
-    out[out > limit_m] = np.inf
+    out[out > limit] = np.inf
     return out

@@ -88,8 +88,7 @@ def _transitions(
     pa = c.start[st][step_of] + q // nb[step_of]
     pb = c.start[st + 1][step_of] + q % nb[step_of]
     lim = (params.route_factor * gc[st] + 2 * params.radius_m)[step_of]
-    route = route_distances(net, c, pa, pb, min(float(lim.max()), MAX_LIMIT_M))
-    route[route > lim] = np.inf
+    route = route_distances(net, c, pa, pb, np.minimum(lim, MAX_LIMIT_M))
     pos = 0
     for i in steps:
         na, nb = counts[i], counts[i + 1]

@@ -40,27 +40,21 @@ def write_match(
     the file's fixes: a fix the clean-up dropped has a row of its own, empty like an unmatched one."""
     trace, report = clean(read_gps(gps_path))
     result = match(net, trace, params)
-    row_of = {int(k): i for i, k in enumerate(report.kept)}
+    row_of = np.full(report.n_in, -1, dtype=np.int64)
+    row_of[report.kept] = np.arange(report.kept.size)
+    seg_of = np.where(row_of >= 0, result.seg[np.maximum(row_of, 0)], -1)
+    link = _segment_text(net, np.unique(seg_of[seg_of >= 0]))
+    lines = ["point_index,way_id,from_node,to_node,lat,lon"]
+    for k, seg in enumerate(seg_of.tolist()):
+        i = row_of[k]
+        lines.append(f"{k},{link[seg]},{result.lat[i]:.7f},{result.lon[i]:.7f}" if seg >= 0 else f"{k},,,,,")
     with atomic_open(targets[0]) as fh:
-        w = csv.writer(fh, lineterminator="\n")
-        w.writerow(["point_index", "way_id", "from_node", "to_node", "lat", "lon"])
-        for k in range(report.n_in):
-            i = row_of.get(k, -1)
-            seg = int(result.seg[i]) if i >= 0 else -1
-            if seg < 0:
-                w.writerow([k, "", "", "", "", ""])
-                continue
-            way = net.ways[int(net.seg_way[seg])]
-            w.writerow([k, way.way_id, int(net.node_id[net.seg_from[seg]]), int(net.node_id[net.seg_to[seg]]),
-                        f"{result.lat[i]:.7f}", f"{result.lon[i]:.7f}"])  # fmt: skip
+        fh.write("\n".join(lines) + "\n")
+    link = _segment_text(net, np.unique(result.route))
     with atomic_open(targets[1]) as fh:
-        w = csv.writer(fh, lineterminator="\n")
-        w.writerow(["way_id", "from_node", "to_node"])
-        for seg in result.route:
-            w.writerow([net.ways[int(net.seg_way[seg])].way_id, int(net.node_id[net.seg_from[seg]]),
-                        int(net.node_id[net.seg_to[seg]])])  # fmt: skip
-    with atomic_open(targets[2]) as fh:  # dumps, not dump: the same bytes, encoded in C at once
-        fh.write(json.dumps(geojson(net, trace, result, report.kept)))
+        fh.write("\n".join(["way_id,from_node,to_node", *(link[s] for s in result.route.tolist())]) + "\n")
+    with atomic_open(targets[2]) as fh:  # one write of text made at once
+        fh.write(geojson_text(net, trace, result, report.kept))
     return len(trace), int(result.matched.sum()), report.summary()
 
 
@@ -96,6 +90,13 @@ def write_match_summary(path: str | Path, outcomes: Iterable[MatchOutcome]) -> P
     return Path(path)
 
 
+def _segment_text(net: RoadNetwork, segs: np.ndarray) -> dict[int, str]:
+    """``way_id,from_node,to_node`` of each of the segments ``segs``, as the CSV files spell it."""
+    way_ids = [net.ways[w].way_id for w in net.seg_way[segs].tolist()]
+    ends = zip(net.node_id[net.seg_from[segs]].tolist(), net.node_id[net.seg_to[segs]].tolist(), strict=True)
+    return {seg: f"{w},{a},{b}" for seg, w, (a, b) in zip(segs.tolist(), way_ids, ends, strict=True)}
+
+
 def _feature(kind: str, geometry: dict[str, object], **props: object) -> dict[str, object]:
     return {"type": "Feature", "properties": {"kind": kind, **props}, "geometry": geometry}
 
@@ -126,3 +127,38 @@ def geojson(
         }
         features.append(_feature("route", line))
     return {"type": "FeatureCollection", "features": features}
+
+
+def geojson_text(
+    net: RoadNetwork, trace: GpsTrace, result: MatchResult, index: np.ndarray | None = None
+) -> str:
+    """:func:`geojson` as the text ``json.dumps`` gives it, written feature by feature from templates
+    (the numbers by ``float.__repr__`` and ``int.__repr__``, as the encoder writes them): the dicts
+    of a long trace cost more to build and encode than the matching of it. Any number that is not
+    finite goes through the encoder itself (``NaN``), so the text is always ``json.dumps``'s.
+
+    """
+    index = np.arange(len(trace)) if index is None else index
+    values = [trace.lon, trace.lat, trace.time_s, result.lon[result.seg >= 0], result.lat[result.seg >= 0]]
+    if not all(np.isfinite(v).all() for v in values):
+        return json.dumps(geojson(net, trace, result, index))
+    fix = ('{"type": "Feature", "properties": {"kind": "fix", "index": %d, "time_s": %r}, '
+           '"geometry": {"type": "Point", "coordinates": [%r, %r]}}')  # fmt: skip
+    matched = ('{"type": "Feature", "properties": {"kind": "matched", "index": %d}, '
+               '"geometry": {"type": "Point", "coordinates": [%r, %r]}}')  # fmt: skip
+    parts: list[str] = []
+    rows = zip(index.tolist(), trace.time_s.tolist(), trace.lon.tolist(), trace.lat.tolist(),
+               result.seg.tolist(), result.lon.tolist(), result.lat.tolist(), strict=True)  # fmt: skip
+    for k, t, lon, lat, seg, mlon, mlat in rows:
+        parts.append(fix % (k, t, lon, lat))
+        if seg >= 0:
+            parts.append(matched % (k, mlon, mlat))
+    if result.route.size:
+        nodes = np.r_[net.seg_from[result.route[:1]], net.seg_to[result.route]]
+        coords = ", ".join(
+            f"[{lon!r}, {lat!r}]"
+            for lon, lat in zip(net.lon[nodes].tolist(), net.lat[nodes].tolist(), strict=True)
+        )
+        parts.append('{"type": "Feature", "properties": {"kind": "route"}, '
+                     f'"geometry": {{"type": "LineString", "coordinates": [{coords}]}}}}')  # fmt: skip
+    return '{"type": "FeatureCollection", "features": [' + ", ".join(parts) + "]}"

@@ -1,15 +1,16 @@
 """The curve planner: motorcycle model, optimal control problem, solver and how a solve ended.
-The warning levels a plan gives are :mod:`curveguard.warning`'s."""
+The warning levels a plan gives are :mod:`curveguard.warning`'s. Imported on first use (CasADi is
+loaded with the problem, not with the package, so that the solver registry is cheap to consult)."""
 
-from curveguard.planning.ocp import PlannerOptions, PlanProblem, RiderState
-from curveguard.planning.solver import Planner, PlanSolution
-from curveguard.planning.status import SolveStatus
+from curveguard._lazy import lazy_exports
 
-__all__ = [
-    "PlanProblem",
-    "PlanSolution",
-    "Planner",
-    "PlannerOptions",
-    "RiderState",
-    "SolveStatus",
-]
+_WHERE = {
+    "PlannerOptions": "ocp",
+    "PlanProblem": "ocp",
+    "RiderState": "ocp",
+    "Planner": "solver",
+    "PlanSolution": "solver",
+    "SolveStatus": "status",
+}
+__all__ = sorted(_WHERE)
+__getattr__, __dir__ = lazy_exports(__name__, _WHERE)

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import functools
 import itertools
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -245,6 +246,84 @@ class RoadNetwork:
         while path[-1] != source:
             path.append(int(pred[path[-1]]))
         return np.asarray(path[::-1], dtype=np.int64)
+
+    def distances_within(
+        self, sources: IntArray, targets: IntArray, limit_m: float | FloatArray, group: int = 64
+    ) -> FloatArray:
+        """Shortest-path distance, m, from node ``sources[k]`` to node ``targets[k]`` where it is at
+        most ``limit_m`` (a scalar or one limit per pair), ``inf`` beyond.
+
+        A bounded Dijkstra (scipy) from each distinct source, searched on the part of the graph within
+        reach: a path no longer than L stays within L of its start, because a segment is no shorter
+        than its chord. Sources are taken in groups, in the order the pairs first use them (along a
+        trace, neighbours), each group on the nodes in its bounding box grown by its largest limit.
+        The distances are the whole graph's; the cost grows with the reach, not with the map (a dense
+        row per source over a city's 100,000 nodes is 0.8 MB).
+
+        >>> net = RoadNetwork.from_ways([(Way(1, "primary"), np.array([1, 2, 3]))], np.array([1, 2, 3]),
+        ...                             np.array([7.0, 7.001, 7.002]), np.array([45.0, 45.0, 45.0]))
+        >>> net.distances_within(np.array([0, 0, 2, 1]), np.array([2, 0, 0, 2]), 200.0).round().tolist()
+        [158.0, 0.0, 158.0, 79.0]
+        >>> net.distances_within(np.array([0, 0]), np.array([2, 1]), np.array([150.0, 90.0])).round().tolist()
+        [inf, 79.0]
+        """
+        out = np.full(np.shape(sources), np.inf)
+        limit = np.broadcast_to(np.asarray(limit_m, dtype=np.float64), out.shape)
+        out[(sources == targets) & (limit >= 0)] = 0.0
+        for pairs, nodes, dist, row in self._searches(sources, targets, limit, group):
+            col = np.minimum(np.searchsorted(nodes, targets[pairs]), nodes.size - 1)
+            inside = nodes[col] == targets[pairs]
+            out[pairs[inside]] = dist[row[inside], col[inside]]
+        out[out > limit] = np.inf
+        return out
+
+    def _searches(
+        self, sources: IntArray, targets: IntArray, limit: FloatArray, group: int
+    ) -> Iterator[tuple[IntArray, IntArray, FloatArray, IntArray]]:
+        """For each group of distinct sources: its pairs (indices), the nodes searched (sorted node
+        indices), the bounded distances from each of its sources to those nodes, and each pair's row
+        among them."""
+        todo = np.nonzero(sources != targets)[0]
+        if todo.size == 0:
+            return
+        uniq, first, inv = np.unique(sources[todo], return_index=True, return_inverse=True)
+        order = np.argsort(first, kind="stable")
+        rank = np.empty_like(order)
+        rank[order] = np.arange(order.size)
+        pos = rank[inv]  # each pair's source, counted in order of first use
+        local = np.full(self.n_nodes, -1, dtype=np.int32)  # node index → its index in a group's nodes
+        by = np.argsort(pos // group, kind="stable")
+        bounds = np.searchsorted(pos[by] // group, np.arange(-(-order.size // group) + 1))
+        for g in range(bounds.size - 1):
+            pairs = todo[by[bounds[g] : bounds[g + 1]]]
+            src = uniq[order[g * group : (g + 1) * group]]
+            reach = float(limit[pairs].max())
+            if not reach >= 0:
+                continue
+            pad = reach * (1 + 1e-9) + 1e-6
+            x, y = self.x_m[src], self.y_m[src]
+            nodes = np.nonzero(
+                (self.x_m >= x.min() - pad) & (self.x_m <= x.max() + pad)
+                & (self.y_m >= y.min() - pad) & (self.y_m <= y.max() + pad)
+            )[0]  # fmt: skip
+            local[nodes] = np.arange(nodes.size, dtype=np.int32)
+            dist = dijkstra(self._subgraph(nodes, local), directed=True, indices=local[src], limit=reach)
+            local[nodes] = -1
+            yield pairs, nodes, np.atleast_2d(dist), pos[by[bounds[g] : bounds[g + 1]]] - g * group
+
+    def _subgraph(self, nodes: IntArray, local: NDArray[np.int32]) -> csr_matrix:
+        """The graph among ``nodes`` (sorted), renumbered by ``local`` (−1 off the set); built from the
+        CSR arrays directly, as scipy's double fancy index costs more than the search on a few
+        hundred nodes."""
+        g = self.graph
+        lo, hi = g.indptr[nodes], g.indptr[nodes + 1]
+        count = hi - lo
+        at = np.repeat(lo - np.cumsum(count) + count, count) + np.arange(int(count.sum()))
+        col = local[g.indices[at]]
+        keep = col >= 0
+        row = np.repeat(np.arange(nodes.size), count)[keep]
+        indptr = np.searchsorted(row, np.arange(nodes.size + 1)).astype(np.int32)
+        return csr_matrix((g.data[at][keep], col[keep], indptr), shape=(nodes.size, nodes.size))
 
     def path_segments(self, nodes: IntArray) -> IntArray:
         """The directed segment between each pair of consecutive nodes of a path."""

@@ -1,4 +1,4 @@
-"""GPS traces from files: GPX (gpxpy), FIT (fitparse), NMEA 0183 (pynmea2), CSV, GoPro GPMF.
+"""GPS traces from files: GPX (GDAL, :mod:`.gpx`), FIT (fitparse), NMEA 0183 (pynmea2), CSV, GoPro GPMF.
 
 Every reader returns one :class:`GpsTrace`: time in seconds from the first fix (float64) with the
 UTC of that fix where the file gives it, position (WGS84 degrees), and — where present — elevation
@@ -135,41 +135,14 @@ def _utc_seconds(stamps: list[dt.datetime]) -> tuple[list[float], dt.datetime]:
 
 
 def read_gpx(path: Path) -> GpsTrace:
-    import gpxpy
-    import gpxpy.gpx
+    from curveguard.sources.gpx import read_gpx_points
 
-    try:
-        gpx = gpxpy.parse(path.read_text(encoding="utf-8", errors="replace"))
-    except (gpxpy.gpx.GPXException, ValueError) as exc:
-        raise GpsError(f"{path.name}: not a readable GPX file ({str(exc).splitlines()[0]})") from None
-    points: list[gpxpy.gpx.GPXTrackPoint | gpxpy.gpx.GPXRoutePoint] = [
-        p for trk in gpx.tracks for seg in trk.segments for p in seg.points
-    ]
-    points = points or [p for rte in gpx.routes for p in rte.points]
-    if not points:
-        raise GpsError(f"{path.name}: the GPX file has no track points")
-    if any(p.time is None for p in points):
-        raise GpsError(f"{path.name}: {sum(p.time is None for p in points)} GPX point(s) have no <time>")
-    times, utc0 = _utc_seconds([p.time for p in points])  # type: ignore[misc]
-
-    def opt(v: float | None) -> float:
-        return float(v) if v is not None else math.nan
-
+    pts = read_gpx_points(path)
+    times, utc0 = _utc_seconds(pts.utc)
     return _trace(
-        times,
-        [p.latitude for p in points],
-        [p.longitude for p in points],
-        source=path.name,
-        utc0=utc0,
-        ele=[opt(p.elevation) for p in points],
-        speed=[opt(getattr(p, "speed", None)) for p in points],
-        course=[opt(getattr(p, "course", None)) for p in points],
-        hdop=[opt(p.horizontal_dilution) for p in points],
-        fix=[
-            {"none": 0, "2d": 2, "3d": 3, "dgps": 3, "pps": 3}.get(p.type_of_gpx_fix or "", -1)
-            for p in points
-        ],
-    )
+        times, pts.lat, pts.lon, source=path.name, utc0=utc0, ele=pts.ele_m, speed=pts.speed_mps,
+        course=pts.course_deg, hdop=pts.hdop, fix=pts.fix,
+    )  # fmt: skip
 
 
 def read_fit(path: Path) -> GpsTrace:

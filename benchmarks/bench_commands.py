@@ -1,9 +1,9 @@
 """Each command as a user runs it, split by stage: ``profile``, ``match``, ``sim ride`` (with and
 without a camera) and ``analyze`` (a camera-less ride and a video ride), each run once from the
 command line in a child process that times the command's stages by wall clock around their
-functions (no profiler). What the child's ``main`` did not spend in a stage is the command's own
-glue and console; what the wall time has beyond ``main`` is the interpreter's start-up and the
-imports before it.
+functions (no profiler) and reports its imports (``-X importtime``). What the wall time has beyond
+the stages and the imports is the interpreter's start and exit, the console and the command's own
+glue.
 
     python benchmarks/bench_commands.py [--out commands] [--only profile,match]
 
@@ -49,7 +49,9 @@ _SIM = {
     "road": ("curveguard.sim.ride", "procedural_road"),
     "motion": ("curveguard.sim.ride", "ride_motion"),
     "truth": ("curveguard.sim.ride", "truth_tables"),
-    "GPS and IMU": ("curveguard.sim.ride", "gps_fixes"),
+    "world": ("curveguard.sim.ride", "make_world"),
+    "GPS": ("curveguard.sim.ride", "gps_fixes"),
+    "IMU": ("curveguard.sim.ride", "imu_samples"),
     "video": ("curveguard.sim.ride", "write_ride_video"),
 }
 _SIM_FILES = {
@@ -59,7 +61,11 @@ _SIM_FILES = {
     "Parquet": ("curveguard.sim.ride", "_write_parquet"),
 }
 _ANALYZE = {"analysis": ("curveguard.pipeline.analyze", "analyze_ride")}
-_REPORT = {"outputs and report": ("curveguard.report.outputs", "write_outputs")}
+_REPORT = {
+    "IMU and lean": ("curveguard.pipeline.analyze", "imu_feed"),
+    "outputs and report": ("curveguard.report.outputs", "write_outputs"),
+}
+_MODELS = {"load the models": ("curveguard.perception.infer", "Perception.from_files")}  # imports torch
 
 COMMANDS: dict[str, Command] = {
     "profile": Command(
@@ -113,12 +119,13 @@ COMMANDS: dict[str, Command] = {
     "analyze, video (20 s)": Command(
         ("analyze", "{work}/ride20", "--map", "{work}/ride20/map.osm", "--out", "{work}/an20"),
         _ANALYZE,
-        _REPORT,
+        {**_MODELS, **_REPORT},
     ),
 }
 ANALYSIS_CORE = ("perception", "alignment", "profile", "planning")
 """An analysis's own stages (``Analysis.timings_s``) that are its core work; its ``matching`` stage
-is reading the GPS file, the map and the DEM (the matching itself is in ``profile``)."""
+is reading the GPS file, the map and the DEM (the matching itself is in ``profile``), shown here as
+"read GPS, map, DEM"."""
 NESTED = {"write (per trace)": ("read GPS", "match")}
 """Stages timed inside another: subtracted from it."""
 
@@ -142,19 +149,22 @@ def timed(stages: dict[str, tuple[str, str]], seen: dict[str, Any]) -> Iterator[
         return run
 
     for name, (module, attr) in stages.items():
-        mod = importlib.import_module(module)
-        saved.append((mod, attr, getattr(mod, attr)))
-        setattr(mod, attr, wrap(name, getattr(mod, attr)))
+        owner: Any = importlib.import_module(module)
+        *path, attr = attr.split(".")  # "Class.method": a method of a class of the module
+        for part in path:
+            owner = getattr(owner, part)
+        saved.append((owner, attr, vars(owner)[attr]))
+        fn = wrap(name, getattr(owner, attr))
+        setattr(owner, attr, staticmethod(fn) if path else fn)
     try:
         yield spent
     finally:
-        for mod, attr, fn in saved:
-            setattr(mod, attr, fn)
+        for owner, attr, fn in saved:
+            setattr(owner, attr, fn)
 
 
 def child(name: str, work: str, out: str) -> None:
     """Run one command's ``main`` with its stages timed; write the times to ``out``."""
-    t_start = time.perf_counter()
     from curveguard.cli import main
 
     t_main = time.perf_counter()
@@ -177,16 +187,28 @@ def child(name: str, work: str, out: str) -> None:
         if outer in stages:
             stages[outer] -= sum(stages[k] for k in inner)
     inside = getattr(seen.get("analysis"), "timings_s", None)
-    result = {"exit": code, "import_cli_s": t_main - t_start, "main_s": done - t_main, "stages_s": stages,
+    result = {"exit": code, "main_s": done - t_main, "stages_s": stages,
               "analysis_stages_s": inside or {}}  # fmt: skip
     Path(out).write_text(json.dumps(result))
+
+
+def import_seconds(stderr: str) -> float:
+    """Seconds of all imports, from ``-X importtime``'s report: the sum of the top-level imports'
+    cumulative times (an import made inside a stage is counted there too)."""
+    total = 0
+    for line in stderr.splitlines():
+        if line.startswith("import time:") and line.count("|") == 2 and "cumulative" not in line:
+            name = line.split("|")[2]
+            if name.startswith(" ") and not name.startswith("  "):  # one space: a top-level import
+                total += int(line.split("|")[1])
+    return total / 1e6
 
 
 def run(name: str, work: Path) -> dict[str, Any]:
     times = work / f"{name.split()[0]}-{abs(hash(name))}.json"
     t0 = time.perf_counter()
     proc = subprocess.run(
-        [sys.executable, __file__, "--child", name, "--work", str(work), "--times", str(times)],
+        [sys.executable, "-X", "importtime", __file__, "--child", name, "--work", str(work), "--times", str(times)],
         capture_output=True, text=True, check=False,
     )  # fmt: skip
     wall = time.perf_counter() - t0
@@ -198,9 +220,14 @@ def run(name: str, work: Path) -> dict[str, Any]:
     cmd = COMMANDS[name]
     core_stages = {k: got["stages_s"][k] for k in cmd.core}
     edges = {k: got["stages_s"][k] for k in cmd.edges}
-    inside = got["analysis_stages_s"]
+    inside = {  # "report" is write_outputs' own; the analysis' "matching" is reading its files
+        ("read GPS, map, DEM" if k == "matching" else k): v
+        for k, v in got["analysis_stages_s"].items()
+        if k != "report"
+    }
     if inside:  # an analysis: its own split, the files (decode, overlay, the rest) apart
-        rest = core_stages.pop("analysis") - sum(inside.values())
+        set_up = sum(v for k, v in edges.items() if k in ("load the models", "IMU and lean"))
+        rest = core_stages.pop("analysis") - sum(inside.values()) - set_up
         core_stages = {k: v for k, v in inside.items() if k in ANALYSIS_CORE}
         edges = {
             **{k: v for k, v in inside.items() if k not in ANALYSIS_CORE},
@@ -208,11 +235,10 @@ def run(name: str, work: Path) -> dict[str, Any]:
             **edges,
         }
     core = sum(core_stages.values())
-    glue = got["main_s"] - core - sum(edges.values())
-    start = wall - got["main_s"]
+    imports = import_seconds(proc.stderr)
     return {
-        "wall_s": wall, "core_s": core, "core_stages_s": core_stages,
-        "edge_stages_s": edges, "glue_s": glue, "start_up_s": start,
+        "wall_s": wall, "core_s": core, "core_stages_s": core_stages, "edge_stages_s": edges,
+        "imports_s": imports, "other_s": wall - core - sum(edges.values()) - imports,
         "not_core_share": (wall - core) / wall, "analysis_stages_s": got["analysis_stages_s"],
     }  # fmt: skip
 
@@ -241,7 +267,7 @@ def main() -> None:
         for name in names:
             got = run(name, work)
             result["commands"][name] = got
-            print(f"{name}: {got['wall_s']:.2f} s; core {got['core_s']:.2f} s; start-up {got['start_up_s']:.2f} s;"
+            print(f"{name}: {got['wall_s']:.2f} s; core {got['core_s']:.2f} s; imports {got['imports_s']:.2f} s;"
                   f" not core {100 * got['not_core_share']:.0f} %; "
                   + ", ".join(f"{k} {v:.2f}" for k, v in got["edge_stages_s"].items()), flush=True)  # fmt: skip
     print("wrote", write_result(args.out, result))

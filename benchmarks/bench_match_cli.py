@@ -114,7 +114,17 @@ def run_cli(src: Path | None, gpx: list[Path], out: Path) -> float:
     env = dict(os.environ)
     if src is not None:
         env["PYTHONPATH"] = str(src)
-    cmd = [sys.executable, "-m", "curveguard.cli", "match", "--map", str(MONACO), *map(str, gpx), "--out", str(out)]
+    cmd = [
+        sys.executable,
+        "-m",
+        "curveguard.cli",
+        "match",
+        "--map",
+        str(MONACO),
+        *map(str, gpx),
+        "--out",
+        str(out),
+    ]
     t0 = time.perf_counter()
     run = subprocess.run(cmd, capture_output=True, text=True, check=False, env=env)
     wall = time.perf_counter() - t0

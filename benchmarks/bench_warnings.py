@@ -37,6 +37,7 @@ import numpy as np
 from _common import RESULTS, machine, write_result
 from curveguard._io import atomic_path
 from curveguard.params import CostWeights, Vehicle
+from curveguard.pipeline.analyze import AnalyzeOptions
 from curveguard.pipeline.measure import measure_ride, read_truth, summarise
 from curveguard.pipeline.quality import false_onsets, read_curves, warning_quality
 from curveguard.pipeline.relevel import log_frames
@@ -109,6 +110,8 @@ class Variant:
     gyro: bool = True
     """Start the plans from the ride's gyroscope roll rate (``imu.csv`` ``gx``) where it has one
     (False: the rate of the filtered camera roll, as in earlier versions)."""
+    solver: str = AnalyzeOptions().solver
+    """The plans' solver, by name (``analyze``'s default unless a study names another)."""
 
     def warning_config(self) -> WarningConfig:
         """The warning configuration the rides are run with: the default, with this time to act."""
@@ -181,7 +184,7 @@ def oracle_stream(
 
     net, trace, route = matched_route(ride, map_path, dem, v.route_jitter_m)
     stream = RideStream(
-        route, net.to_xy, offline_planner(slope=v.slope, roll_lane_limits=v.lane_limits),
+        route, net.to_xy, offline_planner(solver=v.solver, slope=v.slope, roll_lane_limits=v.lane_limits),
         weights=CostWeights(time=v.time_weight, accel=v.accel_weight, jerk_yaw=v.jerk_yaw_weight),
         options=StreamOptions(
             horizon_m=v.horizon_m, plan_period_s=v.plan_period_s, warning=warning or v.warning_config(),

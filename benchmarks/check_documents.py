@@ -101,12 +101,31 @@ def season_runs(d: dict[str, Any]) -> list[str]:
 
 
 def match_cli(d: dict[str, Any]) -> list[str]:
-    st, w = d["stages_s"], d["geojson_writers"]
-    return [
-        f"| {d['traces']} | {d['fixes']:,} | {_f(d['wall_s'], 1)} | {d['fixes_per_s']:,.0f} | {_f(st['load map'], 2)} | "
-        f"{_f(st['read'], 2)} | {_f(st['match'], 2)} | {_f(st['write'], 2)} | {_f(w['json_dump_s'], 2)} / "
-        f"{_f(w['json_dumps_s'], 2)} |"
-    ]
+    runs = d["runs"]
+    base = next((r for name, r in runs.items() if name.startswith("baseline")), None)
+    out = []
+    for name, r in runs.items():
+        ratio = f"{r['median_s'] / base['median_s']:.2f}" if base else "–"
+        walls = ", ".join(_f(w, 2) for w in r["wall_s"])
+        out.append(
+            f"| {name} | {d['fixes']:,} | {walls} | {_f(r['median_s'], 2)} | {r['fixes_per_s']:,.0f} | {ratio} |"
+        )
+    st = d["stages_s"]
+    stages = ("load map", "read", "clean", "match", "write", "other", "start-up and console")
+    out.append("| " + " | ".join(_f(st[k], 2) for k in stages) + " |")
+    return out
+
+
+def commands(d: dict[str, Any]) -> list[str]:
+    out = []
+    for name, c in d["commands"].items():
+        core = ", ".join(f"{k} {_f(v, 2)}" for k, v in c["core_stages_s"].items() if v >= 0.005)
+        edges = ", ".join(f"{k} {_f(v, 2)}" for k, v in c["edge_stages_s"].items() if v >= 0.005)
+        out.append(
+            f"| {name} | {_f(c['wall_s'], 2)} | {_f(c['core_s'], 2)} ({core}) | {edges} | {_f(c['imports_s'], 2)} | "
+            f"{_f(c['other_s'], 2)} | {100 * c['not_core_share']:.0f} % |"
+        )
+    return out
 
 
 def rider_recovery(d: dict[str, Any]) -> list[str]:
@@ -166,6 +185,7 @@ TABLES: dict[str, tuple[str, Callable[[dict[str, Any]], list[str]]]] = {
     "pipeline": ("pipeline", pipeline_stages),
     "season": ("season", season_runs),
     "match_cli": ("match_cli", match_cli),
+    "commands": ("commands", commands),
     "live": ("live", live_runs),
     "rider_recovery": ("rider_profile", rider_recovery),
     "rider_tuning": ("warning_rider_tuning", tables_warnings.tuning_table),

@@ -16,7 +16,7 @@ over its DEM), ``monaco`` (the town streets of ``tests/data/monaco.osm.pbf``, fl
 
     python benchmarks/eval_warnings.py --split tuning [--rides 4] [--seconds 120]
         [--families procedural,ecrins,monaco] [--profiles calm,sporty,novice]
-        [--workers 2 | --scheduler ADDRESS] [--out warning_eval] [--speedup SECONDS]
+        [--workers 2 | --scheduler ADDRESS] [--out warning_eval] [--speedup SECONDS] [--solver NAME]
 """
 
 from __future__ import annotations
@@ -46,6 +46,13 @@ SPLIT_SEED = {"tuning": 0, "test": 10_000}
 SIM_SEED = {"procedural": 200, "ecrins": 100, "monaco": 300}
 
 
+def default_solver() -> str:
+    """The solver the rides are planned with where ``--solver`` names none: ``analyze``'s."""
+    from curveguard.pipeline.analyze import AnalyzeOptions
+
+    return AnalyzeOptions().solver
+
+
 def ride_name(family: str, profile: str, k: int) -> str:
     return f"{family}-{profile}-{k:05d}"
 
@@ -71,10 +78,18 @@ def simulate(out: Path, family: str, profile: str, seed: int, seconds: float) ->
 
 
 def run_ride(
-    family: str, profile: str, split: str, k: int, seconds: float, root: str, warning: dict[str, Any]
+    family: str,
+    profile: str,
+    split: str,
+    k: int,
+    seconds: float,
+    root: str,
+    warning: dict[str, Any],
+    solver: str | None = None,
 ) -> dict[str, Any]:
     """One task: the ride's folder of results under ``root`` (kept if it is already there), run with
-    the warning settings ``warning`` over the defaults."""
+    the warning settings ``warning`` over the defaults and the plans' ``solver`` (None: the
+    default)."""
     name = ride_name(family, profile, k)
     final = Path(root) / name
     if final.is_dir():
@@ -96,7 +111,8 @@ def run_ride(
             ride = Path(tmp) / "ride"
             map_path, dem = simulate(ride, family, profile, SPLIT_SEED[split] + k, seconds)
             config = WarningConfig.from_dict(warning, base=Variant().warning_config())
-            results = oracle_results(ride, map_path, dem, seconds, Variant(), config)
+            variant = Variant() if solver is None else Variant(solver=solver)
+            results = oracle_results(ride, map_path, dem, seconds, variant, config)
             part = Path(root) / f".{name}.part"
             shutil.rmtree(part, ignore_errors=True)
             part.mkdir(parents=True)
@@ -257,6 +273,7 @@ def main() -> None:
     ap.add_argument("--scheduler", default=None, help="A Dask scheduler's address (default: a LocalCluster).")
     ap.add_argument("--out", default="warning_eval", help="Name of the ride store and the result.")
     ap.add_argument("--no-run", action="store_true", help="Summarise the rides already stored; run none.")
+    ap.add_argument("--solver", default=None, help="The plans' solver (default: analyze's).")
     ap.add_argument(
         "--warning", action="append", metavar="KEY=VALUE",
         help="A warning setting the rides are run with (e.g. min_speed_kmh=20, to plan slower frames "
@@ -279,7 +296,7 @@ def main() -> None:
     run_warning = overrides_from_text(args.warning)
     WarningConfig.from_dict(run_warning)  # bad settings fail here
     jobs = [
-        (f, p, args.split, k, args.seconds, str(root), run_warning)
+        (f, p, args.split, k, args.seconds, str(root), run_warning, args.solver)
         for k in range(args.rides)
         for f in families
         for p in profiles
@@ -293,6 +310,7 @@ def main() -> None:
         "split": args.split,
         "seconds": args.seconds,
         "workers": args.workers,
+        "solver": args.solver or default_solver(),
     }
     result.update(summary(root, names, WarningConfig()))
     approaches = write_approaches(

@@ -19,7 +19,9 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import argparse
 import contextlib
+import functools
 import importlib
+import importlib.abc
 import json
 import subprocess
 import sys
@@ -130,6 +132,11 @@ NESTED = {"write (per trace)": ("read GPS", "match")}
 """Stages timed inside another: subtracted from it."""
 
 
+STAGE_IN, STAGE_OUT = "@@ stage in", "@@ stage out"
+"""Lines a timed stage writes to standard error as it starts and ends, among ``-X importtime``'s
+lines, so that an import made inside a stage is counted in that stage and not again as start-up."""
+
+
 @contextlib.contextmanager
 def timed(stages: dict[str, tuple[str, str]], seen: dict[str, Any]) -> Iterator[dict[str, float]]:
     """Wall seconds spent in each stage's function (inclusive) while the block runs; the last value
@@ -139,28 +146,68 @@ def timed(stages: dict[str, tuple[str, str]], seen: dict[str, Any]) -> Iterator[
 
     def wrap(name: str, fn: Callable[..., Any]) -> Callable[..., Any]:
         def run(*args: Any, **kwargs: Any) -> Any:
+            print(STAGE_IN, name, file=sys.stderr, flush=True)
             t0 = time.perf_counter()
             try:
                 seen[name] = fn(*args, **kwargs)
                 return seen[name]
             finally:
                 spent[name] += time.perf_counter() - t0
+                print(STAGE_OUT, name, file=sys.stderr, flush=True)
 
         return run
 
-    for name, (module, attr) in stages.items():
-        owner: Any = importlib.import_module(module)
-        *path, attr = attr.split(".")  # "Class.method": a method of a class of the module
+    def patch(name: str, attr_path: str, module: Any) -> None:
+        owner = module
+        *path, attr = attr_path.split(".")  # "Class.method": a method of a class of the module
         for part in path:
             owner = getattr(owner, part)
         saved.append((owner, attr, vars(owner)[attr]))
         fn = wrap(name, getattr(owner, attr))
         setattr(owner, attr, staticmethod(fn) if path else fn)
+
+    hook = _OnImport()
+    for name, (module, attr) in stages.items():
+        hook.then(module, functools.partial(patch, name, attr))
+    sys.meta_path.insert(0, hook)
     try:
         yield spent
     finally:
+        sys.meta_path.remove(hook)
         for owner, attr, fn in saved:
             setattr(owner, attr, fn)
+
+
+class _OnImport(importlib.abc.MetaPathFinder):
+    """Calls each module's callbacks as soon as the command imports it (before any importer binds
+    its names), so that timing a stage imports nothing the command would not: wrapping
+    ``Perception.from_files`` must not import torch at start-up."""
+
+    def __init__(self) -> None:
+        self.pending: dict[str, list[Callable[[Any], None]]] = {}
+
+    def then(self, module: str, callback: Callable[[Any], None]) -> None:
+        if module in sys.modules:
+            callback(sys.modules[module])
+        else:
+            self.pending.setdefault(module, []).append(callback)
+
+    def find_spec(self, fullname: str, path: Any, target: Any = None) -> Any:
+        if fullname not in self.pending:
+            return None
+        others = (f for f in sys.meta_path if f is not self and hasattr(f, "find_spec"))
+        spec = next((sp for f in others if (sp := f.find_spec(fullname, path, target)) is not None), None)
+        if spec is None or spec.loader is None:
+            return spec
+        run_module, callbacks = spec.loader.exec_module, self.pending.pop(fullname)
+
+        def exec_module(module: Any) -> None:
+            run_module(module)
+            for callback in callbacks:
+                callback(module)
+
+        spec.loader.exec_module = exec_module
+        return spec
 
 
 def child(name: str, work: str, out: str) -> None:
@@ -193,11 +240,18 @@ def child(name: str, work: str, out: str) -> None:
 
 
 def import_seconds(stderr: str) -> float:
-    """Seconds of all imports, from ``-X importtime``'s report: the sum of the top-level imports'
-    cumulative times (an import made inside a stage is counted there too)."""
-    total = 0
+    """Seconds of the imports made outside every timed stage, from ``-X importtime``'s report: the
+    sum of those top-level imports' cumulative times (an import made inside a stage, e.g. torch on
+    loading the models, is that stage's time)."""
+    total, depth = 0, 0
     for line in stderr.splitlines():
-        if line.startswith("import time:") and line.count("|") == 2 and "cumulative" not in line:
+        depth += line.startswith(STAGE_IN) - line.startswith(STAGE_OUT)
+        if (
+            depth == 0
+            and line.startswith("import time:")
+            and line.count("|") == 2
+            and "cumulative" not in line
+        ):
             name = line.split("|")[2]
             if name.startswith(" ") and not name.startswith("  "):  # one space: a top-level import
                 total += int(line.split("|")[1])

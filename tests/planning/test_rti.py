@@ -68,19 +68,18 @@ def test_real_time_iterations_agree_with_the_converged_plans(receding):
 
 def test_an_unconverged_iteration_falls_back_to_the_full_solve(receding):
     """A jump of the state (the rider 6 m/s faster than planned and leaning): with a residual bound
-    no single step can meet, the planner makes the full (warm IPOPT) solve, and its plan is the
-    converged one."""
+    no single step can meet, the planner makes the full IPOPT solve (from the shifted plan's primal),
+    and its plan is the converged one, a cold solve's."""
     sol, _ = receding[10]
     jumped = PlanProblem(sol.problem.road, RiderState(n=1.2, speed=sol.state("speed")[0] + 6.0, roll=0.2))
     strict = Planner(PlannerOptions(solver="rti", rti_tol=1e-12))
     out = strict.solve(jumped, warm_start=sol, shift_m=0.0)
     assert out.status is SolveStatus.OPTIMAL
     assert "then a full solve" in out.solver_status
-    warm = Planner(PlannerOptions()).solve(jumped, warm_start=sol, shift_m=0.0)
-    assert out.jerk_now_mps3 == pytest.approx(warm.jerk_now_mps3, abs=1e-9)
-    assert out.iterations == warm.iterations + 1  # the SQP step, then IPOPT's
     cold = Planner(PlannerOptions()).solve(jumped)
     assert out.jerk_now_mps3 == pytest.approx(cold.jerk_now_mps3, abs=1e-3)
+    np.testing.assert_allclose(out.state("speed"), cold.state("speed"), atol=0.05)
+    assert out.iterations > 1  # the SQP step and IPOPT's iterations, both counted
 
 
 def test_real_time_iterations_give_the_same_plans_every_time(receding):

@@ -159,8 +159,10 @@ class Planner:
         ahead (primal and dual). A solve that does not converge is returned as a solution with its
         :class:`~curveguard.planning.status.SolveStatus`, not raised. A backend that
         :attr:`~curveguard.planning.backends.base.SolverBackend.steps` (``rti``) first takes its
-        real-time iteration steps from the warm start, and makes the full warm solve only where
-        they have not converged; the solution then counts the time and iterations of both."""
+        real-time iteration steps from the warm start, and makes a full solve only where they have
+        not converged: from the shifted plan's primal alone, with a cold start's barrier (the
+        residual says the shifted plan is far from the optimum, and its duals with a small barrier
+        then mislead the interior point); the solution counts the time and iterations of both."""
         check_start_state(problem, self.options)
         tr = self.transcription(problem.n_steps, problem.ds_m)
         bounds = {"p": tr.parameters(problem), "lbx": tr.lbw, "ubx": tr.ubw, "lbg": tr.lbg, "ubg": tr.ubg}
@@ -173,7 +175,7 @@ class Planner:
         step = self._run(problem, tr, args, "step")
         if step.solved:
             return step
-        sol = self._run(problem, tr, args, "warm")
+        sol = self._run(problem, tr, {**bounds, "x0": args["x0"]}, "cold")
         return dataclasses.replace(
             sol,
             solve_time_s=step.solve_time_s + sol.solve_time_s,

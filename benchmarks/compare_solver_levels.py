@@ -29,6 +29,9 @@ CONVERGED = ("optimal", "acceptable")
 """Frame statuses of a plan made at that frame and accepted (IPOPT converged, or the real-time
 iteration's residual within its bound)."""
 
+UNCONVERGED = ("iteration limit", "deadline missed", "infeasible", "failed")
+"""Frame statuses of a plan made at that frame and not accepted (``planning.status.SolveStatus``)."""
+
 
 def frames(folder: Path) -> dict[str, np.ndarray]:
     import pyarrow.parquet as pq
@@ -77,7 +80,7 @@ def cause(row: dict[str, Any]) -> str:
     planned and the plans' levels differ), or ``state`` (the same raw levels, the warning's confirm /
     clear timers set apart by an earlier difference)."""
     statuses = (row["a_status"], row["b_status"])
-    if any(s not in CONVERGED and s != "between plans" for s in statuses):
+    if any(s in UNCONVERGED for s in statuses):
         return "unconverged"
     if statuses.count("between plans") == 1:
         return "cadence"

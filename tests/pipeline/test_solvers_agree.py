@@ -1,6 +1,7 @@
-"""A short ride analysed with IPOPT and with real-time iterations (``rti``, the live default): the
-same warnings, frame for frame, and the same optimal jerk where both planned and accepted a plan
-(BENCHMARKS.md "Real-time iterations offline" measures the same on eighteen rides)."""
+"""A short ride (30 s on a procedural road, with cautions) analysed with IPOPT and with real-time
+iterations (``rti``, the live default): the same warnings, frame for frame, and the same optimal
+jerk where both planned and accepted a plan (BENCHMARKS.md "Real-time iterations offline" measures
+the same on eighteen rides)."""
 
 from __future__ import annotations
 
@@ -20,7 +21,7 @@ def analyses(tmp_path_factory: pytest.TempPathFactory) -> dict[str, list]:
     from curveguard.sim.ride import RideOptions, write_ride
 
     ride: Path = tmp_path_factory.mktemp("solvers-ride")
-    write_ride(ride, RideOptions(seconds=30.0, video=False, dropouts_per_min=0.0), 11, progress=False)
+    write_ride(ride, RideOptions(seconds=30.0, video=False, dropouts_per_min=0.0), 3, progress=False)
     stream = StreamOptions(plan_period_s=0.2)
     return {
         solver: analyze_ride(ride, ride / "map.osm", options=AnalyzeOptions(stream=stream, solver=solver),

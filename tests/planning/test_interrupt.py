@@ -79,6 +79,21 @@ def test_a_swallowed_interrupt_is_raised_again_after_the_solve():
         signal.signal(signal.SIGINT, previous)
 
 
+def test_an_interrupt_the_solver_turned_into_an_error_is_raised_again():
+    """CasADi may report an interrupt raised inside an evaluation as a RuntimeError of its own: the
+    interrupt still ends the run, it is not read as a failed solve."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        with pytest.raises(KeyboardInterrupt), _interruptible():
+            try:
+                signal.raise_signal(signal.SIGINT)
+            except KeyboardInterrupt:
+                raise RuntimeError(".../casadi/core/function_internal.hpp: KeyboardInterrupt") from None
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    assert signal.getsignal(signal.SIGINT) is previous
+
+
 def test_an_ignored_sigint_stays_ignored():
     previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:

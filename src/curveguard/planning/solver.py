@@ -265,7 +265,8 @@ def _interruptible() -> Iterator[None]:
     runs (Ctrl-C's KeyboardInterrupt) into a failed solve and returns: without this, an interrupt
     would read as a plan that found no optimum (a danger) and the run would go on. Here a signal
     during the solve is noted (and still stops IPOPT at its next check); once the solver returns,
-    the signal is raised again under the handlers that were in place. A signal that was ignored
+    the signal is raised again under the handlers that were in place, whatever the solver made of
+    it (a failed solve, or an error of its own in place of the interrupt). A signal that was ignored
     stays ignored; outside the main thread, where Python delivers no signals, it does nothing."""
     if threading.current_thread() is not threading.main_thread():
         yield
@@ -286,8 +287,10 @@ def _interruptible() -> Iterator[None]:
     finally:
         for sig, handler in previous.items():
             signal.signal(sig, handler)
-    for signum in dict.fromkeys(caught):
-        signal.raise_signal(signum)  # under the previous handler: KeyboardInterrupt, exit, …
+        # under the previous handler (KeyboardInterrupt, exit, …), also where the solver turned the
+        # interrupt into an error of its own (CasADi's RuntimeError), which it then replaces
+        for signum in dict.fromkeys(caught):
+            signal.raise_signal(signum)
 
 
 @contextlib.contextmanager

@@ -133,8 +133,8 @@ def main() -> None:
     print(
         f"{result['rides']} rides, {result['frames']} frames ({result['solvers']['a']} / {result['solvers']['b']}): "
         f"{result['shown_differences']} shown and {result['raw_differences']} raw levels differ; j_x*(0) within "
-        f"{JERK_TOL_MPS3} m/s³ on {100 * result['jerk_within_tol_share']:.2f} % of {planned} frames planned by "
-        f"both (largest gap {result['jerk_gap_max_mps3']:.4f}); on the {solved} frames both planned and "
+        f"{JERK_TOL_MPS3} m/s³ on {100 * result['jerk_within_tol_share']:.2f} % of {planned} frames with a plan's "
+        f"jerk from both, held frames included (largest gap {result['jerk_gap_max_mps3']:.4f}); on the {solved} frames both planned and "
         f"accepted, j_x*(0) within on {100 * result['solved_jerk_within_tol_share']:.2f} % and "
         f"{result['solved_raw_differences']} raw levels differ; shown differences by cause "
         f"{result['difference_causes']}; CPU-s per km {result['cpu_s_per_km']}"

@@ -79,7 +79,14 @@ def test_an_unconverged_iteration_falls_back_to_the_full_solve(receding):
     cold = Planner(PlannerOptions()).solve(jumped)
     assert out.jerk_now_mps3 == pytest.approx(cold.jerk_now_mps3, abs=1e-3)
     np.testing.assert_allclose(out.state("speed"), cold.state("speed"), atol=0.05)
-    assert out.iterations > 1  # the SQP step and IPOPT's iterations, both counted
+    # the full solve is IPOPT's cold solve started from the shifted plan's primal
+    ref = Planner(PlannerOptions())
+    tr = ref.transcription(jumped.n_steps, jumped.ds_m)
+    bounds = {"p": tr.parameters(jumped), "lbx": tr.lbw, "ubx": tr.ubw, "lbg": tr.lbg, "ubg": tr.ubg}
+    x0 = ref._shifted(sol, tr, 0.0, jumped)["x0"]
+    from_primal = ref._run(jumped, tr, {**bounds, "x0": x0}, "cold")
+    assert out.jerk_now_mps3 == from_primal.jerk_now_mps3
+    assert out.iterations == from_primal.iterations + 1  # the SQP step, then IPOPT's
 
 
 def test_real_time_iterations_give_the_same_plans_every_time(receding):

@@ -276,3 +276,17 @@ def test_gps9_samples_before_the_first_fix_carry_no_time(tmp_path):
     # the UTC of the container's 0 (the first sample's, less its time on that clock)
     utc_at_zero = [t.utc0 - dt.timedelta(seconds=t.clock_s) for t in (before, whole)]
     assert abs((utc_at_zero[0] - utc_at_zero[1]).total_seconds()) < 0.15
+
+
+@pytest.mark.parametrize(
+    ("text", "utc"),
+    [
+        ("2024-05-01T10:00:00.250Z", dt.datetime(2024, 5, 1, 10, 0, 0, 250000, tzinfo=dt.UTC)),
+        ("2024-05-01T12:45:00+02:45", dt.datetime(2024, 5, 1, 10, 0, tzinfo=dt.UTC)),
+        ("2024/05/01 10:00:00", dt.datetime(2024, 5, 1, 10, 0, tzinfo=dt.UTC)),  # GDAL < 3.7's form
+    ],
+)
+def test_gdal_time_strings_are_read_as_utc(text: str, utc: dt.datetime) -> None:
+    from curveguard.sources.gpx import _utc
+
+    assert _utc(text) == utc

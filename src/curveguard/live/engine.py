@@ -68,7 +68,8 @@ if TYPE_CHECKING:
 def warm_up(planner: Planner, options: StreamOptions) -> None:
     """Build the planner's problem for the live horizon before the ride (the first solve of a grid
     builds its NLP, seconds): one plan on a straight road at 15 m/s, and the solvers a warm start
-    uses (the warm full solve; the real-time iteration where the backend takes one)."""
+    uses (the warm full solve; for a backend that steps, its real-time iteration, whose fallback is
+    the cold solver already built)."""
     from curveguard.planning import PlanProblem, RiderState
     from curveguard.planning.backends import backend
     from curveguard.road.profile import RoadProfile
@@ -77,9 +78,7 @@ def warm_up(planner: Planner, options: StreamOptions) -> None:
     ones = np.ones(n + 1)
     road = RoadProfile.uniform(options.ds_m, 0.0 * ones, 0.0 * ones, 3.5 * ones, 25.0 * ones)
     planner.solve(PlanProblem(road, RiderState(n=1.75, speed=15.0)))
-    planner.build(n, options.ds_m, "warm")
-    if backend(planner.options.solver).steps:
-        planner.build(n, options.ds_m, "step")
+    planner.build(n, options.ds_m, "step" if backend(planner.options.solver).steps else "warm")
 
 
 class LiveEngine:

@@ -134,8 +134,9 @@ def geojson_text(
 ) -> str:
     """:func:`geojson` as the text ``json.dumps`` gives it, written feature by feature from templates
     (the numbers by ``float.__repr__`` and ``int.__repr__``, as the encoder writes them): the dicts
-    of a long trace cost more to build and encode than the matching of it. Any number that is not
-    finite goes through the encoder itself (``NaN``), so the text is always ``json.dumps``'s.
+    of a long trace cost more to build and encode than the matching of it. A trace or match with a
+    number that is not finite goes through the encoder itself (``NaN``); the route's map coordinates
+    are not checked (a map read by ``load_map`` has finite ones).
 
     """
     index = np.arange(len(trace)) if index is None else index

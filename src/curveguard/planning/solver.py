@@ -160,7 +160,8 @@ class Planner:
         :class:`~curveguard.planning.status.SolveStatus`, not raised. A backend that
         :attr:`~curveguard.planning.backends.base.SolverBackend.steps` (``rti``) first takes its
         real-time iteration steps from the warm start, and makes a full solve only where they have
-        not converged: from the shifted plan's primal alone, with a cold start's barrier (the
+        not converged: from the shifted plan's primal alone, with a cold start's options (barrier,
+        bound push, tolerance; the
         residual says the shifted plan is far from the optimum, and its duals with a small barrier
         then mislead the interior point); the solution counts the time and iterations of both."""
         check_start_state(problem, self.options)

@@ -61,7 +61,8 @@ def _column(meta: dict[str, object], fields: list[NDArray[np.generic]], name: st
 
 
 def _utc(text: str) -> dt.datetime:
-    t = dt.datetime.fromisoformat(text)
+    # GDAL before 3.7 writes "YYYY/MM/DD HH:MM:SS"; later versions ISO 8601
+    t = dt.datetime.fromisoformat(text.replace("/", "-", 2) if text[4:5] == "/" else text)
     return t.replace(tzinfo=dt.UTC) if t.tzinfo is None else t.astimezone(dt.UTC)
 
 

@@ -11,10 +11,10 @@ A warm start takes at most ``PlannerOptions.rti_steps`` SQP steps (mode ``step``
 when the iteration's own residual — the largest constraint violation and the largest gradient of the
 Lagrangian, CasADi's ``inf_pr`` and ``inf_du`` — is then below ``PlannerOptions.rti_tol``; otherwise
 the planner makes a full solve: IPOPT from the shifted plan's primal alone, with a cold start's
-barrier and bound push: where the step's residual stays high the shifted plan is far from the
-optimum, and IPOPT's warm start from it (duals, a small barrier) takes more iterations than this
-(``benchmarks/studies/rti_fallback_start.py``). The first plan, and any without a solved one before
-it on the same grid, is a full cold IPOPT solve. A jump of the state shows as such a residual.
+options (barrier, bound push, tolerance): where the step's residual stays high the shifted plan is
+far from the optimum, and IPOPT's warm start from it (duals, a small barrier) takes more iterations
+than this (``benchmarks/studies/rti_fallback_start.py``). The first plan, and any without a solved
+one before it on the same grid, is a full cold IPOPT solve. A jump of the state shows as such a residual.
 
 The QP solver is PIQP (Schwan, Jiang, Kuhn and Jones, "PIQP: a proximal interior-point quadratic
 programming solver", IEEE CDC 2023), sparse, in CasADi's wheel. HPIPM, which reads the stage

@@ -90,10 +90,10 @@ def test_a_signal_during_the_analysis_stops_it_and_leaves_the_earlier_outputs(
             time.sleep(0.05)
         time.sleep(1.0)
         proc.send_signal(sig)
-        _, stderr = proc.communicate(timeout=120)
+        stdout, stderr = proc.communicate(timeout=120)
     finally:
         proc.kill()
-    assert proc.returncode == status, stderr
+    assert proc.returncode == status, f"stdout:\n{stdout}\nstderr:\n{stderr}\nhidden: {hidden(out)}"
     lines = stderr.strip().splitlines()
     assert lines[-1] == f"curveguard: {said}; outputs not finished were not written"
     assert "Traceback" not in stderr

@@ -3,7 +3,9 @@ rides with GPS and a lean logger but no video (``sim ride --no-video``), each an
 ``analyze_ride`` end to end (matching, profile, the 10 Hz live path with its plans at 5 Hz),
 one thread, with the time per stage; the same ride three times in the run, its lean from the
 logger's ``roll_deg``, from the gyroscope over the GPS track's lean (``roll_deg`` dropped), and
-from the track alone (``gx`` dropped too), each against the true lean.
+from the track alone (``gx`` dropped too), each against the true lean; and first, as the baseline
+side by side, the logger's lean with every due plan solved (``StreamOptions.screen`` off: no frame
+called safe without a plan), whose levels the screened run must repeat frame for frame.
 
     python benchmarks/bench_cameraless.py [--rides 3] [--seconds 300] [--out cameraless]
 """
@@ -27,7 +29,13 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import machine, write_result
 
-VARIANTS = {"logger": (), "gyroscope": ("roll_deg",), "gps_track": ("roll_deg", "gx")}
+VARIANTS = {
+    "logger_no_screen": ((), False),
+    "logger": ((), True),
+    "gyroscope": (("roll_deg",), True),
+    "gps_track": (("roll_deg", "gx"), True),
+}
+"""Name: (the ``imu.csv`` columns dropped, the screen on)."""
 
 
 def _drop(imu_csv: Path, columns: tuple[str, ...]) -> None:
@@ -42,16 +50,22 @@ def one_ride(seed: int, seconds: float, work: Path) -> dict[str, Any]:
     import pyarrow.parquet as pq
 
     from curveguard.pipeline.analyze import AnalyzeOptions, analyze_ride
+    from curveguard.pipeline.stream import SCREENED, StreamOptions
+    from curveguard.planning.status import SolveStatus
     from curveguard.sim.ride import RideOptions, write_ride
 
     ride = work / f"ride{seed}"
     write_ride(ride, RideOptions(seconds=seconds, video=False), seed)
     truth = pq.read_table(ride / "truth.parquet", columns=["time", "roll"]).to_pydict()
     out: dict[str, Any] = {"seed": seed, "seconds": seconds}
-    for name, dropped in VARIANTS.items():
+    levels = {}
+    for name, (dropped, screen) in VARIANTS.items():
         _drop(ride / "imu.csv", dropped)
+        opts = AnalyzeOptions(
+            overlay=False, stream=StreamOptions(screen=StreamOptions().screen if screen else None)
+        )
         t0 = time.perf_counter()
-        analysis = analyze_ride(ride, ride / "map.osm", options=AnalyzeOptions(overlay=False), progress=False)
+        analysis = analyze_ride(ride, ride / "map.osm", options=opts, progress=False)
         wall = time.perf_counter() - t0
         tl = analysis.timeline()
         err = np.abs(tl["roll"] - np.interp(tl["time"], truth["time"], truth["roll"]))
@@ -62,7 +76,15 @@ def one_ride(seed: int, seconds: float, work: Path) -> dict[str, Any]:
             "lean_error_deg_median": float(np.degrees(np.median(err))),
             "lean_error_deg_p95": float(np.degrees(np.quantile(err, 0.95))),
             "levels": {lv: int((tl["level"] == lv).sum()) for lv in ("safe", "caution", "danger", "unknown")},
+            "plans_solved": int(np.isin(tl["status"], [str(s) for s in SolveStatus]).sum()),
+            "frames_screened": int((tl["status"] == SCREENED).sum()),
         }  # fmt: skip
+        levels[name] = tl["level"]
+        if name == "logger":
+            out[name]["frames_level_differs_from_no_screen"] = int(
+                (levels[name] != levels["logger_no_screen"]).sum()
+            )
+            out[name]["speedup_over_no_screen"] = out["logger_no_screen"]["wall_s"] / wall
         print(
             f"seed {seed} {name:9s}: {out[name]['real_time_x']:5.1f}× real time, lean error median "
             f"{out[name]['lean_error_deg_median']:.1f}° ({out[name]['lean_source']})",
@@ -90,6 +112,12 @@ def main() -> None:
         }
         for name in VARIANTS
     }
+    summary["screen_speedup_median"] = float(
+        np.median([r["logger"]["speedup_over_no_screen"] for r in rides])
+    )
+    summary["frames_level_differs"] = int(
+        sum(r["logger"]["frames_level_differs_from_no_screen"] for r in rides)
+    )
     print(summary)
     print("wrote", write_result(args.out, {"machine": machine(), "rides": rides, "summary": summary}))
 

@@ -28,7 +28,7 @@ import math
 import tempfile
 import time
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -53,6 +53,7 @@ from curveguard.pipeline.stream import (
 from curveguard.sim.rider import RiderStyle
 from curveguard.warning import (
     Level,
+    Screen,
     WarningConfig,
     plan_facts,
     plan_level,
@@ -112,6 +113,8 @@ class Variant:
     (False: the rate of the filtered camera roll, as in earlier versions)."""
     solver: str = AnalyzeOptions().solver
     """The plans' solver, by name (``analyze``'s default unless a study names another)."""
+    screen: Screen | None = field(default_factory=Screen)
+    """Frames clear ahead are safe without a plan (``warning.screen``; None: every plan solved)."""
 
     def warning_config(self) -> WarningConfig:
         """The warning configuration the rides are run with: the default, with this time to act."""
@@ -188,6 +191,7 @@ def oracle_stream(
         weights=CostWeights(time=v.time_weight, accel=v.accel_weight, jerk_yaw=v.jerk_yaw_weight),
         options=StreamOptions(
             horizon_m=v.horizon_m, plan_period_s=v.plan_period_s, warning=warning or v.warning_config(),
+            screen=v.screen,
         ),
     )  # fmt: skip
     truth = pq.read_table(ride / "truth.parquet").to_pydict()

@@ -86,14 +86,18 @@ def test_a_signal_during_the_analysis_stops_it_and_leaves_the_earlier_outputs(
     try:
         # the overlay's writer opens once the map, the models and the alignment are done: from there
         # on the frames are being decoded, read and planned
+        started = time.monotonic()
         while proc.poll() is None and not any(n.startswith("..overlay.mp4") for n in hidden(out)):
             time.sleep(0.05)
+        seen = f"staged overlay seen: {proc.poll() is None} after {time.monotonic() - started:.1f} s"
         time.sleep(1.0)
+        running = proc.poll() is None
         proc.send_signal(sig)
         stdout, stderr = proc.communicate(timeout=120)
     finally:
         proc.kill()
-    assert proc.returncode == status, f"stdout:\n{stdout}\nstderr:\n{stderr}\nhidden: {hidden(out)}"
+    said = f"{seen}; running when signalled: {running}\nstdout:\n{stdout}\nstderr:\n{stderr}\nhidden: {hidden(out)}"
+    assert proc.returncode == status, said
     lines = stderr.strip().splitlines()
     assert lines[-1] == f"curveguard: {said}; outputs not finished were not written"
     assert "Traceback" not in stderr

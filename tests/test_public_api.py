@@ -58,8 +58,9 @@ PUBLIC = {
         "read_gps",
     ],
     "curveguard.warning": [
-        "Level", "PlanFacts", "UNKNOWN", "WarningConfig", "WarningPolicy", "WarningState", "assess",
-        "holds_danger", "level_codes", "plan_facts", "plan_level", "time_to_brake_s", "time_to_overspeed_s",
+        "Level", "PlanFacts", "Screen", "ScreenFacts", "UNKNOWN", "WarningConfig", "WarningPolicy",
+        "WarningState", "assess", "clear_ahead", "holds_danger", "level_codes", "plan_facts", "plan_level",
+        "screen_facts", "steady_speed_mps", "time_to_brake_s", "time_to_overspeed_s",
     ],
 }  # fmt: skip
 

@@ -86,3 +86,22 @@ def test_a_replay_gives_the_runs_levels_where_the_position_was_dead_reckoned(roa
     assert DEAD_RECKONING in {r.status for r in run}
     log = log_frames(run, WarningConfig())
     assert relevel(log, WarningConfig()).tolist() == [r.level for r in run]
+
+
+def test_a_replay_keeps_frames_clear_ahead_safe_and_refuses_a_stricter_rule(road: SimRoad) -> None:  # noqa: F811
+    """Frames the screen called safe without a plan replay as safe, under the run's rule and any
+    that calls more safe; a rule that warns more strictly than the run's cannot tell them."""
+    import pytest
+
+    from curveguard.errors import InputError
+    from curveguard.pipeline.stream import SCREENED
+
+    calm = RiderStyle(danger_share=0.0)
+    _, run = _frames(road, calm, np.arange(0.0, 24.0, 0.1), StreamOptions())
+    assert SCREENED in {r.status for r in run}
+    log = log_frames(run, WarningConfig())
+    assert relevel(log, WarningConfig()).tolist() == [r.level for r in run]
+    assert relevel(log, OTHER).tolist()  # a less strict caution threshold, a higher floor: fine
+    for stricter in (WarningConfig(thresholds=WarningThresholds(caution_mps3=-0.05)),):
+        with pytest.raises(InputError, match="clear ahead"):
+            relevel(log, stricter)

@@ -51,7 +51,7 @@ def test_an_analysis_beside_busy_cores_gives_the_same_timeline(ride: Path) -> No
     idle = timeline()
     with cores_busy():
         loaded = timeline()
-    planned = ~np.isin(idle["status"], ["between plans", "no position", "too slow to plan"])
+    planned = ~np.isin(idle["status"], ["between plans", "no position", "too slow to plan", "clear ahead"])
     assert planned.sum() >= 20  # there was planning to disturb
     for name, column in idle.items():
         np.testing.assert_array_equal(loaded[name], column, err_msg=name)

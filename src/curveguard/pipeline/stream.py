@@ -4,7 +4,9 @@
 planner and the warning state. ``push_fix`` (and, with an accelerometer, ``push_accel``) feeds the
 along-track filter; ``push_frame`` (or ``push_observation``, with LNet/RNet already run on a batch)
 estimates the rider state at the frame's time (DESIGN §2: n(0) = b_r/2 + offset − h_c·sin φ),
-plans the road ahead and returns a :class:`FrameResult`. Every step is causal: nothing after the
+plans the road ahead (unless the road ahead cannot ask the plan to brake: then the frame is safe
+without a plan, :mod:`curveguard.warning.screen`, where :attr:`StreamOptions.screen` is set) and
+returns a :class:`FrameResult`. Every step is causal: nothing after the
 frame's time is used, so offline analysis (``analyze``, through :class:`SensorFeed`) goes through
 exactly this path.
 
@@ -43,11 +45,14 @@ from curveguard.warning import (
     UNKNOWN,
     Level,
     PlanFacts,
+    Screen,
     WarningConfig,
     WarningState,
+    clear_ahead,
     holds_danger,
     plan_facts,
     plan_level,
+    screen_facts,
 )
 
 NO_POSITION, TOO_SLOW, NOT_PLANNED = "no position", "too slow to plan", "not planned"
@@ -63,6 +68,9 @@ DEAD_RECKONING = "dead reckoning"
 BEHIND = "behind"
 """The status of a frame a live loop computed late, behind a newer one: the last plan's level holds
 (or, with none, the frame is not judged) and only the newest frame is planned."""
+SCREENED = "clear ahead"
+"""The status of a frame judged safe without a plan: a calm start on a road ahead that cannot ask
+the plan to brake (:mod:`curveguard.warning.screen`)."""
 HELD = "between plans"
 """The status of a frame that falls between two plans (``plan_period_s``): the last plan's level
 holds, passed through the warning policy with the frame's own speed."""
@@ -98,6 +106,9 @@ class StreamOptions:
     halves the planning time; a plan is 300 m of road, so 0.1 s more of age moves its start by
     about 2 m at 20 m/s."""
 
+    screen: Screen | None = field(default_factory=Screen)
+    """Frames whose road ahead cannot ask the plan to brake are safe without a solve
+    (:mod:`curveguard.warning.screen`); None: every frame due a plan is solved."""
     judged_fix_age_s: float = 1.5
     """A plan from a position dead-reckoned longer than this past the last fix, s (or 1.5 of the
     receiver's intervals between fixes, where it logs more slowly) may warn but cannot call the road
@@ -435,13 +446,21 @@ class RideStream:
         if self.options.limit_policy == "tolerant":
             raised = u + self.options.limit_margin_mps + self.options.limit_headroom_s * max(a_meas, 0.0)
             road = road.with_(speed_limit_mps=np.maximum(road.speed_limit_mps, raised))
+        problem = PlanProblem(road, state, self.vehicle, self.weights)
+        if (
+            self.options.screen is not None
+            and not stale  # a dead-reckoned position cannot call the road safe: solved as before
+            and clear_ahead(
+                screen_facts(problem, self.options.warning.brake_window_s, self._head_height_m),
+                self.options.screen,
+            )
+        ):
+            return self._screened(common, time_s, u)
         t0 = time.perf_counter()
         try:
             warm = self._last_plan
             shift = s_clip - self._last_plan_s if warm is not None else 0.0
-            sol = self.planner.solve(
-                PlanProblem(road, state, self.vehicle, self.weights), warm_start=warm, shift_m=shift
-            )
+            sol = self.planner.solve(problem, warm_start=warm, shift_m=shift)
         except SolverError:
             # the solver stopped with an error (a NaN in the model, …): no optimum, by the one rule
             return self._failed(common, time_s, u, 1000 * (time.perf_counter() - t0))
@@ -469,6 +488,24 @@ class RideStream:
             solve_ms=ms,
             plan=sol,
         )
+
+    @property
+    def _head_height_m(self) -> float:
+        """The rider's head height over the road for the lane's roll-dependent limits, m (0 where
+        the planner does not impose them)."""
+        return self.vehicle.rider_height if self.planner.options.roll_lane_limits else 0.0
+
+    def _screened(self, common: dict[str, Any], time_s: float, u: float) -> FrameResult:
+        """A frame safe without a plan (:data:`SCREENED`), passed through the policy as a safe plan
+        is. The next solve starts cold: the last plan lies behind."""
+        self._last_plan, self._last_plan_s = None, math.nan
+        self._last_raw, self._planned_at, self._last_jerk = Level.SAFE, time_s, math.nan
+        self._last_hold = False
+        level = self.warning.update(time_s, Level.SAFE, u, False)
+        return FrameResult(
+            **common, level=str(level), raw_level=str(Level.SAFE), jerk_now_mps3=math.nan,
+            status=SCREENED, solve_ms=0.0,
+        )  # fmt: skip
 
     def _unjudged(
         self, common: dict[str, Any], status: str, jerk: float, ms: float, plan: PlanSolution | None = None

@@ -58,9 +58,10 @@ def planner_receding(d: dict[str, Any]) -> list[str]:
 
 
 CAMERALESS = (
-    ("logger", "`roll_deg` (a logger)"),
-    ("gyroscope", "gyroscope over the GPS track's lean"),
-    ("gps_track", "the GPS track's lean atan(u²κ/g)"),
+    ("logger_no_screen", "`roll_deg` (a logger) | off"),
+    ("logger", "`roll_deg` (a logger) | on"),
+    ("gyroscope", "gyroscope over the GPS track's lean | on"),
+    ("gps_track", "the GPS track's lean atan(u²κ/g) | on"),
 )
 
 

@@ -50,9 +50,10 @@ def one_ride(seed: int, seconds: float, work: Path) -> dict[str, Any]:
     import pyarrow.parquet as pq
 
     from curveguard.pipeline.analyze import AnalyzeOptions, analyze_ride
-    from curveguard.pipeline.stream import SCREENED, StreamOptions
+    from curveguard.pipeline.stream import SCREENED
     from curveguard.planning.status import SolveStatus
     from curveguard.sim.ride import RideOptions, write_ride
+    from curveguard.warning import Screen
 
     ride = work / f"ride{seed}"
     write_ride(ride, RideOptions(seconds=seconds, video=False), seed)
@@ -61,9 +62,7 @@ def one_ride(seed: int, seconds: float, work: Path) -> dict[str, Any]:
     levels = {}
     for name, (dropped, screen) in VARIANTS.items():
         _drop(ride / "imu.csv", dropped)
-        opts = AnalyzeOptions(
-            overlay=False, stream=StreamOptions(screen=StreamOptions().screen if screen else None)
-        )
+        opts = AnalyzeOptions(overlay=False, screen=Screen() if screen else None)
         t0 = time.perf_counter()
         analysis = analyze_ride(ride, ride / "map.osm", options=opts, progress=False)
         wall = time.perf_counter() - t0

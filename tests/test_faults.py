@@ -96,8 +96,8 @@ def test_a_signal_during_the_analysis_stops_it_and_leaves_the_earlier_outputs(
         stdout, stderr = proc.communicate(timeout=120)
     finally:
         proc.kill()
-    said = f"{seen}; running when signalled: {running}\nstdout:\n{stdout}\nstderr:\n{stderr}\nhidden: {hidden(out)}"
-    assert proc.returncode == status, said
+    told = f"{seen}; running when signalled: {running}\nstdout:\n{stdout}\nstderr:\n{stderr}"
+    assert proc.returncode == status, f"{told}\nhidden: {hidden(out)}"
     lines = stderr.strip().splitlines()
     assert lines[-1] == f"curveguard: {said}; outputs not finished were not written"
     assert "Traceback" not in stderr

@@ -12,7 +12,7 @@ side by side, every frame whose shown or raw level differs, and the CPU time of 
 are chosen on tuning rides and checked, once, on test rides. Per-frame rows go to Parquet
 (``<out>/<ride>.parquet``, a ride kept is not run again), the summary to ``results/<out>.json``.
 
-    python benchmarks/studies/screen_margins.py --split tuning [--rides 1] [--seconds 120]
+    python benchmarks/studies/screen_margins.py --split tuning [--rides 1] [--first 0] [--seconds 120]
         [--families procedural,ecrins,monaco] [--profiles calm,sporty,novice] [--workers 2]
         [--screen brake_demand_max_mps2=0.1,...] [--out study_screen_tuning] [--no-run]
 """
@@ -173,6 +173,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--split", choices=("tuning", "test"), default="tuning")
     ap.add_argument("--rides", type=int, default=1, help="Rides per family and profile.")
+    ap.add_argument("--first", type=int, default=0, help="The first ride of each (its seed in the split).")
     ap.add_argument("--seconds", type=float, default=120.0)
     ap.add_argument("--families", default="procedural,ecrins,monaco")
     ap.add_argument("--profiles", default="calm,sporty,novice")
@@ -190,7 +191,8 @@ def main() -> None:
     store = RESULTS / out
     store.mkdir(parents=True, exist_ok=True)
     jobs = [(f, p, args.split, k, args.seconds, str(store), screen)
-            for f in args.families.split(",") for p in args.profiles.split(",") for k in range(args.rides)]  # fmt: skip
+            for f in args.families.split(",") for p in args.profiles.split(",")
+            for k in range(args.first, args.first + args.rides)]  # fmt: skip
     t0 = time.perf_counter()
     rows = [] if args.no_run else run_all_tasks(screen_ride, jobs, args.workers, args.scheduler)
     wall = time.perf_counter() - t0

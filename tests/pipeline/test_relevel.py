@@ -89,19 +89,29 @@ def test_a_replay_gives_the_runs_levels_where_the_position_was_dead_reckoned(roa
 
 
 def test_a_replay_keeps_frames_clear_ahead_safe_and_refuses_a_stricter_rule(road: SimRoad) -> None:  # noqa: F811
-    """Frames the screen called safe without a plan replay as safe, under the run's rule and any
-    that calls more safe; a rule that warns more strictly than the run's cannot tell them."""
+    """Frames the screen called safe without a plan replay as a run under another rule the screen
+    applies to shows them; a rule that warns more strictly, whose run would have planned them, is
+    refused."""
     import pytest
 
     from curveguard.errors import InputError
     from curveguard.pipeline.stream import SCREENED
+    from curveguard.warning import Screen
 
-    calm = RiderStyle(danger_share=0.0)
-    _, run = _frames(road, calm, np.arange(0.0, 24.0, 0.1), StreamOptions())
+    times, calm = np.arange(0.0, 24.0, 0.1), RiderStyle(danger_share=0.0)
+    looser = WarningConfig(
+        thresholds=WarningThresholds(caution_mps3=-0.3, danger_mps3=-1.2), act_within_s=3.0,
+        policy=WarningPolicy(confirm_s=0.6, clear_after_s=1.0, refractory_s=5.0),
+    )  # fmt: skip
+    _, run = _frames(road, calm, times, StreamOptions(screen=Screen()))
+    _, run_looser = _frames(road, calm, times, StreamOptions(screen=Screen(), warning=looser))
     assert SCREENED in {r.status for r in run}
     log = log_frames(run, WarningConfig())
     assert relevel(log, WarningConfig()).tolist() == [r.level for r in run]
-    assert relevel(log, OTHER).tolist()  # a less strict caution threshold, a higher floor: fine
-    for stricter in (WarningConfig(thresholds=WarningThresholds(caution_mps3=-0.05)),):
+    assert relevel(log, looser).tolist() == [r.level for r in run_looser]
+    for stricter in (
+        WarningConfig(thresholds=WarningThresholds(caution_mps3=-0.05)),
+        WarningConfig(hold_brake_mps2=0.2),
+    ):
         with pytest.raises(InputError, match="clear ahead"):
             relevel(log, stricter)

@@ -9,8 +9,9 @@ from pathlib import Path
 import pytest
 
 from curveguard.pipeline.analyze import AnalyzeOptions, analyze_ride
-from curveguard.pipeline.stream import SCREENED, StreamOptions
+from curveguard.pipeline.stream import SCREENED
 from curveguard.planning.status import SolveStatus
+from curveguard.warning import Screen
 
 
 @pytest.fixture(scope="module")
@@ -20,10 +21,11 @@ def analyses(tmp_path_factory: pytest.TempPathFactory) -> dict[str, list]:
     ride: Path = tmp_path_factory.mktemp("screen-ride")
     write_ride(ride, RideOptions(seconds=30.0, video=False, dropouts_per_min=0.0), 3, progress=False)
     return {
-        key: analyze_ride(ride, ride / "map.osm", options=AnalyzeOptions(stream=StreamOptions(screen=screen)),
-                          progress=False).results
-        for key, screen in (("off", None), ("on", StreamOptions().screen))
-    }  # fmt: skip
+        key: analyze_ride(
+            ride, ride / "map.osm", options=AnalyzeOptions(screen=screen), progress=False
+        ).results
+        for key, screen in (("off", None), ("on", Screen()))
+    }
 
 
 def test_the_screen_changes_no_level(analyses: dict[str, list]) -> None:

@@ -13,12 +13,22 @@ from curveguard.errors import InputError
 from curveguard.params import CostWeights, Vehicle
 from curveguard.planning import Planner, PlannerOptions, PlanProblem, RiderState
 from curveguard.road.profile import RoadProfile
-from curveguard.warning import Level, Screen, WarningConfig, assess, clear_ahead, screen_facts, steady_speed_mps
+from curveguard.warning import (
+    Level,
+    Screen,
+    WarningConfig,
+    assess,
+    clear_ahead,
+    screen_facts,
+    steady_speed_mps,
+)
 
 HORIZON_M, DS_M = 300.0, 2.0
 
 
-def road(curvature: np.ndarray | float = 0.0, limit: np.ndarray | float = 25.0, grade: float = 0.0) -> RoadProfile:
+def road(
+    curvature: np.ndarray | float = 0.0, limit: np.ndarray | float = 25.0, grade: float = 0.0
+) -> RoadProfile:
     n = int(HORIZON_M / DS_M) + 1
     return RoadProfile.uniform(
         ds_m=DS_M, curvature=np.broadcast_to(curvature, n).copy(), grade=np.full(n, grade),
@@ -38,7 +48,9 @@ def test_the_steady_speed_is_where_the_cost_per_metre_is_least(kappa: float, wei
     def cost(u: float) -> float:  # the OCP's stage cost per metre on a steady curve (DESIGN §3)
         return weights.time / u + weights.accel * (u * u * kappa / veh.ay_max) ** 2
 
-    best = minimize_scalar(cost, bounds=(0.5, np.sqrt(veh.ay_max / kappa)), method="bounded", options={"xatol": 1e-6})
+    best = minimize_scalar(
+        cost, bounds=(0.5, np.sqrt(veh.ay_max / kappa)), method="bounded", options={"xatol": 1e-6}
+    )
     assert float(steady_speed_mps(kappa, veh, weights)) == pytest.approx(best.x, rel=1e-4)
 
 
@@ -99,6 +111,12 @@ def test_a_curve_whose_steady_speed_is_below_the_riders_is_braked_for_by_the_pla
 
 
 def test_thresholds_out_of_range_are_refused() -> None:
-    for bad in ({"brake_demand_max_mps2": -0.1}, {"accel_min_mps2": 0.5}, {"usage_max": 2.0}, {"grade_min": 0.1}, {"lane_margin_m": float("nan")}):
+    for bad in (
+        {"brake_demand_max_mps2": -0.1},
+        {"accel_min_mps2": 0.5},
+        {"usage_max": 2.0},
+        {"grade_min": 0.1},
+        {"lane_margin_m": float("nan")},
+    ):
         with pytest.raises(InputError, match="screen"):
             Screen(**bad)

@@ -175,11 +175,9 @@ def run_live(
     net = load_map(config.map_path)
     dem = Dem.read(config.dem_path) if config.dem_path is not None else None
     planned = planned_road(net, clean(read_gps(config.route))[0], dem) if config.route else None
-    # no screen on the bike: a plan after frames called clear without one would start cold, and a
-    # cold solve is what misses a live deadline (the warm chain of plans is kept instead)
-    stream = StreamOptions(
-        horizon_m=config.horizon_m, plan_period_s=1.0 / config.plan_hz, warning=warning, screen=None
-    )
+    # no screen on the bike (StreamOptions' default): a plan after frames called clear without one
+    # would start cold, and a cold solve is what misses a live deadline
+    stream = StreamOptions(horizon_m=config.horizon_m, plan_period_s=1.0 / config.plan_hz, warning=warning)
     planner = live_planner(config.deadline_s, solver=config.solver)
     warm_up(planner, stream)
     options = LiveOptions(rate_hz=config.rate_hz, wait_s=config.wait_s, catch_up=config.catch_up)

@@ -39,7 +39,7 @@ from curveguard.pipeline.stream import (
 from curveguard.planning import Planner
 from curveguard.road.curves import find_curves
 from curveguard.road.route import RouteProfile
-from curveguard.warning import UNKNOWN, WarningConfig
+from curveguard.warning import UNKNOWN, Screen, WarningConfig
 
 if TYPE_CHECKING:
     from curveguard.sources.gps import GpsTrace
@@ -96,6 +96,9 @@ class AnalyzeOptions:
     solver: str = "ipopt"
     """The planner's solver, by name (:func:`curveguard.planning.backends.names`), where no planner
     is passed in."""
+    screen: Screen | None = field(default_factory=Screen)
+    """Frames whose road ahead cannot ask the plan to brake are safe without a solve
+    (:mod:`curveguard.warning.screen`, over ``stream.screen``); None: every due plan is solved."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -279,7 +282,7 @@ def analyze_ride(
     )
     planner = planner or offline_planner(solver=options.solver)
     vehicle = ride.config.vehicle
-    stream_opts = replace(options.stream, warning=warning)
+    stream_opts = replace(options.stream, warning=warning, screen=options.screen)
     if ride.config.lane_width_m is not None:
         stream_opts = replace(stream_opts, lane_width_m=ride.config.lane_width_m)
     stream = RideStream(route, net.to_xy, planner, vehicle, options=stream_opts, camera=ride.config.camera)

@@ -42,11 +42,12 @@ from curveguard.warning import (
     holds_danger,
     plan_facts,
     plan_level,
+    screens_under,
 )
 
 LOGGED = ("time", "speed", "level", "raw", "status", "jerk", "min_accel", "t_act",
           *(f"viol_{k}" for k in SLACK_NAMES), "run_min_speed_mps", "run_brake_window_s",
-          "run_act_accel_for_s", "run_caution_mps3", "run_brake_floor_mps2")  # fmt: skip
+          "run_act_accel_for_s")  # fmt: skip
 """The columns of :func:`log_frames`."""
 
 
@@ -54,8 +55,8 @@ def log_frames(results: list[FrameResult], config: WarningConfig) -> dict[str, N
     """Per frame: time (s), speed (m/s), the shown and raw levels, the status, and of its plan (NaN
     without one) the facts under ``config`` (its ``brake_window_s`` and ``act_accel_for_s``): j_x*(0)
     ``jerk``, the lowest acceleration within the brake window ``min_accel``, the time to act
-    ``t_act``, each limit's excess ``viol_<limit>``; and the run's minimum speed, brake window, time
-    an acceleration is kept, caution threshold and brake floor (``run_*``, per frame). Frames must keep their plans (``plan``);
+    ``t_act``, each limit's excess ``viol_<limit>``; and the run's minimum speed, brake window and
+    time an acceleration is kept (``run_*``, per frame). Frames must keep their plans (``plan``);
     ``config`` must be the one the frames were run with."""
     cols: dict[str, list] = {k: [] for k in LOGGED}
     for r in results:
@@ -68,7 +69,6 @@ def log_frames(results: list[FrameResult], config: WarningConfig) -> dict[str, N
             **{f"viol_{k}": facts.violation.get(k, 0.0) if facts else math.nan for k in SLACK_NAMES},
             "run_min_speed_mps": max(config.policy.min_speed_mps, TOO_SLOW_MPS),
             "run_brake_window_s": config.brake_window_s, "run_act_accel_for_s": config.act_accel_for_s,
-            "run_caution_mps3": config.thresholds.caution_mps3, "run_brake_floor_mps2": config.brake_floor_mps2,
         }  # fmt: skip
         for key, value in row.items():
             cols[key].append(value)
@@ -85,7 +85,8 @@ def relevel(
     the live path decides them: a frame between plans holds the last plan's level; one without a
     position or too slow to plan tells the policy "safe" at a standstill; one not planned or not
     judged shows :meth:`~curveguard.warning.WarningState.unjudged`; one screened as clear ahead is
-    a safe plan under every configuration. ``time_to_act_s`` (per frame)
+    a safe plan (under any configuration the screen applies to, :func:`~curveguard.warning.screens_under`;
+    the others are refused). ``time_to_act_s`` (per frame)
     replaces the logged time to act (e.g. another ``act_accel_for_s``; 0 or inf to open or shut the
     gate); ``extra_danger`` (per frame) raises a judged frame to danger (another rule's trigger)."""
     _check_replayable(log, config, time_to_act_s is not None)
@@ -103,7 +104,7 @@ def relevel(
             shown.append(UNKNOWN if status == NO_POSITION else level)
         elif status == HELD and last is not None:
             shown.append(str(state.update(t, last, u, hold)))
-        elif status == SCREENED:  # safe without a plan, under any configuration
+        elif status == SCREENED:  # safe without a plan, under any rule the screen applies to
             last, hold = (Level.DANGER if extra[i] else Level.SAFE), False
             shown.append(str(state.update(t, last, u, hold)))
         elif str(status).startswith(NOT_PLANNED):
@@ -156,14 +157,12 @@ def _check_replayable(log: dict[str, NDArray], config: WarningConfig, own_time_t
         )
     if not math.isclose(config.brake_window_s, run["brake_window_s"]):
         raise InputError(f"the frames were logged with a brake window of {run['brake_window_s']:g} s")
-    if "run_caution_mps3" in log and np.any(log["status"] == SCREENED):
-        # a frame safe without a plan is safe under the run's rule, and under any that calls more safe
-        caution, floor = float(log["run_caution_mps3"][0]), float(log["run_brake_floor_mps2"][0])
-        if config.thresholds.caution_mps3 > caution + 1e-12 or config.brake_floor_mps2 < floor - 1e-12:
-            raise InputError(
-                f"frames screened as clear ahead are safe under a caution threshold of {caution:g} m/s³ "
-                f"and a brake floor of {floor:g} m/s²: a replay cannot warn more strictly than that"
-            )
+    if np.any(log["status"] == SCREENED) and not screens_under(config):
+        # a run under this rule would have solved those frames: their plans are not in the log
+        raise InputError(
+            "frames screened as clear ahead are safe under the default warning rule and any that "
+            "calls as much safe: a replay cannot warn more strictly than that"
+        )
     if not own_time_to_act and not math.isclose(config.act_accel_for_s, run["act_accel_for_s"]):
         raise InputError(
             f"the frames' time to act keeps an acceleration {run['act_accel_for_s']:g} s: give the time "

@@ -4,11 +4,11 @@
 planner and the warning state. ``push_fix`` (and, with an accelerometer, ``push_accel``) feeds the
 along-track filter; ``push_frame`` (or ``push_observation``, with LNet/RNet already run on a batch)
 estimates the rider state at the frame's time (DESIGN §2: n(0) = b_r/2 + offset − h_c·sin φ),
-plans the road ahead (unless the road ahead cannot ask the plan to brake: then the frame is safe
-without a plan, :mod:`curveguard.warning.screen`, where :attr:`StreamOptions.screen` is set) and
-returns a :class:`FrameResult`. Every step is causal: nothing after the
+plans the road ahead and returns a :class:`FrameResult`. Every step is causal: nothing after the
 frame's time is used, so offline analysis (``analyze``, through :class:`SensorFeed`) goes through
-exactly this path.
+exactly this path — with one option of its own: where the road ahead cannot ask the plan to brake,
+the frame is safe without a plan (:mod:`curveguard.warning.screen`, :attr:`StreamOptions.screen`),
+and the next plan starts cold.
 
 The along-track filter runs on the reference line's arc length (the lane divider, DESIGN §2): the
 receiver's speed over the ground is turned into that line's rate ṡ = u/(1 − nκ) before it is fused,
@@ -39,6 +39,7 @@ from curveguard.perception.protocol import FramePerception
 from curveguard.pipeline.estimate import AlongTrackFilter, EstimatorOptions, RouteProjector
 from curveguard.pipeline.lean import TrackLean
 from curveguard.planning import Planner, PlannerOptions, PlanProblem, PlanSolution, RiderState
+from curveguard.planning.ocp import check_start_state
 from curveguard.planning.status import SolveStatus
 from curveguard.road.route import RouteProfile
 from curveguard.warning import (
@@ -53,6 +54,7 @@ from curveguard.warning import (
     plan_facts,
     plan_level,
     screen_facts,
+    screens_under,
 )
 
 NO_POSITION, TOO_SLOW, NOT_PLANNED = "no position", "too slow to plan", "not planned"
@@ -74,6 +76,15 @@ the plan to brake (:mod:`curveguard.warning.screen`)."""
 HELD = "between plans"
 """The status of a frame that falls between two plans (``plan_period_s``): the last plan's level
 holds, passed through the warning policy with the frame's own speed."""
+
+
+def _plannable(problem: PlanProblem, options: PlannerOptions) -> bool:
+    """Whether the planner takes the problem's start state (:func:`check_start_state`)."""
+    try:
+        check_start_state(problem, options)
+    except StartStateError:
+        return False
+    return True
 
 
 @dataclass(frozen=True)
@@ -106,9 +117,11 @@ class StreamOptions:
     halves the planning time; a plan is 300 m of road, so 0.1 s more of age moves its start by
     about 2 m at 20 m/s."""
 
-    screen: Screen | None = field(default_factory=Screen)
+    screen: Screen | None = None
     """Frames whose road ahead cannot ask the plan to brake are safe without a solve
-    (:mod:`curveguard.warning.screen`); None: every frame due a plan is solved."""
+    (:mod:`curveguard.warning.screen`; ``analyze`` sets it) under a warning rule the screen
+    applies to (:func:`~curveguard.warning.screens_under`); None (the default, the live loop's):
+    every frame due a plan is solved, and each plan warm-starts the next."""
     judged_fix_age_s: float = 1.5
     """A plan from a position dead-reckoned longer than this past the last fix, s (or 1.5 of the
     receiver's intervals between fixes, where it logs more slowly) may warn but cannot call the road
@@ -450,6 +463,8 @@ class RideStream:
         if (
             self.options.screen is not None
             and not stale  # a dead-reckoned position cannot call the road safe: solved as before
+            and screens_under(self.options.warning)
+            and _plannable(problem, self.planner.options)  # else refused below, as without the screen
             and clear_ahead(
                 screen_facts(problem, self.options.warning.brake_window_s, self._head_height_m),
                 self.options.screen,

@@ -6,7 +6,14 @@ from curveguard.warning.kinematics import time_to_brake_s, time_to_overspeed_s
 from curveguard.warning.levels import UNKNOWN, Level, level_codes
 from curveguard.warning.policy import WarningPolicy, WarningState
 from curveguard.warning.rule import PlanFacts, WarningConfig, assess, holds_danger, plan_facts, plan_level
-from curveguard.warning.screen import Screen, ScreenFacts, clear_ahead, screen_facts, steady_speed_mps
+from curveguard.warning.screen import (
+    Screen,
+    ScreenFacts,
+    clear_ahead,
+    screen_facts,
+    screens_under,
+    steady_speed_mps,
+)
 
 __all__ = [
     "UNKNOWN",
@@ -24,6 +31,7 @@ __all__ = [
     "plan_facts",
     "plan_level",
     "screen_facts",
+    "screens_under",
     "steady_speed_mps",
     "time_to_brake_s",
     "time_to_overspeed_s",

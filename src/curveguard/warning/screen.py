@@ -25,15 +25,17 @@ state alone:
   downhill is a negative a_x, which the cut of an acceleration reaches).
 
 Where both hold, the frame is **safe** without a plan. That is a bound on what the optimum does, not
-a proof: the thresholds are chosen on tuning rides so that no frame the screen calls clear was
-anything but safe when solved, then checked once on test rides
-(``benchmarks/studies/screen_margins.py``; BENCHMARKS.md "Rides without a camera"), and a test ride
+a proof: the thresholds were chosen on tuning rides so that no frame the screen called clear was
+anything but safe when solved, and checked on test rides (``benchmarks/studies/screen_margins.py``;
+BENCHMARKS.md "Frames safe without a plan" says which rule came from which rides), and a ride
 analysed with and without the screen gives the same levels (``tests/pipeline/test_screen_levels.py``).
-Everywhere else the plan is solved as before.
+They hold for the default warning rule and any that calls at least as much safe
+(:func:`screens_under`); everywhere else, and under a stricter rule, the plan is solved as before.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -42,11 +44,12 @@ from numpy.typing import ArrayLike, NDArray
 from curveguard.errors import InputError
 from curveguard.params import GRAVITY_MPS2, CostWeights, Vehicle
 from curveguard.planning.ocp import PlanProblem
+from curveguard.warning.rule import WarningConfig
 
 
 @dataclass(frozen=True)
 class Screen:
-    """The screen's thresholds (module docstring); chosen on tuning rides, never on test rides."""
+    """The screen's thresholds (module docstring), chosen on tuning rides (BENCHMARKS.md)."""
 
     brake_demand_max_mps2: float = 0.1
     """The most braking after the window a clear road may ask for, m/s² (>= 0)."""
@@ -124,8 +127,33 @@ def steady_speed_mps(curvature: ArrayLike, vehicle: Vehicle, weights: CostWeight
         grip = np.sqrt(vehicle.ay_max / kappa)
         if weights.accel <= 0.0:
             return grip
+        if weights.time <= 0.0:  # nothing asks the plan to move on: it keeps no speed anywhere
+            return np.zeros_like(kappa)
         steady = (weights.time * vehicle.ay_max**2 / (4.0 * weights.accel * kappa**2)) ** 0.2
     return np.minimum(steady, grip)
+
+
+def screens_under(config: WarningConfig) -> bool:
+    """Whether the screen may stand in for the plans under ``config``. Its thresholds were chosen
+    under the default rule (:class:`~curveguard.warning.WarningConfig`: caution below −0.1 m/s³, a
+    brake floor of 0, a window of 3 s, a danger held while the plan brakes harder than 0.5 m/s²); it
+    applies under that rule and any that calls at least as much safe and holds a danger no more
+    often: a caution threshold at or below the default's, a floor at or above, the same window, a
+    hold at or above. Under a stricter rule every plan is solved.
+
+    >>> screens_under(WarningConfig()), screens_under(WarningConfig(brake_floor_mps2=1.0))
+    (True, True)
+    >>> from curveguard.params import WarningThresholds
+    >>> screens_under(WarningConfig(thresholds=WarningThresholds(caution_mps3=-0.05)))
+    False
+    """
+    rule = WarningConfig()
+    return (
+        config.thresholds.caution_mps3 <= rule.thresholds.caution_mps3
+        and config.brake_floor_mps2 >= rule.brake_floor_mps2
+        and math.isclose(config.brake_window_s, rule.brake_window_s)
+        and config.hold_brake_mps2 >= rule.hold_brake_mps2
+    )
 
 
 def screen_facts(problem: PlanProblem, window_s: float, rider_height_m: float | None = None) -> ScreenFacts:

@@ -28,7 +28,7 @@ import math
 import tempfile
 import time
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -113,8 +113,9 @@ class Variant:
     (False: the rate of the filtered camera roll, as in earlier versions)."""
     solver: str = AnalyzeOptions().solver
     """The plans' solver, by name (``analyze``'s default unless a study names another)."""
-    screen: Screen | None = field(default_factory=Screen)
-    """Frames clear ahead are safe without a plan (``warning.screen``; None: every plan solved)."""
+    screen: Screen | None = None
+    """Frames clear ahead are safe without a plan (``warning.screen``); None (as ``analyze``'s
+    default): every plan solved."""
 
     def warning_config(self) -> WarningConfig:
         """The warning configuration the rides are run with: the default, with this time to act."""

@@ -96,9 +96,11 @@ class AnalyzeOptions:
     solver: str = "ipopt"
     """The planner's solver, by name (:func:`curveguard.planning.backends.names`), where no planner
     is passed in."""
-    screen: Screen | None = field(default_factory=Screen)
+    screen: Screen | None = None
     """Frames whose road ahead cannot ask the plan to brake are safe without a solve
-    (:mod:`curveguard.warning.screen`, over ``stream.screen``); None: every due plan is solved."""
+    (:mod:`curveguard.warning.screen`, over ``stream.screen``; fewer solves, but on held-out rides
+    3 of 1,487 plans it called clear were caution when solved: BENCHMARKS.md); None (the default):
+    every due plan is solved."""
 
 
 @dataclass(frozen=True, eq=False)

@@ -119,9 +119,10 @@ class StreamOptions:
 
     screen: Screen | None = None
     """Frames whose road ahead cannot ask the plan to brake are safe without a solve
-    (:mod:`curveguard.warning.screen`; ``analyze`` sets it) under a warning rule the screen
-    applies to (:func:`~curveguard.warning.screens_under`); None (the default, the live loop's):
-    every frame due a plan is solved, and each plan warm-starts the next."""
+    (:mod:`curveguard.warning.screen`; ``AnalyzeOptions.screen`` sets it, off by default) under a
+    warning rule the screen applies to (:func:`~curveguard.warning.screens_under`); None (the
+    default, and the live loop's): every frame due a plan is solved, and each plan warm-starts the
+    next."""
     judged_fix_age_s: float = 1.5
     """A plan from a position dead-reckoned longer than this past the last fix, s (or 1.5 of the
     receiver's intervals between fixes, where it logs more slowly) may warn but cannot call the road

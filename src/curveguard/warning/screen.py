@@ -31,6 +31,8 @@ BENCHMARKS.md "Frames safe without a plan" says which rule came from which rides
 analysed with and without the screen gives the same levels (``tests/pipeline/test_screen_levels.py``).
 They hold for the default warning rule and any that calls at least as much safe
 (:func:`screens_under`); everywhere else, and under a stricter rule, the plan is solved as before.
+On rides held out from both, 3 of 1,487 plans it called clear were caution when solved (town
+streets; the cause is not known yet), so the screen is an option, off by default.
 """
 
 from __future__ import annotations

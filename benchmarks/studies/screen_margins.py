@@ -9,7 +9,8 @@ plan the screen's facts (``warning.screen_facts``) and the level it got; once wi
 given. From the first run, for the default thresholds and a sweep of each: the share of plans the
 screen would have saved and how many of them were not safe (which must be none); from the two runs
 side by side, every frame whose shown or raw level differs, and the CPU time of each run. Thresholds
-are chosen on tuning rides and checked, once, on test rides. Per-frame rows go to Parquet
+are chosen on tuning rides and checked on test rides; ``--first K`` runs test seeds not run before
+(held out). Per-frame rows go to Parquet
 (``<out>/<ride>.parquet``, a ride kept is not run again), the summary to ``results/<out>.json``.
 
     python benchmarks/studies/screen_margins.py --split tuning [--rides 1] [--first 0] [--seconds 120]

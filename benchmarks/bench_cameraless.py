@@ -4,8 +4,9 @@ rides with GPS and a lean logger but no video (``sim ride --no-video``), each an
 one thread, with the time per stage; the same ride three times in the run, its lean from the
 logger's ``roll_deg``, from the gyroscope over the GPS track's lean (``roll_deg`` dropped), and
 from the track alone (``gx`` dropped too), each against the true lean; and first, as the baseline
-side by side, the logger's lean with every due plan solved (``StreamOptions.screen`` off: no frame
-called safe without a plan), whose levels the screened run must repeat frame for frame.
+side by side, the logger's lean with every due plan solved (``analyze``'s default), against which
+the runs with the screen (``AnalyzeOptions.screen``: frames clear ahead safe without a plan) count
+the frames whose level differs.
 
     python benchmarks/bench_cameraless.py [--rides 3] [--seconds 300] [--out cameraless]
 """

@@ -294,6 +294,9 @@ class RideStream:
         self.contact = LowPass(options.estimator.offset_tau_s)
         """The contact point's n, for its rate: the heading (ṅ = u·sin α, DESIGN §3)."""
         self.warning = WarningState(options.warning.policy)
+        applies = options.screen is not None and screens_under(options.warning)
+        self._screen = options.screen if applies else None
+        """The screen in use: the option's, where the warning rule is one it applies to."""
         self._last_plan: PlanSolution | None = None
         self._last_plan_s = math.nan
         self._last_raw: Level | None = None
@@ -462,13 +465,12 @@ class RideStream:
             road = road.with_(speed_limit_mps=np.maximum(road.speed_limit_mps, raised))
         problem = PlanProblem(road, state, self.vehicle, self.weights)
         if (
-            self.options.screen is not None
+            self._screen is not None
             and not stale  # a dead-reckoned position cannot call the road safe: solved as before
-            and screens_under(self.options.warning)
             and _plannable(problem, self.planner.options)  # else refused below, as without the screen
             and clear_ahead(
                 screen_facts(problem, self.options.warning.brake_window_s, self._head_height_m),
-                self.options.screen,
+                self._screen,
             )
         ):
             return self._screened(common, time_s, u)

@@ -44,6 +44,9 @@ MONACO = HERE.parent / "tests" / "data" / "monaco.osm.pbf"
 TAIL_S = 15.0
 SPLIT_SEED = {"tuning": 0, "test": 10_000}
 SIM_SEED = {"procedural": 200, "ecrins": 100, "monaco": 300}
+ACT_BRAKES_MPS2 = (1.5, 2.0, 2.5, 3.0, 4.0, float("inf"))
+"""The brakings (``WarningConfig.act_brake_mps2``) whose time to act each frame also logs, so that a
+replay (``tune_warnings.py``) can gate the danger on any of them without planning again."""
 
 
 def default_solver() -> str:
@@ -116,7 +119,7 @@ def run_ride(
             part = Path(root) / f".{name}.part"
             shutil.rmtree(part, ignore_errors=True)
             part.mkdir(parents=True)
-            log = log_frames(results, config)
+            log = log_frames(results, config, ACT_BRAKES_MPS2)
             for fname, table in (("frames", log), ("truth", read_truth(ride)), ("curves", read_curves(ride))):
                 pq.write_table(
                     pa.table({key: np.asarray(v) for key, v in table.items()}), part / f"{fname}.parquet"

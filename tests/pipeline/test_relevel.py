@@ -21,6 +21,8 @@ OTHER = WarningConfig(
     hold_brake_mps2=float("inf"),
     policy=WarningPolicy(confirm_s=0.6, clear_after_s=1.0, refractory_s=5.0),
 )
+AT_PNR = WarningConfig(act_brake_mps2=2.0, act_within_s=2.0)
+"""Danger from 2 s before the point of no return for braking at 2 m/s²."""
 
 
 def test_a_replay_gives_what_a_run_under_that_configuration_shows(road: SimRoad) -> None:  # noqa: F811
@@ -28,13 +30,16 @@ def test_a_replay_gives_what_a_run_under_that_configuration_shows(road: SimRoad)
     default = WarningConfig()
     _, run_default = _frames(road, STYLE, times, StreamOptions(warning=default))
     _, run_other = _frames(road, STYLE, times, StreamOptions(warning=OTHER))
+    _, run_pnr = _frames(road, STYLE, times, StreamOptions(warning=AT_PNR))
     shown_default = [r.level for r in run_default]
     shown_other = [r.level for r in run_other]
-    assert shown_default != shown_other  # the two configurations do warn differently here
-    assert "danger" in shown_default
-    log = log_frames(run_default, default)
+    shown_pnr = [r.level for r in run_pnr]
+    assert shown_default != shown_other != shown_pnr  # the configurations do warn differently here
+    assert "danger" in shown_default and "danger" in shown_pnr
+    log = log_frames(run_default, default, also_brake_mps2=(AT_PNR.act_brake_mps2,))
     assert relevel(log, default).tolist() == shown_default
     assert relevel(log, OTHER).tolist() == shown_other  # the plans do not depend on the warning
+    assert relevel(log, AT_PNR).tolist() == shown_pnr  # the time to act for 2 m/s², as logged
     # each planned frame's raw level is the rule's on its plan alone, as `curveguard plan` decides it
     planned = [r for r in run_other if r.plan is not None and r.status != HELD]
     assert len(planned) > 50
@@ -57,6 +62,8 @@ def test_a_replay_refuses_what_the_logged_plans_cannot_tell(road: SimRoad) -> No
     with pytest.raises(InputError, match="time to act"):
         relevel(log, WarningConfig(act_accel_for_s=1.0))
     relevel(log, WarningConfig(act_accel_for_s=1.0), time_to_act_s=np.zeros(log["time"].size))  # given: fine
+    with pytest.raises(InputError, match="none for 3 m/s²"):
+        relevel(log, WarningConfig(act_brake_mps2=3.0))
     log["status"][0] = "who knows"
     with pytest.raises(InputError, match="does not write"):
         relevel(log, WarningConfig())

@@ -115,6 +115,30 @@ def test_the_warning_configuration_refuses_a_bad_time_to_act_or_floor() -> None:
             WarningConfig(act_accel_for_s=bad)
     with pytest.raises(InputError, match="unknown limit"):
         WarningConfig(limits=("grip",))
+    for bad in (0.0, -2.0, math.nan):
+        with pytest.raises(InputError, match="act_brake_mps2"):
+            WarningConfig(act_brake_mps2=bad)
+    with pytest.raises(InputError, match="0 or inf"):
+        WarningConfig(act_brake_mps2=2.0, act_accel_for_s=1.0)
+
+
+@pytest.mark.parametrize("a0", [1.0, 0.0, -0.2])
+def test_the_time_to_act_for_a_braking_is_its_point_of_no_return(a0: float) -> None:
+    """With ``act_brake_mps2`` the time to act is the hold-then-brake time at that braking; the
+    rider's acceleration is kept only where ``act_accel_for_s`` is inf (a deceleration always)."""
+    from curveguard.warning.rule import time_to_act_s
+
+    s = np.arange(0.0, 400.0, 0.5)
+    kappa = np.where(s >= 150.0, 1 / 40.0, 0.0)
+    holds = WarningConfig(act_brake_mps2=2.0)
+    keeps = WarningConfig(act_brake_mps2=2.0, act_accel_for_s=math.inf)
+    coasting = time_to_brake_s(s, kappa, 20.0, min(a0, 0), 7.0, 2.0)
+    assert time_to_act_s(s, kappa, 20.0, a0, 7.0, holds) == coasting
+    assert time_to_act_s(s, kappa, 20.0, a0, 7.0, keeps) == time_to_brake_s(s, kappa, 20.0, a0, 7.0, 2.0)
+    # the default: the time before the held speed is too fast, later than any point of no return
+    over = time_to_act_s(s, kappa, 20.0, a0, 7.0, WarningConfig())
+    assert over == time_to_overspeed_s(s, kappa, 20.0, a0, 7.0, 0.0)
+    assert over > time_to_act_s(s, kappa, 20.0, a0, 7.0, holds)
 
 
 def test_a_held_danger_stays_until_the_plan_stops_braking_hard() -> None:

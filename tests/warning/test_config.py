@@ -41,6 +41,8 @@ def test_fields_of_every_part_are_set_from_one_flat_table() -> None:
         ({"confirm_s": -1}, "confirm_s"),
         ({"brake_window_s": 0}, "brake_window_s"),
         ({"min_speed_kmh": -10}, "min_speed_kmh must be >= 0 km/h"),
+        ({"act_brake_mps2": 0}, "act_brake_mps2 must be > 0"),
+        ({"act_brake_mps2": 2, "act_accel_for_s": 1}, "act_accel_for_s must be 0 or inf"),
     ],
 )
 def test_a_bad_setting_is_refused_in_one_line(table: dict, message: str) -> None:

@@ -9,13 +9,16 @@ judged are planned at once rather than held, and that does not depend on it eith
 under configuration B of a ride run under A gives the levels a run under B shows
 (``tests/pipeline/test_relevel.py``) — as long as B reads the plans as A logged them: the same
 ``brake_window_s`` and ``act_accel_for_s`` (or another time to act given per frame), and a minimum
-speed no lower than A's (frames slower than A's were not planned). :func:`relevel` refuses a
-configuration that breaks this. Benchmarks study policies this way at the cost of a loop.
+speed no lower than A's (frames slower than A's were not planned), and A's ``act_brake_mps2``
+unless the log holds the time to act for B's too (:func:`log_frames`' ``also_brake_mps2``).
+:func:`relevel` refuses a configuration that breaks this. Benchmarks study policies this way at
+the cost of a loop.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -47,28 +50,45 @@ from curveguard.warning import (
 
 LOGGED = ("time", "speed", "level", "raw", "status", "jerk", "min_accel", "t_act",
           *(f"viol_{k}" for k in SLACK_NAMES), "run_min_speed_mps", "run_brake_window_s",
-          "run_act_accel_for_s")  # fmt: skip
-"""The columns of :func:`log_frames`."""
+          "run_act_accel_for_s", "run_act_brake_mps2")  # fmt: skip
+"""The columns of :func:`log_frames` (besides the times to act of ``also_brake_mps2``)."""
 
 
-def log_frames(results: list[FrameResult], config: WarningConfig) -> dict[str, NDArray]:
+def time_to_act_column(brake_mps2: float) -> str:
+    """The name of :func:`log_frames`' column of the time to act for ``act_brake_mps2 = brake_mps2``.
+
+    >>> time_to_act_column(2.5), time_to_act_column(math.inf)
+    ('t_act_brake2.5', 't_act_brakeinf')
+    """
+    return f"t_act_brake{brake_mps2:g}"
+
+
+def log_frames(
+    results: list[FrameResult], config: WarningConfig, also_brake_mps2: tuple[float, ...] = ()
+) -> dict[str, NDArray]:
     """Per frame: time (s), speed (m/s), the shown and raw levels, the status, and of its plan (NaN
     without one) the facts under ``config`` (its ``brake_window_s`` and ``act_accel_for_s``): j_x*(0)
     ``jerk``, the lowest acceleration within the brake window ``min_accel``, the time to act
     ``t_act``, each limit's excess ``viol_<limit>``; and the run's minimum speed, brake window and
-    time an acceleration is kept (``run_*``, per frame). Frames must keep their plans (``plan``);
-    ``config`` must be the one the frames were run with."""
-    cols: dict[str, list] = {k: [] for k in LOGGED}
+    time an acceleration is kept and braking the time to act is for (``run_*``, per frame); and for
+    each of ``also_brake_mps2`` (m/s², inf allowed) the time to act under that ``act_brake_mps2``
+    (:func:`time_to_act_column`), so that a replay may choose it. Frames must keep their plans
+    (``plan``); ``config`` must be the one the frames were run with."""
+    extra = {time_to_act_column(b): replace(config, act_brake_mps2=b) for b in also_brake_mps2}
+    cols: dict[str, list] = {k: [] for k in (*LOGGED, *extra)}
     for r in results:
         facts = plan_facts(r.plan, config) if r.plan is not None else None
         row = {
             "time": r.time_s, "speed": r.speed_mps, "level": r.level, "raw": r.raw_level,
             "status": r.status, "jerk": r.jerk_now_mps3,
             "min_accel": facts.min_accel_mps2 if facts else math.nan,
-            "t_act": facts.time_to_overspeed_s if facts else math.nan,
+            "t_act": facts.time_to_act_s if facts else math.nan,
             **{f"viol_{k}": facts.violation.get(k, 0.0) if facts else math.nan for k in SLACK_NAMES},
             "run_min_speed_mps": max(config.policy.min_speed_mps, TOO_SLOW_MPS),
             "run_brake_window_s": config.brake_window_s, "run_act_accel_for_s": config.act_accel_for_s,
+            "run_act_brake_mps2": config.act_brake_mps2,
+            **{k: plan_facts(r.plan, c).time_to_act_s if r.plan is not None else math.nan
+               for k, c in extra.items()},
         }  # fmt: skip
         for key, value in row.items():
             cols[key].append(value)
@@ -88,10 +108,11 @@ def relevel(
     a safe plan (under any configuration the screen applies to, :func:`~curveguard.warning.screens_under`;
     the others are refused). ``time_to_act_s`` (per frame)
     replaces the logged time to act (e.g. another ``act_accel_for_s``; 0 or inf to open or shut the
-    gate); ``extra_danger`` (per frame) raises a judged frame to danger (another rule's trigger)."""
+    gate; else the logged one for ``config``'s ``act_brake_mps2``); ``extra_danger`` (per frame)
+    raises a judged frame to danger (another rule's trigger)."""
     _check_replayable(log, config, time_to_act_s is not None)
     state = WarningState(config.policy)
-    t_act = log["t_act"] if time_to_act_s is None else time_to_act_s
+    t_act = _time_to_act(log, config) if time_to_act_s is None else time_to_act_s
     extra = np.zeros(log["time"].size, bool) if extra_danger is None else extra_danger
     shown: list[str] = []
     last: Level | None = None
@@ -143,6 +164,21 @@ def _facts(log: dict[str, NDArray], i: int, t_act: NDArray, status: SolveStatus)
         status, float(log["jerk"][i]), {k: float(log[f"viol_{k}"][i]) for k in SLACK_NAMES},
         float(log["min_accel"][i]), float(t_act[i]),
     )  # fmt: skip
+
+
+def _time_to_act(log: dict[str, NDArray], config: WarningConfig) -> NDArray:
+    """The logged time to act for ``config``'s ``act_brake_mps2``: the run's own, or a column of it
+    for another braking (refused where there is none)."""
+    run = float(log["run_act_brake_mps2"][0]) if "run_act_brake_mps2" in log else math.inf
+    if run == config.act_brake_mps2 or (len(log["time"]) == 0):
+        return log["t_act"]
+    name = time_to_act_column(config.act_brake_mps2)
+    if name not in log:
+        raise InputError(
+            f"the frames' time to act is for braking at {run:g} m/s², and the log has none for "
+            f"{config.act_brake_mps2:g} m/s²: give the time to act"
+        )
+    return log[name]
 
 
 def _check_replayable(log: dict[str, NDArray], config: WarningConfig, own_time_to_act: bool) -> None:

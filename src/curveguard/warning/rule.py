@@ -14,9 +14,12 @@ configurations without planning again). The rule, in order:
 4. Otherwise the paper's jerk rule on j_x*(0) (:func:`~curveguard.warning.levels.level_codes`) …
 5. … where a plan that does not decelerate harder than ``brake_floor_mps2`` within
    ``brake_window_s`` is **safe** (a negative jerk that only eases off the throttle is no warning),
-6. … and the jerk rule's danger is **caution** until the rider has at most ``act_within_s`` before
-   keeping his speed (an acceleration for ``act_accel_for_s``) would carry him faster than a curve's
-   grip speed (:func:`~curveguard.warning.kinematics.time_to_overspeed_s`).
+6. … and the jerk rule's danger is **caution** until the rider has at most ``act_within_s`` left to
+   act (:func:`time_to_act_s`): by default before keeping his speed (an acceleration for
+   ``act_accel_for_s``) would carry him faster than a curve's grip speed
+   (:func:`~curveguard.warning.kinematics.time_to_overspeed_s`); with a finite ``act_brake_mps2``,
+   before braking at that deceleration would no longer keep him within every grip speed ahead, his
+   point of no return for it (:func:`~curveguard.warning.kinematics.time_to_brake_s`).
 
 A danger already shown is **held** (:func:`holds_danger`) while the plan still decelerates harder
 than ``hold_brake_mps2`` within ``brake_window_s``: the jerk rule calls a rider who brakes enough
@@ -36,7 +39,7 @@ from curveguard.errors import InputError
 from curveguard.params import GRAVITY_MPS2, WarningThresholds
 from curveguard.planning.ocp import SLACK_NAMES
 from curveguard.planning.status import SolveStatus
-from curveguard.warning.kinematics import time_to_overspeed_s
+from curveguard.warning.kinematics import time_to_brake_s, time_to_overspeed_s
 from curveguard.warning.levels import Level
 from curveguard.warning.policy import WarningPolicy
 
@@ -61,7 +64,12 @@ class WarningConfig:
     made dangerous; BENCHMARKS.md "Warnings")."""
     act_accel_for_s: float = 0.0
     """How long a rider accelerating now is taken to go on accelerating in the time to act, s (>= 0;
-    0: he holds his speed from now; a deceleration always counts)."""
+    0: he holds his speed from now; a deceleration always counts). With a finite
+    ``act_brake_mps2`` only 0 (he holds his speed) and inf (he keeps his acceleration) are known."""
+    act_brake_mps2: float = math.inf
+    """The braking the time to act is measured for, m/s² (> 0): the time left before braking at it
+    (or at his present deceleration, where harder) would no longer keep the rider within every grip
+    speed ahead; inf: the time before his speed would exceed one (:func:`time_to_act_s`)."""
     hold_brake_mps2: float = 0.5
     """A danger shown is held while the plan decelerates harder than this within ``brake_window_s``,
     m/s² (>= 0; inf: never held, the jerk rule alone clears it). Chosen on the tuning rides of
@@ -82,10 +90,16 @@ class WarningConfig:
             ("brake_window_s", self.brake_window_s > 0, "> 0 s"),
             ("act_within_s", self.act_within_s > 0, "> 0 s (inf: always warn)"),
             ("act_accel_for_s", self.act_accel_for_s >= 0, ">= 0 s"),
+            ("act_brake_mps2", self.act_brake_mps2 > 0, "> 0 m/s² (inf: the grip speed itself)"),
             ("violation_tol", self.violation_tol >= 0, ">= 0"),
         ):
             if not ok:  # also refuses NaN
                 raise InputError(f"warning.{name} must be {want}, not {getattr(self, name)!r}")
+        if math.isfinite(self.act_brake_mps2) and self.act_accel_for_s not in (0.0, math.inf):
+            raise InputError(
+                "warning.act_accel_for_s must be 0 or inf with a finite act_brake_mps2, "
+                f"not {self.act_accel_for_s!r}"
+            )
         unknown = sorted(set(self.limits) - set(SLACK_NAMES))
         if unknown:
             raise InputError(
@@ -143,8 +157,8 @@ class WarningConfig:
 @dataclass(frozen=True)
 class PlanFacts:
     """What the rule reads of one plan: plain numbers, so that a benchmark can log them and decide
-    again for another configuration (``min_accel_mps2`` and ``time_to_overspeed_s`` depend on the
-    configuration's ``brake_window_s`` and ``act_accel_for_s``)."""
+    again for another configuration (``min_accel_mps2`` and ``time_to_act_s`` depend on the
+    configuration's ``brake_window_s``, ``act_accel_for_s`` and ``act_brake_mps2``)."""
 
     status: SolveStatus
     jerk_now_mps3: float
@@ -153,8 +167,8 @@ class PlanFacts:
     """Largest excess over each soft limit along the plan (``PlanSolution.violations``)."""
     min_accel_mps2: float
     """The plan's lowest acceleration within the brake window ahead, m/s²."""
-    time_to_overspeed_s: float
-    """The time to act (:func:`~curveguard.warning.kinematics.time_to_overspeed_s`), s."""
+    time_to_act_s: float
+    """The time left to act (:func:`time_to_act_s`), s."""
 
 
 def plan_facts(sol: PlanSolution, config: WarningConfig) -> PlanFacts:
@@ -164,16 +178,47 @@ def plan_facts(sol: PlanSolution, config: WarningConfig) -> PlanFacts:
     road, speed = problem.road, problem.state.speed
     u_dot = problem.state.accel - GRAVITY_MPS2 * float(road.grade[0])
     ahead = sol.s_m - sol.s_m[0] <= max(speed, 1.0) * config.brake_window_s
-    t_over = time_to_overspeed_s(
-        road.s_m, road.curvature, speed, u_dot, problem.vehicle.ay_max, config.act_accel_for_s
-    )
+    t_act = time_to_act_s(road.s_m, road.curvature, speed, u_dot, problem.vehicle.ay_max, config)
     return PlanFacts(
         status=SolveStatus(sol.status),
         jerk_now_mps3=float(sol.jerk_now_mps3),
         violation=dict(sol.violations),
         min_accel_mps2=float(np.min(sol.state("accel")[ahead])),
-        time_to_overspeed_s=float(t_over),
+        time_to_act_s=t_act,
     )
+
+
+def time_to_act_s(
+    s_m: np.ndarray,
+    curvature: np.ndarray,
+    speed_mps: float,
+    u_dot_mps2: float,
+    ay_max_mps2: float,
+    config: WarningConfig,
+) -> float:
+    """The time the rider has left to act on the road ahead (stations ``s_m``, m; ``curvature``,
+    1/m) at speed u (m/s) and acceleration u̇ (m/s²), s: with ``act_brake_mps2`` infinite, the time
+    before keeping his speed (u̇ for ``act_accel_for_s``) would exceed a grip speed √(a_y,max/|κ|)
+    (:func:`~curveguard.warning.kinematics.time_to_overspeed_s`); else the time he may go on as he
+    is (u̇ where negative or ``act_accel_for_s`` is inf; else 0) before he must brake at
+    ``act_brake_mps2`` (:func:`~curveguard.warning.kinematics.time_to_brake_s`).
+
+    20 m/s, 100 m before an arc of radius 40 m (grip speed 16.7 m/s): 5 s before he is too fast,
+    3.5 s before he must brake at 2 m/s²:
+
+    >>> s = np.arange(0.0, 200.0, 2.0)
+    >>> kappa = np.where(s >= 100.0, 1 / 40.0, 0.0)
+    >>> [time_to_act_s(s, kappa, 20.0, 0.0, 7.0, WarningConfig(act_brake_mps2=b)) for b in (math.inf, 2.0)]
+    [5.0, 3.5]
+    """
+    if not math.isfinite(config.act_brake_mps2):
+        return float(
+            time_to_overspeed_s(s_m, curvature, speed_mps, u_dot_mps2, ay_max_mps2, config.act_accel_for_s)
+        )
+    a0 = u_dot_mps2 if math.isfinite(u_dot_mps2) else 0.0
+    if config.act_accel_for_s == 0.0:
+        a0 = min(a0, 0.0)
+    return float(time_to_brake_s(s_m, curvature, speed_mps, a0, ay_max_mps2, config.act_brake_mps2))
 
 
 def plan_level(facts: PlanFacts, config: WarningConfig) -> Level | None:
@@ -181,7 +226,7 @@ def plan_level(facts: PlanFacts, config: WarningConfig) -> Level | None:
 
     >>> f = PlanFacts(SolveStatus.OPTIMAL, -0.8, {"gg": 0.0}, -2.0, 4.0)
     >>> c = WarningConfig()
-    >>> plan_level(f, c), plan_level(replace(f, time_to_overspeed_s=9.0), c)
+    >>> plan_level(f, c), plan_level(replace(f, time_to_act_s=9.0), c)
     (<Level.DANGER: 'danger'>, <Level.CAUTION: 'caution'>)
     >>> plan_level(replace(f, min_accel_mps2=0.3), c), plan_level(replace(f, status="iteration limit"), c)
     (<Level.SAFE: 'safe'>, None)
@@ -200,7 +245,7 @@ def plan_level(facts: PlanFacts, config: WarningConfig) -> Level | None:
         return Level.DANGER
     if j >= thr.caution_mps3 or not facts.min_accel_mps2 < -config.brake_floor_mps2:
         return Level.SAFE
-    if j > thr.danger_mps3 or facts.time_to_overspeed_s > config.act_within_s:
+    if j > thr.danger_mps3 or facts.time_to_act_s > config.act_within_s:
         return Level.CAUTION
     return Level.DANGER
 

@@ -251,7 +251,8 @@ class RoadNetwork:
         self, sources: IntArray, targets: IntArray, limit_m: float | FloatArray, group: int = 64
     ) -> FloatArray:
         """Shortest-path distance, m, from node ``sources[k]`` to node ``targets[k]`` where it is at
-        most ``limit_m`` (a scalar or one limit per pair), ``inf`` beyond.
+        most ``limit_m`` (a scalar or one limit per pair), ``inf`` beyond (and where a limit is NaN
+        or negative: no distance is within it).
 
         A bounded Dijkstra (scipy) from each distinct source, searched on the part of the graph within
         reach: a path no longer than L stays within L of its start, because a segment is no shorter
@@ -266,9 +267,12 @@ class RoadNetwork:
         [158.0, 0.0, 158.0, 79.0]
         >>> net.distances_within(np.array([0, 0]), np.array([2, 1]), np.array([150.0, 90.0])).round().tolist()
         [inf, 79.0]
+        >>> net.distances_within(np.array([0, 0, 1]), np.array([1, 0, 2]), np.array([np.nan, np.nan, 90.0])).round().tolist()
+        [inf, inf, 79.0]
         """
         out = np.full(np.shape(sources), np.inf)
         limit = np.broadcast_to(np.asarray(limit_m, dtype=np.float64), out.shape)
+        limit = np.where(np.isnan(limit), -np.inf, limit)  # NaN: nothing is within it
         out[(sources == targets) & (limit >= 0)] = 0.0
         for pairs, nodes, dist, row in self._searches(sources, targets, limit, group):
             col = np.minimum(np.searchsorted(nodes, targets[pairs]), nodes.size - 1)

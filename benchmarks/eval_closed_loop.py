@@ -10,7 +10,8 @@ renamed into place, so an interrupted run resumes and a failed ride is reported 
         [--decel 2] [--reaction 1.5] [--families …] [--profiles …] [--workers 2 | --scheduler ADDRESS]
         [--store warning_eval] [--warning KEY=VALUE …] [--no-run]
 
-The summary (``results/closed_loop_<split>.json``): per (family, profile), family and over all, the
+The summary (``results/closed_loop_<split>_<loop>.json``; ``closed_loop_<store>_<split>_<loop>.json``
+for a store other than ``warning_eval``): per (family, profile), family and over all, the
 dangerous approaches made safe and the clearly safe ones made dangerous (Wilson 95 % intervals,
 ``pipeline.measure.closed_loop_summary``), the reactions and why each ended, and every approach
 still dangerous or made dangerous by name.
@@ -251,6 +252,7 @@ def main() -> None:
     rows = [] if args.no_run else run_all_tasks(run_closed, jobs, args.workers, args.scheduler)
     names = [ride_name(f, p, k) for f, p, _, k, *_ in jobs]
     loop = loop_name(args.decel, args.reaction, warning)
+    out_name = f"closed_loop_{'' if args.store == 'warning_eval' else args.store + '_'}{args.split}_{loop}"
     result: dict[str, Any] = {"machine": machine(), "split": args.split, "seconds": args.seconds,
                               "rider": rider, "warning": warning, "workers": args.workers}  # fmt: skip
     result.update(summary(root, names, loop))
@@ -263,7 +265,7 @@ def main() -> None:
             result.pop(key, None)
         keep_run_figures(
             result,
-            RESULTS / f"closed_loop_{args.split}_{loop}.json",
+            RESULTS / f"{out_name}.json",
             ("workers", "wall_s", "cpu_s_per_ride", "failed"),
         )
     a = result["all"]
@@ -272,7 +274,7 @@ def main() -> None:
         f"{a['made_safe_ci95']}, {a['made_dangerous']} of {a['clearly_safe']} clearly safe made dangerous",
         flush=True,
     )
-    print("wrote", write_result(f"closed_loop_{args.split}_{loop}", result))
+    print("wrote", write_result(out_name, result))
 
 
 if __name__ == "__main__":

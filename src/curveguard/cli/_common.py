@@ -14,8 +14,8 @@ out = Console(markup=False)  # user paths may hold brackets
 
 WARNING_HELP = (
     "A warning setting KEY=VALUE (repeatable): danger_mps3, caution_mps3, brake_floor_mps2, "
-    "brake_window_s, act_within_s, act_accel_for_s, hold_brake_mps2, confirm_s, clear_after_s, "
-    "refractory_s, min_speed_kmh, limits=lane_left,lane_right,gg, … (DESIGN §5)."
+    "brake_window_s, act_within_s, act_accel_for_s, act_brake_mps2, hold_brake_mps2, confirm_s, "
+    "clear_after_s, refractory_s, min_speed_kmh, limits=lane_left,lane_right,gg, … (DESIGN §5)."
 )
 
 

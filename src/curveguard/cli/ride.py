@@ -73,8 +73,8 @@ def analyze_cmd(
         typer.Option(
             "--warning",
             help="A warning setting KEY=VALUE (repeatable), over ride.toml's [warning]: danger_mps3, "
-            "caution_mps3, brake_floor_mps2, act_within_s, hold_brake_mps2, confirm_s, clear_after_s, "
-            "refractory_s, min_speed_kmh, limits=lane_left,lane_right,gg, … (DESIGN §5).",
+            "caution_mps3, brake_floor_mps2, act_within_s, act_brake_mps2, hold_brake_mps2, confirm_s, "
+            "clear_after_s, refractory_s, min_speed_kmh, limits=lane_left,lane_right,gg, … (DESIGN §5).",
         ),
     ] = None,
     strict: Annotated[

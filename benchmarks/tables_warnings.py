@@ -2,7 +2,11 @@
 the tuning comparison (``warning_tuning.json``), the test rides per family and profile
 (``warning_eval_test.json``), the D×R grid, and the closed loop (``closed_loop_<split>_<loop>.json``).
 
-    python benchmarks/tables_warnings.py [--closed-loop closed_loop_test_closed-D2-R1.5] > tables.md
+    python benchmarks/tables_warnings.py [--closed-loop closed_loop_test_closed-D2-R1.5]
+        [--act-grid warning_pnr_tuning_grid] > tables.md
+
+``--act-grid`` names a ``tune_warnings.py`` result over ``act_brake_mps2=B,act_within_s=T``
+configurations, printed as a table of B against T.
 """
 
 from __future__ import annotations
@@ -42,6 +46,33 @@ def tuning_table(data: dict[str, Any]) -> list[str]:
             f"| {name} | {r['in_time']} of {r['warnable_dangerous']} | {r['floor']} | "
             f"{num(r['nuisance_per_100km'])} | {num(r['nuisance_per_h'])} | {pct(r['safe_warned_share'])} |"
         )
+    return out
+
+
+def act_grid_table(data: dict[str, Any]) -> list[str]:
+    """In time, floor and nuisance per 100 km of each (act_brake_mps2, act_within_s) replay, and the
+    default's, as a table of brakings against times to act."""
+    cells: dict[tuple[str, str], dict[str, Any]] = {}
+    default = None
+    for r in data["rows"]:
+        items = dict(kv.split("=") for kv in r["config"].split(",")) if r["config"] != "default" else {}
+        if set(items) == {"act_brake_mps2", "act_within_s"}:
+            cells[(items["act_brake_mps2"], items["act_within_s"])] = r
+        elif not items:
+            default = r
+    brakes = sorted({b for b, _ in cells}, key=float)
+    times = sorted({t for _, t in cells}, key=float)
+
+    def cell(r: dict[str, Any]) -> str:
+        return f"{r['in_time']} · {r['floor']} · {num(r['nuisance_per_100km'])}"
+
+    out = ["| braking \\ time to act | " + " | ".join(f"{t} s" for t in times) + " |"]
+    out.append("| --- |" + " --- |" * len(times))
+    out += [f"| {b} m/s² | " + " | ".join(cell(cells[(b, t)]) if (b, t) in cells else "–" for t in times) + " |"
+            for b in brakes]  # fmt: skip
+    if default is not None:
+        n = default["warnable_dangerous"]
+        out.append(f"| default (grip speed, 8 s) | {cell(default)} (of {n}) |" + " |" * (len(times) - 1))
     return out
 
 
@@ -100,6 +131,7 @@ def closed_table(data: dict[str, Any]) -> list[str]:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--closed-loop", action="append", default=[], help="A closed-loop result's name.")
+    ap.add_argument("--act-grid", help="A tune_warnings.py result over act_brake_mps2 × act_within_s.")
     args = ap.parse_args()
 
     def read(name: str) -> dict[str, Any]:
@@ -110,6 +142,11 @@ def main() -> None:
         ("The test rides", test_table(read("warning_eval_test"))),
         ("In time by braking and reaction (test rides)", grid_table(read("warning_eval_test"))),
         *((f"Closed loop: {name}", closed_table(read(name))) for name in args.closed_loop),
+        *(
+            [("Time to act against a braking (tuning rides)", act_grid_table(read(args.act_grid)))]
+            if args.act_grid
+            else []
+        ),
     ]
     for title, lines in blocks:
         print(f"<!-- {title} -->")

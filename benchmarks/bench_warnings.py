@@ -354,7 +354,8 @@ def features(results: list[FrameResult], config: WarningConfig) -> dict[str, np.
 
 def act_feature(rec: dict[str, np.ndarray], accel_for_s: float) -> np.ndarray:
     """The logged time to act (per frame) for an acceleration kept ``accel_for_s`` seconds: the
-    rule's own (``t_act``) for the runs' ``act_accel_for_s``."""
+    rule's own (``t_act``) for the runs' ``act_accel_for_s``. The time to act before a grip speed
+    is exceeded only (``act_brake_mps2`` inf): these logs hold no other."""
     if "run_act_accel_for_s" in rec and accel_for_s == float(rec["run_act_accel_for_s"][0]):
         return rec["t_act"]
     key = (
@@ -379,6 +380,10 @@ def relevel(
     (:func:`curveguard.pipeline.relevel.relevel`), with the time to act of its ``act_accel_for_s``
     (:func:`act_feature`) or, where ``gate`` (per frame) is given, the jerk rule's danger shown only
     where it is true."""
+    if math.isfinite(config.act_brake_mps2) and gate is None:
+        raise SystemExit(
+            "bench_warnings.py logs no time to act for a braking: replay eval_warnings.py's store"
+        )
     t_act = np.where(gate, 0.0, math.inf) if gate is not None else act_feature(rec, config.act_accel_for_s)
     return replay(rec, config, t_act, extra_danger)
 

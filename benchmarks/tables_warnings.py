@@ -55,11 +55,12 @@ def act_grid_table(data: dict[str, Any]) -> list[str]:
     cells: dict[tuple[str, str], dict[str, Any]] = {}
     default = None
     for r in data["rows"]:
-        items = dict(kv.split("=") for kv in r["config"].split(",")) if r["config"] != "default" else {}
-        if set(items) == {"act_brake_mps2", "act_within_s"}:
-            cells[(items["act_brake_mps2"], items["act_within_s"])] = r
-        elif not items:
+        if r["config"] == "default":
             default = r
+            continue
+        items = dict(kv.partition("=")[::2] for kv in r["config"].split(","))
+        if set(items) == {"act_brake_mps2", "act_within_s"}:  # other rows are not of the grid
+            cells[(items["act_brake_mps2"], items["act_within_s"])] = r
     brakes = sorted({b for b, _ in cells}, key=float)
     times = sorted({t for _, t in cells}, key=float)
 
@@ -72,7 +73,7 @@ def act_grid_table(data: dict[str, Any]) -> list[str]:
             for b in brakes]  # fmt: skip
     if default is not None:
         n = default["warnable_dangerous"]
-        out.append(f"| default (grip speed, 8 s) | {cell(default)} (of {n}) |" + " |" * (len(times) - 1))
+        out.append(f"| default | {cell(default)} (of {n}) |" + " |" * (len(times) - 1))
     return out
 
 

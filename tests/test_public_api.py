@@ -60,7 +60,8 @@ PUBLIC = {
     "curveguard.warning": [
         "Level", "PlanFacts", "Screen", "ScreenFacts", "UNKNOWN", "WarningConfig", "WarningPolicy",
         "WarningState", "assess", "clear_ahead", "holds_danger", "level_codes", "plan_facts", "plan_level",
-        "screen_facts", "screens_under", "steady_speed_mps", "time_to_brake_s", "time_to_overspeed_s",
+        "screen_facts", "screens_under", "steady_speed_mps", "time_to_act_s", "time_to_brake_s",
+        "time_to_overspeed_s",
     ],
 }  # fmt: skip
 

@@ -34,12 +34,17 @@ def test_a_replay_gives_what_a_run_under_that_configuration_shows(road: SimRoad)
     shown_default = [r.level for r in run_default]
     shown_other = [r.level for r in run_other]
     shown_pnr = [r.level for r in run_pnr]
-    assert shown_default != shown_other != shown_pnr  # the configurations do warn differently here
+    # the configurations do warn differently here
+    assert shown_default != shown_other and shown_default != shown_pnr and shown_other != shown_pnr
     assert "danger" in shown_default and "danger" in shown_pnr
     log = log_frames(run_default, default, also_brake_mps2=(AT_PNR.act_brake_mps2,))
     assert relevel(log, default).tolist() == shown_default
     assert relevel(log, OTHER).tolist() == shown_other  # the plans do not depend on the warning
     assert relevel(log, AT_PNR).tolist() == shown_pnr  # the time to act for 2 m/s², as logged
+    # and back: a run under the point of no return replayed under the default's grip speed
+    log_pnr = log_frames(run_pnr, AT_PNR, also_brake_mps2=(float("inf"),))
+    assert relevel(log_pnr, AT_PNR).tolist() == shown_pnr
+    assert relevel(log_pnr, default).tolist() == shown_default
     # each planned frame's raw level is the rule's on its plan alone, as `curveguard plan` decides it
     planned = [r for r in run_other if r.plan is not None and r.status != HELD]
     assert len(planned) > 50
@@ -62,8 +67,14 @@ def test_a_replay_refuses_what_the_logged_plans_cannot_tell(road: SimRoad) -> No
     with pytest.raises(InputError, match="time to act"):
         relevel(log, WarningConfig(act_accel_for_s=1.0))
     relevel(log, WarningConfig(act_accel_for_s=1.0), time_to_act_s=np.zeros(log["time"].size))  # given: fine
-    with pytest.raises(InputError, match="none for 3 m/s²"):
+    with pytest.raises(InputError, match="none for braking at 3 m/s²"):
         relevel(log, WarningConfig(act_brake_mps2=3.0))
+    # a log of an earlier version, without the run's braking: the grip speed's, as those runs had
+    old = {k: v for k, v in log.items() if k != "run_act_brake_mps2"}
+    assert relevel(old, WarningConfig()).tolist() == relevel(log, WarningConfig()).tolist()
+    with pytest.raises(InputError, match="the grip speed itself"):
+        relevel(old, WarningConfig(act_brake_mps2=2.0))
+    assert relevel({k: v[:0] for k, v in log.items()}, WarningConfig(act_brake_mps2=2.0)).size == 0
     log["status"][0] = "who knows"
     with pytest.raises(InputError, match="does not write"):
         relevel(log, WarningConfig())

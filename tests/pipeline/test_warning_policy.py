@@ -14,6 +14,7 @@ from curveguard.warning import (
     WarningConfig,
     WarningPolicy,
     WarningState,
+    time_to_act_s,
     time_to_brake_s,
     time_to_overspeed_s,
 )
@@ -126,8 +127,6 @@ def test_the_warning_configuration_refuses_a_bad_time_to_act_or_floor() -> None:
 def test_the_time_to_act_for_a_braking_is_its_point_of_no_return(a0: float) -> None:
     """With ``act_brake_mps2`` the time to act is the hold-then-brake time at that braking; the
     rider's acceleration is kept only where ``act_accel_for_s`` is inf (a deceleration always)."""
-    from curveguard.warning.rule import time_to_act_s
-
     s = np.arange(0.0, 400.0, 0.5)
     kappa = np.where(s >= 150.0, 1 / 40.0, 0.0)
     holds = WarningConfig(act_brake_mps2=2.0)

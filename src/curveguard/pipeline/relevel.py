@@ -67,14 +67,22 @@ def log_frames(
     results: list[FrameResult], config: WarningConfig, also_brake_mps2: tuple[float, ...] = ()
 ) -> dict[str, NDArray]:
     """Per frame: time (s), speed (m/s), the shown and raw levels, the status, and of its plan (NaN
-    without one) the facts under ``config`` (its ``brake_window_s`` and ``act_accel_for_s``): j_x*(0)
+    without one) the facts under ``config`` (its ``brake_window_s``, ``act_accel_for_s`` and
+    ``act_brake_mps2``): j_x*(0)
     ``jerk``, the lowest acceleration within the brake window ``min_accel``, the time to act
     ``t_act``, each limit's excess ``viol_<limit>``; and the run's minimum speed, brake window and
     time an acceleration is kept and braking the time to act is for (``run_*``, per frame); and for
     each of ``also_brake_mps2`` (m/s², inf allowed) the time to act under that ``act_brake_mps2``
-    (:func:`time_to_act_column`), so that a replay may choose it. Frames must keep their plans
-    (``plan``); ``config`` must be the one the frames were run with."""
-    extra = {time_to_act_column(b): replace(config, act_brake_mps2=b) for b in also_brake_mps2}
+    (:func:`time_to_act_column`), so that a replay may choose it (a finite one only where
+    ``config.act_accel_for_s`` is 0 or inf, the only ones a braking's time to act knows; the others
+    are left out). Frames must keep their plans (``plan``); ``config`` must be the one the frames were
+    run with."""
+    known = config.act_accel_for_s in (0.0, math.inf)
+    extra = {
+        time_to_act_column(b): replace(config, act_brake_mps2=b)
+        for b in also_brake_mps2
+        if known or not math.isfinite(b)
+    }
     cols: dict[str, list] = {k: [] for k in (*LOGGED, *extra)}
     for r in results:
         facts = plan_facts(r.plan, config) if r.plan is not None else None
@@ -102,14 +110,17 @@ def relevel(
     extra_danger: NDArray | None = None,
 ) -> NDArray:
     """The shown levels of logged frames (:func:`log_frames`) under ``config``, frame by frame as
-    the live path decides them: a frame between plans holds the last plan's level; one without a
-    position or too slow to plan tells the policy "safe" at a standstill; one not planned or not
-    judged shows :meth:`~curveguard.warning.WarningState.unjudged`; one screened as clear ahead is
-    a safe plan (under any configuration the screen applies to, :func:`~curveguard.warning.screens_under`;
-    the others are refused). ``time_to_act_s`` (per frame)
-    replaces the logged time to act (e.g. another ``act_accel_for_s``; 0 or inf to open or shut the
-    gate; else the logged one for ``config``'s ``act_brake_mps2``); ``extra_danger`` (per frame)
-    raises a judged frame to danger (another rule's trigger)."""
+    the live path decides them (none for a log of no frames): a frame between plans holds the last
+    plan's level; one without a position or too slow to plan tells the policy "safe" at a
+    standstill; one not planned or not judged shows
+    :meth:`~curveguard.warning.WarningState.unjudged`; one screened as clear ahead is a safe plan
+    (under any configuration the screen applies to, :func:`~curveguard.warning.screens_under`; the
+    others are refused). The time to act is the one logged for ``config``'s ``act_brake_mps2``
+    (the run's own, or a column of :func:`log_frames`' ``also_brake_mps2``); ``time_to_act_s`` (per
+    frame) replaces it (e.g. another ``act_accel_for_s``; 0 or inf to open or shut the gate).
+    ``extra_danger`` (per frame) raises a judged frame to danger (another rule's trigger)."""
+    if np.asarray(log["time"]).size == 0:
+        return np.asarray([], dtype=str)
     _check_replayable(log, config, time_to_act_s is not None)
     state = WarningState(config.policy)
     t_act = _time_to_act(log, config) if time_to_act_s is None else time_to_act_s
@@ -170,15 +181,19 @@ def _time_to_act(log: dict[str, NDArray], config: WarningConfig) -> NDArray:
     """The logged time to act for ``config``'s ``act_brake_mps2``: the run's own, or a column of it
     for another braking (refused where there is none)."""
     run = float(log["run_act_brake_mps2"][0]) if "run_act_brake_mps2" in log else math.inf
-    if run == config.act_brake_mps2 or (len(log["time"]) == 0):
+    if run == config.act_brake_mps2:
         return log["t_act"]
     name = time_to_act_column(config.act_brake_mps2)
-    if name not in log:
+    if name not in log or float(name.removeprefix("t_act_brake")) != config.act_brake_mps2:
         raise InputError(
-            f"the frames' time to act is for braking at {run:g} m/s², and the log has none for "
-            f"{config.act_brake_mps2:g} m/s²: give the time to act"
+            f"the frames' time to act is for {_braking(run)}, and the log has none for "
+            f"{_braking(config.act_brake_mps2)}: give the time to act"
         )
     return log[name]
+
+
+def _braking(brake_mps2: float) -> str:
+    return f"braking at {brake_mps2:g} m/s²" if math.isfinite(brake_mps2) else "the grip speed itself"
 
 
 def _check_replayable(log: dict[str, NDArray], config: WarningConfig, own_time_to_act: bool) -> None:

@@ -267,7 +267,8 @@ class RoadNetwork:
         [158.0, 0.0, 158.0, 79.0]
         >>> net.distances_within(np.array([0, 0]), np.array([2, 1]), np.array([150.0, 90.0])).round().tolist()
         [inf, 79.0]
-        >>> net.distances_within(np.array([0, 0, 1]), np.array([1, 0, 2]), np.array([np.nan, np.nan, 90.0])).round().tolist()
+        >>> nan_limits = np.array([np.nan, np.nan, 90.0])  # NaN: nothing within it
+        >>> net.distances_within(np.array([0, 0, 1]), np.array([1, 0, 2]), nan_limits).round().tolist()
         [inf, inf, 79.0]
         """
         out = np.full(np.shape(sources), np.inf)

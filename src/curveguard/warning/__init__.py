@@ -5,7 +5,15 @@ configuration of both (:class:`WarningConfig`)."""
 from curveguard.warning.kinematics import time_to_brake_s, time_to_overspeed_s
 from curveguard.warning.levels import UNKNOWN, Level, level_codes
 from curveguard.warning.policy import WarningPolicy, WarningState
-from curveguard.warning.rule import PlanFacts, WarningConfig, assess, holds_danger, plan_facts, plan_level
+from curveguard.warning.rule import (
+    PlanFacts,
+    WarningConfig,
+    assess,
+    holds_danger,
+    plan_facts,
+    plan_level,
+    time_to_act_s,
+)
 from curveguard.warning.screen import (
     Screen,
     ScreenFacts,
@@ -33,6 +41,7 @@ __all__ = [
     "screen_facts",
     "screens_under",
     "steady_speed_mps",
+    "time_to_act_s",
     "time_to_brake_s",
     "time_to_overspeed_s",
 ]

@@ -58,10 +58,11 @@ class WarningConfig:
     brake_window_s: float = 3.0
     """How far ahead (at the present speed) the plan's deceleration is looked for, s (> 0)."""
     act_within_s: float = 8.0
-    """The jerk rule's danger is shown once keeping his speed takes the rider faster than a curve's
-    grip speed within this long, s (> 0; inf: always). Chosen on the tuning rides by the closed loop
-    (``benchmarks/eval_closed_loop.py``: more dangerous approaches made safe than with 6 s, none
-    made dangerous; BENCHMARKS.md "Warnings")."""
+    """The jerk rule's danger is shown once the rider has at most this long to act
+    (:func:`time_to_act_s`; by default before keeping his speed takes him faster than a curve's grip
+    speed), s (> 0; inf: always). 8 s was chosen, for ``act_brake_mps2`` inf, on the tuning rides
+    by the closed loop (``benchmarks/eval_closed_loop.py``: more dangerous approaches made safe than
+    with 6 s, none made dangerous; BENCHMARKS.md "Warnings")."""
     act_accel_for_s: float = 0.0
     """How long a rider accelerating now is taken to go on accelerating in the time to act, s (>= 0;
     0: he holds his speed from now; a deceleration always counts). With a finite

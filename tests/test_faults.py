@@ -39,6 +39,28 @@ def outputs(folder: Path) -> dict[str, str]:
     return {p.name: p.read_text(errors="replace") for p in folder.iterdir() if not p.name.startswith(".")}
 
 
+def _signals_default() -> None:
+    """In the child before it starts: SIGINT and SIGTERM at their defaults. A job that a shell
+    without job control runs in the background (CI's, often) starts with SIGINT ignored, and so
+    would the analysis it starts, which then rightly keeps ignoring it, as every program does; the
+    test is of a signal that reaches curveguard."""
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, signal.SIG_DFL)
+
+
+def sig_state(pid: int, sig: int) -> str:
+    """Whether process ``pid`` ignores, blocks or catches ``sig``, from /proc (Linux): what a
+    failure of the signal test says about the child it signalled."""
+    try:
+        lines = Path(f"/proc/{pid}/status").read_text().splitlines()
+    except OSError as exc:
+        return f"signal state unknown ({exc})"
+    fields = dict(line.split(":\t", 1) for line in lines if ":\t" in line)
+    bit = 1 << (sig - 1)
+    names = [k for k in ("SigIgn", "SigBlk", "SigCgt") if k in fields]
+    return ", ".join(f"{k} {bool(int(fields[k], 16) & bit)}" for k in names)
+
+
 def hidden(folder: Path) -> list[str]:
     return sorted(p.name for p in folder.iterdir() if p.name.startswith("."))
 
@@ -81,8 +103,9 @@ def test_a_signal_during_the_analysis_stops_it_and_leaves_the_earlier_outputs(
     for name, text in EARLIER.items():
         (out / name).write_text(text)
     proc = subprocess.Popen(
-        analyze(long_ride, out), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
-    )
+        analyze(long_ride, out), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        preexec_fn=_signals_default,
+    )  # fmt: skip
     try:
         # the overlay's writer opens once the map, the models and the alignment are done: from there
         # on the frames are being decoded, read and planned
@@ -92,6 +115,7 @@ def test_a_signal_during_the_analysis_stops_it_and_leaves_the_earlier_outputs(
         seen = f"staged overlay seen: {proc.poll() is None} after {time.monotonic() - started:.1f} s"
         time.sleep(1.0)
         running = proc.poll() is None
+        seen += f"; the child's {sig_state(proc.pid, sig)}"
         proc.send_signal(sig)
         stdout, stderr = proc.communicate(timeout=120)
     finally:

@@ -354,8 +354,9 @@ def features(results: list[FrameResult], config: WarningConfig) -> dict[str, np.
 
 def act_feature(rec: dict[str, np.ndarray], accel_for_s: float) -> np.ndarray:
     """The logged time to act (per frame) for an acceleration kept ``accel_for_s`` seconds: the
-    rule's own (``t_act``) for the runs' ``act_accel_for_s``. The time to act before a grip speed
-    is exceeded only (``act_brake_mps2`` inf): these logs hold no other."""
+    rule's own (``t_act``, for the run's ``act_brake_mps2``) for the runs' ``act_accel_for_s``;
+    for others, the time before a grip speed is exceeded (``act_brake_mps2`` inf), the only other
+    these logs hold."""
     if "run_act_accel_for_s" in rec and accel_for_s == float(rec["run_act_accel_for_s"][0]):
         return rec["t_act"]
     key = (
@@ -380,9 +381,13 @@ def relevel(
     (:func:`curveguard.pipeline.relevel.relevel`), with the time to act of its ``act_accel_for_s``
     (:func:`act_feature`) or, where ``gate`` (per frame) is given, the jerk rule's danger shown only
     where it is true."""
-    if math.isfinite(config.act_brake_mps2) and gate is None:
+    run_b = float(rec["run_act_brake_mps2"][0]) if "run_act_brake_mps2" in rec else math.inf
+    same_accel = (
+        "run_act_accel_for_s" in rec and float(rec["run_act_accel_for_s"][0]) == config.act_accel_for_s
+    )
+    if gate is None and (config.act_brake_mps2 != run_b or (math.isfinite(run_b) and not same_accel)):
         raise SystemExit(
-            "bench_warnings.py logs no time to act for a braking: replay eval_warnings.py's store"
+            "bench_warnings.py logs the time to act of its run's braking only: replay eval_warnings.py's store"
         )
     t_act = np.where(gate, 0.0, math.inf) if gate is not None else act_feature(rec, config.act_accel_for_s)
     return replay(rec, config, t_act, extra_danger)

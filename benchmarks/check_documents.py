@@ -192,9 +192,10 @@ TABLES: dict[str, tuple[str, Callable[[dict[str, Any]], list[str]]]] = {
     "rider_tuning": ("warning_rider_tuning", tables_warnings.tuning_table),
     "rider_test": ("warning_rider_test", tables_warnings.tuning_table),
     "warning_tuning": ("warning_tuning", tables_warnings.tuning_table),
-    "warning_test": ("warning_eval_test", tables_warnings.test_table),
-    "warning_grid": ("warning_eval_test", tables_warnings.grid_table),
-    "closed_loop_test": ("closed_loop_test_closed-D2-R1.5", tables_warnings.closed_table),
+    "warning_act_grid": ("warning_pnr_tuning_grid", tables_warnings.act_grid_table),
+    "warning_test": ("warning_pnr_test", tables_warnings.test_table),
+    "warning_grid": ("warning_pnr_test", tables_warnings.grid_table),
+    "closed_loop_test": (tables_warnings.TEST_CLOSED_LOOP, tables_warnings.closed_table),
 }
 
 

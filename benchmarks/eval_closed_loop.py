@@ -3,8 +3,11 @@ ride simulated again (the same seed; checked to give the stored truth), matched,
 by a rider who reacts to the live path's danger warnings (``curveguard.sim.closed_loop``, reaction
 R after the onset, braking at D). Each ride is a task on Dask distributed (a ``LocalCluster`` by
 default, ``--scheduler ADDRESS`` for a cluster); its frames, truth as ridden, curves as ridden and
-reactions go to ``closed-D<D>-R<R>/`` in the ride's folder, written under a temporary name and
-renamed into place, so an interrupted run resumes and a failed ride is reported in one line.
+reactions go to ``closed-D<D>-R<R>/`` in the ride's folder (``-<key><value>`` added for each
+``--warning`` setting), with the warning configuration they were ridden under (``warning.json``),
+written under a temporary name and renamed into place, so an interrupted run resumes, a loop
+stored under another configuration (an earlier default) is refused rather than taken, and a failed
+ride is reported in one line.
 
     python benchmarks/eval_closed_loop.py --split test [--rides 10] [--seconds 120]
         [--decel 2] [--reaction 1.5] [--families …] [--profiles …] [--workers 2 | --scheduler ADDRESS]
@@ -20,6 +23,7 @@ still dangerous or made dangerous by name.
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import shutil
 import sys
@@ -50,6 +54,20 @@ def loop_name(decel: float, reaction: float, warning: dict[str, Any] | None = No
     return f"closed-D{decel:g}-R{reaction:g}{extra}"
 
 
+def loop_config(warning: dict[str, Any]) -> str:
+    """The warning configuration a closed loop is ridden under (``warning`` over the defaults), as
+    text: kept beside the loop (``warning.json``), so that a loop stored under an earlier default is
+    never taken for one of today's.
+
+    >>> loop_config({}) == loop_config({"act_within_s": 6.0}), loop_config({}) == loop_config({"act_within_s": 8.0})
+    (True, False)
+    """
+    from bench_warnings import Variant
+    from curveguard.warning import WarningConfig
+
+    return repr(WarningConfig.from_dict(warning, base=Variant().warning_config()))
+
+
 def run_closed(
     family: str, profile: str, split: str, k: int, seconds: float, root: str, warning: dict[str, Any],
     rider: dict[str, float],
@@ -58,12 +76,17 @@ def run_closed(
     name = ride_name(family, profile, k)
     folder = Path(root) / name
     final = folder / loop_name(rider["decel_mps2"], rider["reaction_s"], warning)
+    if str(HERE) not in sys.path:  # a worker started elsewhere (``--scheduler``)
+        sys.path.insert(0, str(HERE))
+    wanted = loop_config(warning)
     if final.is_dir():
+        record = final / "warning.json"
+        if not record.is_file() or json.loads(record.read_text())["warning"] != wanted:
+            return {"ride": name, "status": "failed", "error": f"{final.name} was ridden under another "
+                    "warning configuration (an earlier default?), or has no record of one: move it away, or name the settings with --warning"}  # fmt: skip
         return {"ride": name, "status": "kept"}
     t0 = time.process_time()
     try:
-        if str(HERE) not in sys.path:
-            sys.path.insert(0, str(HERE))
         import pyarrow as pa
         import pyarrow.parquet as pq
 
@@ -111,6 +134,7 @@ def run_closed(
                 },
                 "reactions": reactions,
             }  # fmt: skip
+            (part / "warning.json").write_text(json.dumps({"warning": wanted}) + "\n")
             for fname, table in tables.items():
                 arrays = {key: np.asarray(v) for key, v in table.items()}
                 if fname == "reactions" and not loop.reactions:
@@ -124,8 +148,9 @@ def run_closed(
     return {"ride": name, "status": "done", "cpu_s": time.process_time() - t0}
 
 
-def summary(root: Path, names: list[str], loop: str) -> dict[str, Any]:
-    """The closed loop per (family, profile), per family and over all, from the stored rides."""
+def summary(root: Path, names: list[str], loop: str, config: str | None = None) -> dict[str, Any]:
+    """The closed loop per (family, profile), per family and over all, from the stored rides; with
+    ``config`` (:func:`loop_config`), a loop recorded under another configuration is refused."""
     import pyarrow.parquet as pq
 
     from curveguard.params import Vehicle
@@ -143,6 +168,12 @@ def summary(root: Path, names: list[str], loop: str) -> dict[str, Any]:
         folder = root / name / loop
         if not folder.is_dir():
             continue
+        record = folder / "warning.json"
+        if config is not None and (
+            not record.is_file() or json.loads(record.read_text())["warning"] != config
+        ):
+            raise SystemExit(f"{name}/{loop} was ridden under another warning configuration (an earlier "
+                             "default?), or has no record of one: name its settings with --warning")  # fmt: skip
         family, profile, _ = name.split("-")
         first = pq.read_table(root / name / "curves.parquet").to_pydict()
         again = pq.read_table(folder / "curves.parquet").to_pydict()
@@ -254,9 +285,14 @@ def main() -> None:
     loop = loop_name(args.decel, args.reaction, warning)
     out_name = f"closed_loop_{'' if args.store == 'warning_eval' else args.store + '_'}{args.split}_{loop}"
     result: dict[str, Any] = {"machine": machine(), "split": args.split, "seconds": args.seconds,
-                              "rider": rider, "warning": warning, "workers": args.workers}  # fmt: skip
-    result.update(summary(root, names, loop))
+                              "rider": rider, "warning": {k: v if not isinstance(v, float) or np.isfinite(v) else str(v)
+                                                          for k, v in warning.items()},
+                              "warning_config": loop_config(warning),
+                              "workers": args.workers}  # fmt: skip
+    result.update(summary(root, names, loop, loop_config(warning)))
     result["failed"] = [r for r in rows if r["status"] == "failed"]
+    for r in result["failed"]:
+        print(f"{r['ride']}: {r['error']}", flush=True)
     result["wall_s"] = time.perf_counter() - t0
     done = [r for r in rows if r["status"] == "done"]
     result["cpu_s_per_ride"] = sum(r["cpu_s"] for r in done) / len(done) if done else None

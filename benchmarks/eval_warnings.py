@@ -262,6 +262,7 @@ def speedup(seconds: float, rides: int) -> dict[str, float]:
 
 
 def main() -> None:
+    from curveguard.errors import InputError
     from curveguard.sim.rider import RIDER_PROFILES
     from curveguard.warning import WarningConfig
     from curveguard.warning.rule import overrides_from_text
@@ -315,7 +316,10 @@ def main() -> None:
         "workers": args.workers,
         "solver": args.solver or default_solver(),
     }
-    result.update(summary(root, names, WarningConfig()))
+    try:
+        result.update(summary(root, names, WarningConfig()))
+    except InputError as exc:  # a store logged before today's default cannot be replayed under it
+        raise SystemExit(f"eval_warnings.py: {exc}") from None
     approaches = write_approaches(
         result.pop("approach_rows"), RESULTS / f"{args.out}_{args.split}_approaches.parquet"
     )

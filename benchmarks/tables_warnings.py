@@ -1,9 +1,8 @@
 """The tables of BENCHMARKS.md "Warnings", written from the stored results (nothing is rerun):
-the tuning comparison (``warning_tuning.json``), the test rides per family and profile
-(``warning_eval_test.json``), the D×R grid, and the closed loop (``closed_loop_<split>_<loop>.json``).
+the previous tuning comparison (``warning_tuning.json``), the test rides per family and profile
+(``warning_pnr_test.json``), the D×R grid, and the closed loops (``closed_loop_<store>_<split>_<loop>.json``).
 
-    python benchmarks/tables_warnings.py [--closed-loop closed_loop_test_closed-D2-R1.5]
-        [--act-grid warning_pnr_tuning_grid] > tables.md
+    python benchmarks/tables_warnings.py [--closed-loop NAME ...] [--act-grid warning_pnr_tuning_grid] > tables.md
 
 ``--act-grid`` names a ``tune_warnings.py`` result over ``act_brake_mps2=B,act_within_s=T``
 configurations, printed as a table of B against T.
@@ -21,6 +20,9 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
 from _common import RESULTS  # noqa: E402
+
+TEST_CLOSED_LOOP = "closed_loop_warning_pnr_test_closed-D2-R1.5-act_brake_mps22-act_within_s6"
+"""The closed loop of today's default on the test rides (its settings named, as in BENCHMARKS.md)."""
 
 
 def pct(x: float | None) -> str:
@@ -53,6 +55,7 @@ def act_grid_table(data: dict[str, Any]) -> list[str]:
     """In time, floor and nuisance per 100 km of each (act_brake_mps2, act_within_s) replay, and the
     default's, as a table of brakings against times to act."""
     cells: dict[tuple[str, str], dict[str, Any]] = {}
+    grip: list[tuple[str, dict[str, Any]]] = []  # b = inf: the time before a grip speed is exceeded
     default = None
     for r in data["rows"]:
         if r["config"] == "default":
@@ -60,7 +63,10 @@ def act_grid_table(data: dict[str, Any]) -> list[str]:
             continue
         items = dict(kv.partition("=")[::2] for kv in r["config"].split(","))
         if set(items) == {"act_brake_mps2", "act_within_s"}:  # other rows are not of the grid
-            cells[(items["act_brake_mps2"], items["act_within_s"])] = r
+            if items["act_brake_mps2"] == "inf":
+                grip.append((items["act_within_s"], r))
+            else:
+                cells[(items["act_brake_mps2"], items["act_within_s"])] = r
     brakes = sorted({b for b, _ in cells}, key=float)
     times = sorted({t for _, t in cells}, key=float)
 
@@ -71,6 +77,8 @@ def act_grid_table(data: dict[str, Any]) -> list[str]:
     out.append("| --- |" + " --- |" * len(times))
     out += [f"| {b} m/s² | " + " | ".join(cell(cells[(b, t)]) if (b, t) in cells else "–" for t in times) + " |"
             for b in brakes]  # fmt: skip
+    for t, r in grip:
+        out.append(f"| inf (the grip speed), {t} s | {cell(r)} |" + " |" * (len(times) - 1))
     if default is not None:
         n = default["warnable_dangerous"]
         out.append(f"| default | {cell(default)} (of {n}) |" + " |" * (len(times) - 1))
@@ -139,9 +147,9 @@ def main() -> None:
         return json.loads((RESULTS / f"{name}.json").read_text())
 
     blocks = [
-        ("The choice on the tuning rides", tuning_table(read("warning_tuning"))),
-        ("The test rides", test_table(read("warning_eval_test"))),
-        ("In time by braking and reaction (test rides)", grid_table(read("warning_eval_test"))),
+        ("The previous choice on the tuning rides", tuning_table(read("warning_tuning"))),
+        ("The test rides", test_table(read("warning_pnr_test"))),
+        ("In time by braking and reaction (test rides)", grid_table(read("warning_pnr_test"))),
         *((f"Closed loop: {name}", closed_table(read(name))) for name in args.closed_loop),
         *(
             [("Time to act against a braking (tuning rides)", act_grid_table(read(args.act_grid)))]

@@ -27,20 +27,21 @@ from _common import RESULTS, machine, write_result  # noqa: E402
 from curveguard.errors import InputError  # noqa: E402
 from eval_warnings import summary  # noqa: E402
 
-PREVIOUS = "act_within_s=6"
-"""The defaults before the closed loop chose a time to act of 8 s."""
+PREVIOUS = "act_brake_mps2=inf,act_within_s=8"
+"""The defaults before the time to act was read at the point of no return for 2 m/s² (6 s)."""
 GRID = (
     PREVIOUS,
     "",
-    "act_within_s=10",
+    "act_within_s=4",
+    "act_within_s=8",
     "hold_brake_mps2=inf",
     "refractory_s=8",
     "min_speed_kmh=30",
 )
-"""The configurations compared by default (over the defaults; "": the default itself). The default
-is chosen by the closed loop on the tuning rides (``eval_closed_loop.py --warning …``: the most
-dangerous approaches made safe, none made dangerous; BENCHMARKS.md "Warnings"); this replay gives
-the open-loop figures of it and its neighbours, without planning again."""
+"""The configurations compared by default (over the defaults; "": the default itself): the open-loop
+figures of the default and its neighbours, without planning again. A default is chosen on the
+tuning rides by a rule on these replays and kept only where the closed loop on the same rides
+agrees (``eval_closed_loop.py --warning …``; BENCHMARKS.md "Warnings")."""
 
 
 def config_of(text: str) -> Any:

@@ -251,14 +251,23 @@ def rules(
         "brake floor 0.5, refractory 5 s": lambda r: (0.5, 5.0, always(r)),
     }
     held = options.act_accel_for_s
+    grip = math.isinf(options.act_brake_mps2)  # these rules read the grip speed's time to act only
     for t_act in (3.0, 4.0, 5.0, 6.0, 8.0):
-        mark = " (default)" if t_act == act and options.brake_floor_mps2 == 0.0 and held == math.inf else ""
+        mark = (
+            " (default)"
+            if grip and t_act == act and options.brake_floor_mps2 == 0.0 and held == math.inf
+            else ""
+        )
         out[f"act within {t_act:.0f} s{mark}"] = lambda r, t=t_act: (0.0, None, r["t_over"] <= t)
     for t_act in (5.0, 6.0):
         out[f"act within {t_act:.0f} s, brake floor 0.5"] = lambda r, t=t_act: (0.5, None, r["t_over"] <= t)
     if coast:
         for t_act in (4.0, 6.0, 8.0):
-            mark = " (default)" if t_act == act and options.brake_floor_mps2 == 0.0 and held == 0 else ""
+            mark = (
+                " (default)"
+                if grip and t_act == act and options.brake_floor_mps2 == 0.0 and held == 0
+                else ""
+            )
             out[f"act within {t_act:.0f} s, no acceleration{mark}"] = lambda r, t=t_act: (
                 0.0, None, r["t_over_coast"] <= t
             )  # fmt: skip

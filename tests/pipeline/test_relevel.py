@@ -3,6 +3,8 @@ logged frames (the benchmarks') give the same levels on the same plans, for any 
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from curveguard.params import WarningThresholds
@@ -23,11 +25,13 @@ OTHER = WarningConfig(
 )
 AT_PNR = WarningConfig(act_brake_mps2=2.0, act_within_s=2.0)
 """Danger from 2 s before the point of no return for braking at 2 m/s²."""
+GRIP = WarningConfig(act_brake_mps2=float("inf"), act_within_s=8.0)
+"""Danger from 8 s before the held speed exceeds a grip speed (the time to act of earlier runs)."""
 
 
 def test_a_replay_gives_what_a_run_under_that_configuration_shows(road: SimRoad) -> None:  # noqa: F811
     times = np.arange(0.0, 24.0, 0.1)
-    default = WarningConfig()
+    default = GRIP
     _, run_default = _frames(road, STYLE, times, StreamOptions(warning=default))
     _, run_other = _frames(road, STYLE, times, StreamOptions(warning=OTHER))
     _, run_pnr = _frames(road, STYLE, times, StreamOptions(warning=AT_PNR))
@@ -58,26 +62,28 @@ def test_a_replay_refuses_what_the_logged_plans_cannot_tell(road: SimRoad) -> No
 
     from curveguard.errors import InputError
 
-    _, run = _frames(road, STYLE, np.arange(8.0, 10.0, 0.1), StreamOptions())
-    log = log_frames(run, WarningConfig())
+    _, run = _frames(road, STYLE, np.arange(8.0, 10.0, 0.1), StreamOptions(warning=GRIP))
+    log = log_frames(run, GRIP)
     with pytest.raises(InputError, match="planned down to 20 km/h"):
-        relevel(log, WarningConfig(policy=WarningPolicy(min_speed_mps=10 / 3.6)))
+        relevel(log, replace(GRIP, policy=WarningPolicy(min_speed_mps=10 / 3.6)))
     with pytest.raises(InputError, match="brake window"):
-        relevel(log, WarningConfig(brake_window_s=5.0))
+        relevel(log, replace(GRIP, brake_window_s=5.0))
     with pytest.raises(InputError, match="time to act"):
-        relevel(log, WarningConfig(act_accel_for_s=1.0))
-    relevel(log, WarningConfig(act_accel_for_s=1.0), time_to_act_s=np.zeros(log["time"].size))  # given: fine
+        relevel(log, replace(GRIP, act_accel_for_s=1.0))
+    relevel(log, replace(GRIP, act_accel_for_s=1.0), time_to_act_s=np.zeros(log["time"].size))  # given: fine
     with pytest.raises(InputError, match="none for braking at 3 m/s²"):
         relevel(log, WarningConfig(act_brake_mps2=3.0))
+    with pytest.raises(InputError, match="none for braking at 2 m/s²"):
+        relevel(log, WarningConfig())  # today's default reads a time to act this log lacks
     # a log of an earlier version, without the run's braking: the grip speed's, as those runs had
     old = {k: v for k, v in log.items() if k != "run_act_brake_mps2"}
-    assert relevel(old, WarningConfig()).tolist() == relevel(log, WarningConfig()).tolist()
+    assert relevel(old, GRIP).tolist() == relevel(log, GRIP).tolist()
     with pytest.raises(InputError, match="the grip speed itself"):
         relevel(old, WarningConfig(act_brake_mps2=2.0))
     assert relevel({k: v[:0] for k, v in log.items()}, WarningConfig(act_brake_mps2=2.0)).size == 0
     log["status"][0] = "who knows"
     with pytest.raises(InputError, match="does not write"):
-        relevel(log, WarningConfig())
+        relevel(log, GRIP)
 
 
 def test_a_replay_gives_the_runs_levels_where_the_position_was_dead_reckoned(road: SimRoad) -> None:  # noqa: F811

@@ -150,12 +150,14 @@ def test_frames_between_plans_keep_the_last_plans_level(road: SimRoad, period_s:
 
 
 def test_danger_waits_until_the_rider_must_act(road: SimRoad) -> None:
-    """Danger by the jerk rule is shown once keeping his speed would carry the too-fast rider over
-    the curve's grip speed within ``act_within_s``; without the gate the plans ask for it earlier."""
+    """With the time to act read at the grip speed (``act_brake_mps2`` inf), danger by the jerk rule
+    is shown once keeping his speed would carry the too-fast rider over the curve's grip speed
+    within ``act_within_s``; without the gate the plans ask for it earlier."""
     style = RiderStyle(danger_share=1.0, overspeed=(1.3, 1.3))
     times = np.arange(0.0, 24.0, 0.2)
-    act = 4.0  # shorter than the default, so that the gate clearly holds the danger back here
-    motion, gated = _frames(road, style, times, StreamOptions(warning=WarningConfig(act_within_s=act)))
+    act = 4.0  # short, so that the gate clearly holds the danger back here
+    grip = WarningConfig(act_brake_mps2=math.inf, act_within_s=act)
+    motion, gated = _frames(road, style, times, StreamOptions(warning=grip))
     _, ungated = _frames(road, style, times, StreamOptions(warning=WarningConfig(act_within_s=math.inf)))
     # where the ridden speed first exceeds the grip speed √(a_y,max/|κ|) of the simulated road
     kappa = np.abs(np.interp(motion.s_m, road.profile.s_m, road.profile.curvature))
@@ -169,11 +171,38 @@ def test_danger_waits_until_the_rider_must_act(road: SimRoad) -> None:
     assert first_danger(ungated) < first_danger(gated) - 1.0
 
 
+def test_danger_waits_until_the_rider_nears_his_point_of_no_return(road: SimRoad) -> None:
+    """By default (``act_brake_mps2`` 2 m/s²) danger by the jerk rule is shown once the too-fast
+    rider, holding his speed, is within ``act_within_s`` of the point after which braking at 2 m/s²
+    no longer keeps him within the curve's grip speed √(a_y,max/|κ|) on the simulated road: the
+    distance to it is the least over the stations s he would take too fast of s − (u² − v(s)²)/(2·b)."""
+    style = RiderStyle(danger_share=1.0, overspeed=(1.3, 1.3))
+    times = np.arange(0.0, 24.0, 0.2)
+    config = WarningConfig()
+    motion, results = _frames(road, style, times, StreamOptions(warning=config))
+    grip_sq = Vehicle().ay_max / np.maximum(np.abs(road.profile.curvature), 1e-9)
+    b = config.act_brake_mps2
+
+    def must_brake_within(k: int) -> float:  # the time to act of the rider at motion sample k, s
+        s0, u = float(motion.s_m[k]), float(motion.speed_mps[k])
+        ahead = road.profile.s_m >= s0
+        s, v_sq = road.profile.s_m[ahead] - s0, grip_sq[ahead]
+        over = u * u > v_sq
+        return float(np.min(s[over] - (u * u - v_sq[over]) / (2 * b))) / u if over.any() else math.inf
+
+    left = np.array([must_brake_within(k) for k in range(motion.time_s.size)])
+    t_act = float(motion.time_s[np.nonzero(left <= config.act_within_s)[0][0]])
+    first = min(r.time_s for r in results if r.raw_level == "danger")
+    assert first >= t_act - 0.5  # 0.5 s for the speed estimate
+    assert first <= float(motion.time_s[np.nonzero(left <= 0.0)[0][0]])  # and before it is too late
+
+
 def test_a_rider_accelerating_towards_a_curve_is_taken_to_hold_his_speed(road: SimRoad) -> None:
-    """The time to act, 50 m before an arc of radius 40 m (grip speed √(7·40) ≈ 16.7 m/s): at
-    15 m/s and 2 m/s² the rider would meet the arc too fast in 3.5 s if he went on accelerating;
-    by default he is taken to hold 15 m/s, which never gets there. At a steady 20 m/s he meets it
-    too fast in under 3 s, within the default 8 s, either way; braking at 2 m/s² he never does."""
+    """The time to overspeed (the time to act with ``act_brake_mps2`` inf), 50 m before an arc of
+    radius 40 m (grip speed √(7·40) ≈ 16.7 m/s): at 15 m/s and 2 m/s² the rider would meet the arc
+    too fast in 3.5 s if he went on accelerating; by default he is taken to hold 15 m/s, which never
+    gets there. At a steady 20 m/s he meets it
+    too fast in under 3 s, within the default 6 s, either way; braking at 2 m/s² he never does."""
     ahead = road.profile.ahead(400.0, 300.0, 1.0)
     ay, act = Vehicle().ay_max, WarningConfig().act_within_s
 

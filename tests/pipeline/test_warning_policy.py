@@ -134,8 +134,9 @@ def test_the_time_to_act_for_a_braking_is_its_point_of_no_return(a0: float) -> N
     coasting = time_to_brake_s(s, kappa, 20.0, min(a0, 0), 7.0, 2.0)
     assert time_to_act_s(s, kappa, 20.0, a0, 7.0, holds) == coasting
     assert time_to_act_s(s, kappa, 20.0, a0, 7.0, keeps) == time_to_brake_s(s, kappa, 20.0, a0, 7.0, 2.0)
-    # the default: the time before the held speed is too fast, later than any point of no return
-    over = time_to_act_s(s, kappa, 20.0, a0, 7.0, WarningConfig())
+    assert time_to_act_s(s, kappa, 20.0, a0, 7.0, WarningConfig()) == coasting  # the default's b is 2
+    # b inf: the time before the held speed is too fast, later than any point of no return
+    over = time_to_act_s(s, kappa, 20.0, a0, 7.0, WarningConfig(act_brake_mps2=math.inf))
     assert over == time_to_overspeed_s(s, kappa, 20.0, a0, 7.0, 0.0)
     assert over > time_to_act_s(s, kappa, 20.0, a0, 7.0, holds)
 

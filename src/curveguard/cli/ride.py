@@ -64,8 +64,8 @@ def analyze_cmd(
     act_within_s: Annotated[
         float | None,
         typer.Option(
-            help="Show a plan's danger only once keeping the present acceleration would take a curve "
-            "too fast within this many seconds (0: always; default 8)."
+            help="Show a plan's danger only once the rider is this many seconds from his point of no "
+            "return for braking at act_brake_mps2 (2 m/s²) (0: always; default 6)."
         ),
     ] = None,
     warning: Annotated[

@@ -13,7 +13,7 @@ with a GPS file and no video is a ride without a camera (its times are the GPS f
     [vehicle]           # Vehicle fields, e.g. mass = 250; camera_height = 1.3 (m, as older files
                         # give it) is the camera's height_m where [camera] gives none
     [warning]           # WarningConfig fields (curveguard.warning), e.g. danger_mps3 = -0.8,
-    min_speed_kmh = 25  # refractory_s = 8, act_within_s = 8, limits = ["lane_left", "lane_right", "gg"]
+    min_speed_kmh = 25  # refractory_s = 8, act_within_s = 4, limits = ["lane_left", "lane_right", "gg"]
 """
 
 from __future__ import annotations

@@ -15,11 +15,11 @@ configurations without planning again). The rule, in order:
 5. … where a plan that does not decelerate harder than ``brake_floor_mps2`` within
    ``brake_window_s`` is **safe** (a negative jerk that only eases off the throttle is no warning),
 6. … and the jerk rule's danger is **caution** until the rider has at most ``act_within_s`` left to
-   act (:func:`time_to_act_s`): by default before keeping his speed (an acceleration for
-   ``act_accel_for_s``) would carry him faster than a curve's grip speed
-   (:func:`~curveguard.warning.kinematics.time_to_overspeed_s`); with a finite ``act_brake_mps2``,
-   before braking at that deceleration would no longer keep him within every grip speed ahead, his
-   point of no return for it (:func:`~curveguard.warning.kinematics.time_to_brake_s`).
+   act (:func:`time_to_act_s`): by default before braking at ``act_brake_mps2`` (2 m/s²) would no
+   longer keep him within every grip speed ahead, his point of no return for it
+   (:func:`~curveguard.warning.kinematics.time_to_brake_s`); with ``act_brake_mps2`` inf, before
+   keeping his speed (an acceleration for ``act_accel_for_s``) would carry him faster than a curve's
+   grip speed (:func:`~curveguard.warning.kinematics.time_to_overspeed_s`).
 
 A danger already shown is **held** (:func:`holds_danger`) while the plan still decelerates harder
 than ``hold_brake_mps2`` within ``brake_window_s``: the jerk rule calls a rider who brakes enough
@@ -57,20 +57,23 @@ class WarningConfig:
     """A plan warns only if it decelerates harder than this within ``brake_window_s``, m/s² (>= 0)."""
     brake_window_s: float = 3.0
     """How far ahead (at the present speed) the plan's deceleration is looked for, s (> 0)."""
-    act_within_s: float = 8.0
+    act_within_s: float = 6.0
     """The jerk rule's danger is shown once the rider has at most this long to act
-    (:func:`time_to_act_s`; by default before keeping his speed takes him faster than a curve's grip
-    speed), s (> 0; inf: always). 8 s was chosen, for ``act_brake_mps2`` inf, on the tuning rides
-    by the closed loop (``benchmarks/eval_closed_loop.py``: more dangerous approaches made safe than
-    with 6 s, none made dangerous; BENCHMARKS.md "Warnings")."""
+    (:func:`time_to_act_s`; by default before his point of no return for braking at
+    ``act_brake_mps2``), s (> 0; inf: always)."""
     act_accel_for_s: float = 0.0
     """How long a rider accelerating now is taken to go on accelerating in the time to act, s (>= 0;
     0: he holds his speed from now; a deceleration always counts). With a finite
     ``act_brake_mps2`` only 0 (he holds his speed) and inf (he keeps his acceleration) are known."""
-    act_brake_mps2: float = math.inf
+    act_brake_mps2: float = 2.0
     """The braking the time to act is measured for, m/s² (> 0): the time left before braking at it
     (or at his present deceleration, where harder) would no longer keep the rider within every grip
-    speed ahead; inf: the time before his speed would exceed one (:func:`time_to_act_s`)."""
+    speed ahead; inf: the time before his speed would exceed one (:func:`time_to_act_s`).
+    2 m/s² with ``act_within_s`` 6 s was chosen on the tuning rides by a rule fixed before the
+    replays were read: of the (b, T) that warn in time and hold the floor as often as the previous
+    default (inf, 8 s), the least nuisance (``benchmarks/tune_warnings.py``), kept because the
+    closed loop on the same rides made at least as many dangerous approaches safe and no clearly
+    safe one dangerous (``benchmarks/eval_closed_loop.py``; BENCHMARKS.md "Warnings")."""
     hold_brake_mps2: float = 0.5
     """A danger shown is held while the plan decelerates harder than this within ``brake_window_s``,
     m/s² (>= 0; inf: never held, the jerk rule alone clears it). Chosen on the tuning rides of

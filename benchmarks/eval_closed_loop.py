@@ -11,10 +11,11 @@ ride is reported in one line.
 
     python benchmarks/eval_closed_loop.py --split test [--rides 10] [--seconds 120]
         [--decel 2] [--reaction 1.5] [--families …] [--profiles …] [--workers 2 | --scheduler ADDRESS]
-        [--store warning_eval] [--warning KEY=VALUE …] [--no-run]
+        [--store warning_eval] [--warning KEY=VALUE …] [--no-run] [--out NAME]
 
 The summary (``results/closed_loop_<split>_<loop>.json``; ``closed_loop_<store>_<split>_<loop>.json``
-for a store other than ``warning_eval``): per (family, profile), family and over all, the
+for a store other than ``warning_eval``; ``results/<NAME>.json`` with ``--out``, so that a summary of
+fewer rides, ``--rides 6 --no-run``, does not replace the whole run's): per (family, profile), family and over all, the
 dangerous approaches made safe and the clearly safe ones made dangerous (Wilson 95 % intervals,
 ``pipeline.measure.closed_loop_summary``), the reactions and why each ended, and every approach
 still dangerous or made dangerous by name.
@@ -148,9 +149,12 @@ def run_closed(
     return {"ride": name, "status": "done", "cpu_s": time.process_time() - t0}
 
 
-def summary(root: Path, names: list[str], loop: str, config: str | None = None) -> dict[str, Any]:
+def summary(
+    root: Path, names: list[str], loop: str, config: str | None = None, decel_mps2: float = 2.0
+) -> dict[str, Any]:
     """The closed loop per (family, profile), per family and over all, from the stored rides; with
-    ``config`` (:func:`loop_config`), a loop recorded under another configuration is refused."""
+    ``config`` (:func:`loop_config`), a loop recorded under another configuration is refused;
+    ``decel_mps2`` is the reacting rider's braking D (m/s², the loop's)."""
     import pyarrow.parquet as pq
 
     from curveguard.params import Vehicle
@@ -187,6 +191,9 @@ def summary(root: Path, names: list[str], loop: str, config: str | None = None) 
         w = np.isin(np.asarray(first["curve"]), [a.curve for a in m.approaches])
         warnable_pairs.setdefault((family, profile), []).append((o[w], c[w]))
         reacted = pq.read_table(folder / "reactions.parquet").to_pydict()
+        ridden = {
+            k: np.asarray(v, float) for k, v in pq.read_table(folder / "truth.parquet").to_pydict().items()
+        }
         for ended in reacted["why"]:
             why[ended] = why.get(ended, 0) + 1
             reactions += 1
@@ -200,7 +207,8 @@ def summary(root: Path, names: list[str], loop: str, config: str | None = None) 
                 row["was"] = "clearly safe"
             else:
                 row["was"] = "dangerous"
-                row["why"] = _why_not_mended(scores.get(curve), float(grip[i]), again, i, braked)
+                own = _own_braking(ridden, r["truth"], first, i, decel_mps2)
+                row["why"] = _why_not_mended(scores.get(curve), float(grip[i]), again, i, braked, own)
                 causes[row["why"]] = causes.get(row["why"], 0) + 1
             listed.append(row)
     out: dict[str, Any] = {"rides": sum(len(v) for v in pairs.values()), "reactions": reactions, "ended": why}
@@ -224,15 +232,42 @@ def summary(root: Path, names: list[str], loop: str, config: str | None = None) 
     return out
 
 
+def _own_braking(
+    ridden: dict[str, np.ndarray],
+    own: dict[str, np.ndarray],
+    curves: dict[str, list],
+    i: int,
+    decel_mps2: float,
+) -> bool:
+    """Whether curve ``i``'s peak g-g usage as ridden again falls where the rider brakes harder than
+    the loop's D (by more than 0.05 m/s²), as hard as his own ride braked at that place (within
+    0.1 m/s²): the closed loop's rider, back at his own speed there, brakes as his own ride did
+    (``sim.closed_loop``), and a warning he has reacted to does not change that braking."""
+    from curveguard.params import Vehicle
+    from curveguard.pipeline.measure import gg_usage
+
+    s = ridden["s"]
+    inside = (s >= float(curves["start_s"][i])) & (s <= float(curves["end_s"][i]))
+    if not inside.any():
+        return False
+    v = Vehicle()
+    ax, lateral = ridden["accel"][inside], (ridden["speed"] * ridden["yaw_rate"])[inside]
+    k = int(np.argmax(gg_usage(ax, lateral, v.ax_max, v.ay_max)))
+    own_ax = float(np.interp(s[inside][k], own["s"], own["accel"]))
+    return bool(ax[k] < -decel_mps2 - 0.05 and abs(ax[k] - own_ax) <= 0.1)  # harder than D, not D itself
+
+
 def _why_not_mended(
-    score: Any, grip_mps: float, again: dict[str, list], i: int, braked: np.ndarray
+    score: Any, grip_mps: float, again: dict[str, list], i: int, braked: np.ndarray, own_braking: bool = False
 ) -> str:  # fmt: skip
     """Why a dangerous approach stayed dangerous in the closed loop: ``unwarnable`` (its point of
     no return too early for the measure), ``tighter than he can ride`` (the grip speed on his line,
     ``grip_mps``, below the slowest the simulated rider rides), ``not warned`` / ``warned late`` (no
     danger by its exit / none by t_PNR(2) − 1.5 s, as first ridden), ``no reaction`` (no braking
-    started between 20 s before its entry and its exit, as ridden again), else ``braked, not
-    enough`` (warned in time, braked, still over: the measure's promise broken, to be looked at)."""
+    started between 20 s before its entry and its exit, as ridden again), ``his own braking``
+    (warned in time and braked for, but its peak usage as ridden again is where he brakes as hard as
+    his own ride did, harder than D: :func:`_own_braking`), else ``braked, not enough`` (warned in
+    time, braked, still over: the measure's promise broken, to be looked at)."""
     from curveguard.sim.closed_loop import MIN_SPEED_MPS
 
     if score is None:
@@ -246,7 +281,7 @@ def _why_not_mended(
     entry, leave = float(again["entry_time"][i]), float(again["exit_time"][i])
     if not ((braked >= entry - 20.0) & (braked <= leave)).any():
         return "no reaction"
-    return "braked, not enough"
+    return "his own braking" if own_braking else "braked, not enough"
 
 
 def main() -> None:
@@ -268,6 +303,9 @@ def main() -> None:
     ap.add_argument("--store", default="warning_eval", help="The ride store of eval_warnings.py.")
     ap.add_argument("--warning", action="append", metavar="KEY=VALUE", help="A warning setting (repeatable).")
     ap.add_argument("--no-run", action="store_true", help="Summarise the closed loops already stored.")
+    ap.add_argument(
+        "--out", default=None, help="The summary's name in results/ (default: from the split and loop)."
+    )
     args = ap.parse_args()
     root = RESULTS / args.store / f"{args.split}-{args.seconds:g}s"
     warning = overrides_from_text(args.warning)
@@ -283,13 +321,16 @@ def main() -> None:
     rows = [] if args.no_run else run_all_tasks(run_closed, jobs, args.workers, args.scheduler)
     names = [ride_name(f, p, k) for f, p, _, k, *_ in jobs]
     loop = loop_name(args.decel, args.reaction, warning)
-    out_name = f"closed_loop_{'' if args.store == 'warning_eval' else args.store + '_'}{args.split}_{loop}"
+    out_name = (
+        args.out
+        or f"closed_loop_{'' if args.store == 'warning_eval' else args.store + '_'}{args.split}_{loop}"
+    )
     result: dict[str, Any] = {"machine": machine(), "split": args.split, "seconds": args.seconds,
                               "rider": rider, "warning": {k: v if not isinstance(v, float) or np.isfinite(v) else str(v)
                                                           for k, v in warning.items()},
                               "warning_config": loop_config(warning),
                               "workers": args.workers}  # fmt: skip
-    result.update(summary(root, names, loop, loop_config(warning)))
+    result.update(summary(root, names, loop, loop_config(warning), args.decel))
     result["failed"] = [r for r in rows if r["status"] == "failed"]
     for r in result["failed"]:
         print(f"{r['ride']}: {r['error']}", flush=True)

@@ -22,6 +22,7 @@ lies in the riders, not in a warning's forecast: the safe ones pass as close to 
 return as the dangerous ones.
 
     python benchmarks/studies/oracle_gate.py --store warning_pnr --split tuning [--out study_oracle_gate]   # → results/study_oracle_gate_tuning.json
+    python benchmarks/studies/oracle_gate.py --split tuning --table [--group sporty]   # the stored result's table
 """
 
 from __future__ import annotations
@@ -166,11 +167,18 @@ def main() -> None:
     ap.add_argument("--seconds", type=float, default=120.0)
     ap.add_argument("--out", default="study_oracle_gate", help="The result's name, before _<split>.")
     ap.add_argument("--table", action="store_true", help="Print the stored result's table; run nothing.")
+    ap.add_argument(
+        "--group", default="all", help="The table's group: all, a road family or a rider profile."
+    )
     args = ap.parse_args()
     if args.table:
         import json
 
-        print("\n".join(table(json.loads((RESULTS / f"{args.out}_{args.split}.json").read_text()))))
+        stored = json.loads((RESULTS / f"{args.out}_{args.split}.json").read_text())
+        groups = sorted(stored["variants"]["shipped"])
+        if args.group not in groups:
+            raise SystemExit(f"no group {args.group!r} in the stored result; it has {', '.join(groups)}")
+        print("\n".join(table(stored, args.group)))
         return
     root = RESULTS / args.store / f"{args.split}-{args.seconds:g}s"
     names = sorted(

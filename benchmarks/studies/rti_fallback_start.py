@@ -10,7 +10,10 @@ by side:
 - ``warm``: the shifted plan, primal and dual, with IPOPT's warm-start options (a small barrier,
   hardly any push from the bounds), as a warm IPOPT re-solve starts;
 - ``primal``: the shifted plan's primal alone, with a cold start's options (the rti fallback);
-- ``cold``: the planner's cold initial guess from the road alone.
+- ``cold``: the planner's cold initial guess from the road alone;
+- ``fatrop primal`` and ``fatrop cold``: FATROP (the structure-exploiting interior-point solver in
+  CasADi's wheel, :mod:`curveguard.planning.backends.fatrop`) from the shifted plan's primal and
+  from the road alone, with the planner's own options (FATROP takes no dual start and no deadline).
 
 Iterations (median, p90, max), solve time (median, ms) and the largest |j_x*(0)| gap to the cold
 solve's, per road and in all.
@@ -40,7 +43,7 @@ from _common import machine, write_result
 from curveguard.planning import Planner
 from curveguard.planning import solver as planner_module
 
-STARTS = ("warm", "primal", "cold")
+STARTS = ("warm", "primal", "cold", "fatrop primal", "fatrop cold")
 
 
 def rejected_steps(ride: Path, planned: bool) -> tuple[int, list[tuple[Any, Any, float]]]:
@@ -87,21 +90,23 @@ def rejected_steps(ride: Path, planned: bool) -> tuple[int, list[tuple[Any, Any,
     return made[0], kept
 
 
-def resolve(planner: Planner, problem: Any, prev: Any, shift_m: float) -> dict[str, Any]:
-    """The problem solved by IPOPT from each start: iterations, ms, j_x*(0)."""
-    tr = planner.transcription(problem.n_steps, problem.ds_m)
-    bounds = {"p": tr.parameters(problem), "lbx": tr.lbw, "ubx": tr.ubw, "lbg": tr.lbg, "ubg": tr.ubg}
-    shifted = planner._shifted(prev, tr, shift_m / problem.ds_m, problem)
-    args = {
-        "warm": ({**bounds, **shifted}, "warm"),
-        "primal": ({**bounds, "x0": shifted["x0"]}, "cold"),
-        "cold": ({**bounds, "x0": planner.initial_guess(problem, tr)}, "cold"),
-    }
+def resolve(planner: Planner, fatrop: Planner, problem: Any, prev: Any, shift_m: float) -> dict[str, Any]:
+    """The problem solved by IPOPT (``planner``) and FATROP (``fatrop``) from each start: iterations,
+    ms, j_x*(0)."""
+    args: dict[str, tuple[Planner, Any, dict[str, Any], Any]] = {}
+    for who, name in ((planner, ""), (fatrop, "fatrop ")):
+        tr = who.transcription(problem.n_steps, problem.ds_m)
+        bounds = {"p": tr.parameters(problem), "lbx": tr.lbw, "ubx": tr.ubw, "lbg": tr.lbg, "ubg": tr.ubg}
+        shifted = who._shifted(prev, tr, shift_m / problem.ds_m, problem)
+        if not name:
+            args["warm"] = (who, tr, {**bounds, **shifted}, "warm")
+        args[f"{name}primal"] = (who, tr, {**bounds, "x0": shifted["x0"]}, "cold")
+        args[f"{name}cold"] = (who, tr, {**bounds, "x0": who.initial_guess(problem, tr)}, "cold")
     out = {}
-    for start, (a, mode) in args.items():
-        sol = planner._run(problem, tr, a, mode)
+    for start, (who, tr, a, mode) in args.items():
+        sol = who._run(problem, tr, a, mode)
         out[start] = {"iterations": sol.iterations, "ms": 1e3 * sol.solve_time_s, "jerk": sol.jerk_now_mps3,
-                      "solved": sol.solved}  # fmt: skip
+                      "solved": sol.solved, "status": sol.solver_status}  # fmt: skip
     return out
 
 
@@ -138,6 +143,7 @@ def main() -> None:
 
     planner = offline_planner(solver=LiveConfig.solver)
     planner = Planner(dataclasses.replace(planner.options, solver="ipopt"))
+    fatrop = Planner(dataclasses.replace(planner.options, solver="fatrop"))
     by_road: dict[str, list[dict[str, Any]]] = {"most probable path": [], "planned route": []}
     plans: dict[str, int] = dict.fromkeys(by_road, 0)
     with tempfile.TemporaryDirectory(prefix="curveguard-rti-fallback-") as tmp:
@@ -147,7 +153,7 @@ def main() -> None:
             for road in by_road:
                 made, kept = rejected_steps(ride, planned=road == "planned route")
                 plans[road] += made
-                by_road[road] += [{"seed": seed, **resolve(planner, *case)} for case in kept]
+                by_road[road] += [{"seed": seed, **resolve(planner, fatrop, *case)} for case in kept]
                 print(f"seed {seed}, {road}: {made} plans, {len(kept)} rejected steps", flush=True)
     result = {
         "machine": machine(), "seeds": args.seeds, "seconds": args.seconds, "plans": plans,

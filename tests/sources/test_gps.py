@@ -183,6 +183,27 @@ def test_bad_files_are_one_clear_error(tmp_path, name, content, needle):
     assert "\n" not in str(err.value)
 
 
+def test_an_undeclared_windows_1252_gpx_reads_as_its_utf8_twin(tmp_path):
+    """Older exporters write accented names in Windows-1252 without saying so, which XML reads as
+    malformed UTF-8: the file is read as that code page, the same points as the UTF-8 file; a
+    non-UTF-8 file that is broken for another reason is still one clear error."""
+    real = (DATA / "gps" / "around-visnjan-with-car.gpx").read_text(encoding="utf-8")
+    named = real.replace("<trk>", "<trk><name>Višnjan – Poreč, café</name>", 1)
+    assert named != real
+    (tmp_path / "utf8.gpx").write_text(named, encoding="utf-8")
+    body = named.split("?>", 1)[1] if named.lstrip().startswith("<?xml") else named
+    legacy = body.replace("Višnjan – Poreč", "Visnjan – Porec")
+    (tmp_path / "cp1252.gpx").write_bytes(legacy.encode("cp1252"))
+    a, b = read_gps(tmp_path / "utf8.gpx"), read_gps(tmp_path / "cp1252.gpx")
+    np.testing.assert_array_equal(a.lat, b.lat)
+    np.testing.assert_array_equal(a.time_s, b.time_s)
+    assert a.utc0 == b.utc0 and len(a) == 104
+    (tmp_path / "broken.gpx").write_bytes(legacy[: len(legacy) // 2].encode("cp1252"))
+    with pytest.raises(GpsError, match="not a readable GPX") as err:
+        read_gps(tmp_path / "broken.gpx")
+    assert "\n" not in str(err.value)
+
+
 def _payloads(raw: bytes) -> list[bytes]:
     """The top-level DEVC payloads of a raw GPMF stream (one per MP4 sample in a GoPro file)."""
     out, pos = [], 0

@@ -5,7 +5,8 @@ GDAL reads a file's points into columns in C (an expat parse), so a trace of tho
 costs no Python per point; gpxpy, which builds an object per point, took about 70 µs a fix. The
 driver's fields are GPX's own (``ele``, ``time``, ``hdop``, ``fix``; GPX 1.0's ``speed`` and
 ``course``, which 1.1 dropped). Times are read as text and parsed here, because GDAL's datetime
-columns drop the zone offset.
+columns drop the zone offset. A file that is not UTF-8 and declares no encoding (older exporters write
+accented track names in Windows-1252 so) is malformed XML to GDAL; it is read as that code page.
 
 >>> import tempfile, pathlib
 >>> doc = ('<gpx version="1.1" creator="t"><trk><trkseg>'
@@ -76,6 +77,58 @@ def _read_layer(path: Path, layer: str) -> Columns:
 
     try:
         meta, _, geometry, fields = read(path, layer=layer, datetime_as_string=True, return_fids=False)
+    except (pyogrio.errors.DataSourceError, pyogrio.errors.DataLayerError) as exc:
+        legacy = _legacy_text(path)
+        if legacy is None:
+            raise GpsError(f"{path.name}: not a readable GPX file ({str(exc).splitlines()[0]})") from None
+        return _read_layer_bytes(path, legacy, layer)
+    return meta, geometry, fields
+
+
+def _legacy_text(path: Path) -> bytes | None:
+    """The file as UTF-8 where it is not UTF-8 and declares no encoding, read as Windows-1252 (Latin-1
+    for the bytes that code page leaves undefined): what older exporters write for names with
+    accents, and what an XML parser rightly refuses, since undeclared XML is UTF-8. None otherwise.
+
+    >>> import tempfile, pathlib
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     p = pathlib.Path(d) / "t.gpx"
+    ...     _ = p.write_bytes(b"<gpx><name>Col de l" + bytes([0xE9]) + b"chelle</name></gpx>")
+    ...     fixed = _legacy_text(p)
+    ...     _ = p.write_bytes(b'<?xml version="1.0" encoding="ISO-8859-1"?><gpx>' + bytes([0xE9]) + b"</gpx>")
+    ...     declared = _legacy_text(p)
+    >>> fixed.decode("utf-8"), declared
+    ('<gpx><name>Col de léchelle</name></gpx>', None)
+    """
+    try:
+        data = path.read_bytes()
+    except OSError:
+        return None
+    try:
+        data.decode("utf-8")
+        return None  # UTF-8 already: the parser's complaint is about something else
+    except UnicodeDecodeError:
+        pass
+    head = data[:200].split(b"?>", 1)[0] if data.lstrip().startswith(b"<?xml") else b""
+    if b"encoding" in head:
+        return None
+    try:
+        text = data.decode("cp1252")
+    except UnicodeDecodeError:
+        text = data.decode("latin-1")
+    return text.encode("utf-8")
+
+
+def _read_layer_bytes(path: Path, data: bytes, layer: str) -> Columns:
+    import io
+
+    import pyogrio.errors
+    from pyogrio.raw import read
+
+    try:
+        meta, _, geometry, fields = read(
+            io.BytesIO(data), layer=layer, datetime_as_string=True, return_fids=False
+        )
     except (pyogrio.errors.DataSourceError, pyogrio.errors.DataLayerError) as exc:
         raise GpsError(f"{path.name}: not a readable GPX file ({str(exc).splitlines()[0]})") from None
     return meta, geometry, fields

@@ -207,7 +207,7 @@ def summary(
                 row["was"] = "clearly safe"
             else:
                 row["was"] = "dangerous"
-                own = _own_braking(ridden, r["truth"], first, i, decel_mps2)
+                own = _own_braking(ridden, first, i, decel_mps2)
                 row["why"] = _why_not_mended(scores.get(curve), float(grip[i]), again, i, braked, own)
                 causes[row["why"]] = causes.get(row["why"], 0) + 1
             listed.append(row)
@@ -232,19 +232,15 @@ def summary(
     return out
 
 
-def _own_braking(
-    ridden: dict[str, np.ndarray],
-    own: dict[str, np.ndarray],
-    curves: dict[str, list],
-    i: int,
-    decel_mps2: float,
-) -> bool:
-    """Whether curve ``i``'s peak g-g usage as ridden again falls where the rider brakes harder than
-    the loop's D (by more than 0.05 m/s²), as hard as his own ride braked at that place (within
-    0.1 m/s²): the closed loop's rider, back at his own speed there, brakes as his own ride did
-    (``sim.closed_loop``), and a warning he has reacted to does not change that braking."""
+def _own_braking(ridden: dict[str, np.ndarray], curves: dict[str, list], i: int, decel_mps2: float) -> bool:
+    """Whether curve ``i``, dangerous as ridden again, would have been within grip had the rider
+    braked no harder than the loop's D (m/s²) inside it: its g-g usage with every deceleration
+    harder than D cut to D is at most 1 (``ridden``: the loop's truth samples). The closed loop's
+    rider brakes harder than D only as his own ride did (``sim.closed_loop``: where he is back at
+    its speed, or already braking so when he reacts), so such a curve is dangerous by his own
+    braking, which the warning he reacted to did not change."""
     from curveguard.params import Vehicle
-    from curveguard.pipeline.measure import gg_usage
+    from curveguard.pipeline.measure import DANGER_USAGE, gg_usage
 
     s = ridden["s"]
     inside = (s >= float(curves["start_s"][i])) & (s <= float(curves["end_s"][i]))
@@ -252,9 +248,8 @@ def _own_braking(
         return False
     v = Vehicle()
     ax, lateral = ridden["accel"][inside], (ridden["speed"] * ridden["yaw_rate"])[inside]
-    k = int(np.argmax(gg_usage(ax, lateral, v.ax_max, v.ay_max)))
-    own_ax = float(np.interp(s[inside][k], own["s"], own["accel"]))
-    return bool(ax[k] < -decel_mps2 - 0.05 and abs(ax[k] - own_ax) <= 0.1)  # harder than D, not D itself
+    capped = gg_usage(np.maximum(ax, -decel_mps2), lateral, v.ax_max, v.ay_max)
+    return bool(ax.min() < -decel_mps2 and capped.max() <= DANGER_USAGE)
 
 
 def _why_not_mended(
@@ -265,9 +260,9 @@ def _why_not_mended(
     ``grip_mps``, below the slowest the simulated rider rides), ``not warned`` / ``warned late`` (no
     danger by its exit / none by t_PNR(2) − 1.5 s, as first ridden), ``no reaction`` (no braking
     started between 20 s before its entry and its exit, as ridden again), ``his own braking``
-    (warned in time and braked for, but its peak usage as ridden again is where he brakes as hard as
-    his own ride did, harder than D: :func:`_own_braking`), else ``braked, not enough`` (warned in
-    time, braked, still over: the measure's promise broken, to be looked at)."""
+    (warned in time and a braking started in its window, but within grip had he braked no harder
+    than D in it: :func:`_own_braking`), else ``braked, not enough`` (warned in time, braked, still
+    over: the measure's promise broken, to be looked at)."""
     from curveguard.sim.closed_loop import MIN_SPEED_MPS
 
     if score is None:

@@ -185,23 +185,41 @@ def test_bad_files_are_one_clear_error(tmp_path, name, content, needle):
 
 def test_an_undeclared_windows_1252_gpx_reads_as_its_utf8_twin(tmp_path):
     """Older exporters write accented names in Windows-1252 without saying so, which XML reads as
-    malformed UTF-8: the file is read as that code page, the same points as the UTF-8 file; a
-    non-UTF-8 file that is broken for another reason is still one clear error."""
+    malformed UTF-8: the file is read as that code page, the same points as the UTF-8 file, wherever
+    in the file the names lie; a stray byte in a number, or a file broken for another reason, is
+    still one clear error."""
     real = (DATA / "gps" / "around-visnjan-with-car.gpx").read_text(encoding="utf-8")
-    named = real.replace("<trk>", "<trk><name>Višnjan – Poreč, café</name>", 1)
-    assert named != real
+    body = real.split("?>", 1)[1]  # no declaration: XML's default, UTF-8
+    last = body.rindex("<time>")  # a comment on the last point, past GDAL's first 8 KB
+    named = body[:last] + "<cmt>café – arrivée</cmt>" + body[last:]
+    named = named.replace("<trk>", "<trk><name>Col de l’Échelle</name>", 1)
+    assert len(named.encode("utf-8")) > 10_000 and named.index("café") > 9_000
     (tmp_path / "utf8.gpx").write_text(named, encoding="utf-8")
-    body = named.split("?>", 1)[1] if named.lstrip().startswith("<?xml") else named
-    legacy = body.replace("Višnjan – Poreč", "Visnjan – Porec")
-    (tmp_path / "cp1252.gpx").write_bytes(legacy.encode("cp1252"))
+    (tmp_path / "cp1252.gpx").write_bytes(named.encode("cp1252"))
     a, b = read_gps(tmp_path / "utf8.gpx"), read_gps(tmp_path / "cp1252.gpx")
     np.testing.assert_array_equal(a.lat, b.lat)
     np.testing.assert_array_equal(a.time_s, b.time_s)
-    assert a.utc0 == b.utc0 and len(a) == 104
-    (tmp_path / "broken.gpx").write_bytes(legacy[: len(legacy) // 2].encode("cp1252"))
-    with pytest.raises(GpsError, match="not a readable GPX") as err:
-        read_gps(tmp_path / "broken.gpx")
-    assert "\n" not in str(err.value)
+    assert a.utc0 == b.utc0 and len(a) == len(b) == 104
+    for name, data in (
+        ("broken.gpx", named[: len(named) // 2].encode("cp1252")),
+        ("number.gpx", named.replace('lat="45', 'lat="4\N{MICRO SIGN}5', 1).encode("cp1252")),
+    ):
+        (tmp_path / name).write_bytes(data)
+        with pytest.raises(GpsError, match="not a readable GPX") as err:
+            read_gps(tmp_path / name)
+        assert "\n" not in str(err.value) and "vsimem" not in str(err.value)
+
+
+def test_a_gpx_cut_short_past_its_first_kilobytes_is_refused(tmp_path):
+    """GDAL checks only the start of a file when it opens it and reads no points, without an error,
+    from a file that breaks further on: such a file is refused in one line, not read as empty."""
+    data = (DATA / "gps" / "around-visnjan-with-car.gpx").read_bytes()
+    for cut in (3_000, 10_000):
+        path = tmp_path / f"cut{cut}.gpx"
+        path.write_bytes(data[:cut])
+        with pytest.raises(GpsError, match="not a readable GPX") as err:
+            read_gps(path)
+        assert "\n" not in str(err.value)
 
 
 def _payloads(raw: bytes) -> list[bytes]:

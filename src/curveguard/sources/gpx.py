@@ -26,6 +26,7 @@ accented track names in Windows-1252 so) is malformed XML to GDAL; it is read as
 from __future__ import annotations
 
 import datetime as dt
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -71,55 +72,59 @@ Columns = tuple[dict[str, object], NDArray[np.object_], list[NDArray[np.generic]
 """What pyogrio reads of a layer: its metadata, the geometries (WKB) and the field columns."""
 
 
-def _read_layer(path: Path, layer: str) -> Columns:
-    import pyogrio.errors
-    from pyogrio.raw import read
-
-    try:
-        meta, _, geometry, fields = read(path, layer=layer, datetime_as_string=True, return_fids=False)
-    except (pyogrio.errors.DataSourceError, pyogrio.errors.DataLayerError) as exc:
-        legacy = _legacy_text(path)
-        if legacy is None:
-            raise GpsError(f"{path.name}: not a readable GPX file ({str(exc).splitlines()[0]})") from None
-        return _read_layer_bytes(path, legacy, layer)
-    return meta, geometry, fields
+_FREE_TEXT = re.compile(rb"<(name|desc|cmt|src|type|keywords|text|author|copyright)(\s[^>]*)?>[^<]*</\1>")
+"""GPX's free-text elements, the only place a legacy byte is taken as text (:func:`_legacy_utf8`)."""
 
 
-def _legacy_text(path: Path) -> bytes | None:
-    """The file as UTF-8 where it is not UTF-8 and declares no encoding, read as Windows-1252 (Latin-1
-    for the bytes that code page leaves undefined): what older exporters write for names with
-    accents, and what an XML parser rightly refuses, since undeclared XML is UTF-8. None otherwise.
+def _legacy_utf8(data: bytes) -> bytes | None:
+    """``data`` as UTF-8 where it is an undeclared Windows-1252 GPX file, else None (read as it is).
 
-    >>> import tempfile, pathlib
-    >>> with tempfile.TemporaryDirectory() as d:
-    ...     p = pathlib.Path(d) / "t.gpx"
-    ...     _ = p.write_bytes(b"<gpx><name>Col de l" + bytes([0xE9]) + b"chelle</name></gpx>")
-    ...     fixed = _legacy_text(p)
-    ...     _ = p.write_bytes(b'<?xml version="1.0" encoding="ISO-8859-1"?><gpx>' + bytes([0xE9]) + b"</gpx>")
-    ...     declared = _legacy_text(p)
-    >>> fixed.decode("utf-8"), declared
-    ('<gpx><name>Col de léchelle</name></gpx>', None)
+    Undeclared XML is UTF-8, and an XML parser rightly refuses other bytes; older exporters write
+    accented names in Windows-1252 without saying so. Such a file is taken as Windows-1252 only when
+    it is not UTF-8, has no byte-order mark, NUL byte or encoding declaration, and every byte above
+    0x7F lies in the text of a free-text element (``name``, ``desc``, ``cmt``, …): a stray byte in a
+    number or a tag stays an error. The code page's five undefined bytes are kept as their Latin-1
+    characters.
+
+    >>> name = b"<gpx><trk><name>Col de l" + bytes([0xE9]) + b"chelle</name></trk></gpx>"
+    >>> _legacy_utf8(name).decode("utf-8")
+    '<gpx><trk><name>Col de léchelle</name></trk></gpx>'
+    >>> _legacy_utf8(b'<?xml version="1.0" encoding="ISO-8859-1"?>' + name[:-6] + b"</gpx>")
+    >>> _legacy_utf8(b'<gpx><trkpt lat="4' + bytes([0xB5]) + b'.6" lon="7"/></gpx>')
+    >>> _legacy_utf8("<gpx><name>café</name></gpx>".encode("utf-8"))
     """
     try:
-        data = path.read_bytes()
-    except OSError:
-        return None
-    try:
         data.decode("utf-8")
-        return None  # UTF-8 already: the parser's complaint is about something else
+        return None
     except UnicodeDecodeError:
         pass
-    head = data[:200].split(b"?>", 1)[0] if data.lstrip().startswith(b"<?xml") else b""
-    if b"encoding" in head:
+    head = data[:256].split(b"?>", 1)[0] if data.lstrip().startswith(b"<?xml") else b""
+    bom = data[:2] in (b"\xff\xfe", b"\xfe\xff") or data[:3] == b"\xef\xbb\xbf"
+    if b"\x00" in data or bom or b"encoding" in head:
         return None
-    try:
-        text = data.decode("cp1252")
-    except UnicodeDecodeError:
-        text = data.decode("latin-1")
-    return text.encode("utf-8")
+    if re.search(rb"[\x80-\xff]", _FREE_TEXT.sub(b"", data)):
+        return None
+    return _cp1252(data).encode("utf-8")
 
 
-def _read_layer_bytes(path: Path, data: bytes, layer: str) -> Columns:
+_UNDEFINED = frozenset(b"\x81\x8d\x8f\x90\x9d")
+"""The bytes Windows-1252 leaves undefined."""
+
+
+def _cp1252(data: bytes) -> str:
+    """``data`` decoded as Windows-1252, its undefined bytes as their Latin-1 characters.
+
+    >>> _cp1252(bytes([0x80, 0x81, 0xE9]))
+    '€\x81é'
+    """
+    return "".join(
+        chunk.decode("cp1252") if not chunk or chunk[0] not in _UNDEFINED else chunk.decode("latin-1")
+        for chunk in re.split(rb"([\x81\x8d\x8f\x90\x9d])", data)
+    )
+
+
+def _read_layer(path: Path, source: Path | bytes, layer: str) -> Columns:
+    """A layer of the GPX file at ``path``, read from ``source`` (the path, or its text as UTF-8)."""
     import io
 
     import pyogrio.errors
@@ -127,10 +132,12 @@ def _read_layer_bytes(path: Path, data: bytes, layer: str) -> Columns:
 
     try:
         meta, _, geometry, fields = read(
-            io.BytesIO(data), layer=layer, datetime_as_string=True, return_fids=False
-        )
+            io.BytesIO(source) if isinstance(source, bytes) else source,
+            layer=layer, datetime_as_string=True, return_fids=False,
+        )  # fmt: skip
     except (pyogrio.errors.DataSourceError, pyogrio.errors.DataLayerError) as exc:
-        raise GpsError(f"{path.name}: not a readable GPX file ({str(exc).splitlines()[0]})") from None
+        why = re.sub(r"/vsimem/\S+", path.name, str(exc).splitlines()[0])
+        raise GpsError(f"{path.name}: not a readable GPX file ({why})") from None
     return meta, geometry, fields
 
 
@@ -140,10 +147,22 @@ def read_gpx_points(path: Path) -> GpxPoints:
     without points, or points without a ``<time>``."""
     import shapely
 
-    meta, geometry, fields = _read_layer(path, "track_points")
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise GpsError(f"{path.name}: cannot be read ({exc.strerror})") from None
+    legacy = _legacy_utf8(data)
+    source: Path | bytes = path if legacy is None else legacy
+    meta, geometry, fields = _read_layer(path, source, "track_points")
     if len(geometry) == 0:
-        meta, geometry, fields = _read_layer(path, "route_points")
+        meta, geometry, fields = _read_layer(path, source, "route_points")
     n = len(geometry)
+    if n == 0 and (b"<trkpt" in data or b"<rtept" in data):
+        # GDAL checks the first kilobytes when it opens a file, and stops reading points without an
+        # error where the XML breaks later on
+        raise GpsError(
+            f"{path.name}: not a readable GPX file (its points could not be read: cut short or malformed)"
+        )
     if n == 0:
         raise GpsError(f"{path.name}: the GPX file has no track points")
     times = fields[list(meta["fields"]).index("time")]  # type: ignore[call-overload]

@@ -6,7 +6,10 @@ costs no Python per point; gpxpy, which builds an object per point, took about 7
 driver's fields are GPX's own (``ele``, ``time``, ``hdop``, ``fix``; GPX 1.0's ``speed`` and
 ``course``, which 1.1 dropped). Times are read as text and parsed here, because GDAL's datetime
 columns drop the zone offset. A file that is not UTF-8 and declares no encoding (older exporters write
-accented track names in Windows-1252 so) is malformed XML to GDAL; it is read as that code page.
+accented track names in Windows-1252 so) is malformed XML to GDAL; it is read as that code page where
+those bytes lie only in free text (:func:`_legacy_utf8`). GDAL checks the XML of a file's first
+kilobytes when it opens it, and stops reading points, without an error, where it breaks further on:
+a file with points of which none were read is refused.
 
 >>> import tempfile, pathlib
 >>> doc = ('<gpx version="1.1" creator="t"><trk><trkseg>'

@@ -117,8 +117,8 @@ _UNDEFINED = frozenset(b"\x81\x8d\x8f\x90\x9d")
 def _cp1252(data: bytes) -> str:
     """``data`` decoded as Windows-1252, its undefined bytes as their Latin-1 characters.
 
-    >>> _cp1252(bytes([0x80, 0x81, 0xE9]))
-    '€\x81é'
+    >>> _cp1252(bytes([0x80, 0x81, 0xE9])) == "€" + chr(0x81) + "é"
+    True
     """
     return "".join(
         chunk.decode("cp1252") if not chunk or chunk[0] not in _UNDEFINED else chunk.decode("latin-1")

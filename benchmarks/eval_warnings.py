@@ -17,6 +17,7 @@ over its DEM), ``monaco`` (the town streets of ``tests/data/monaco.osm.pbf``, fl
     python benchmarks/eval_warnings.py --split tuning [--rides 4] [--seconds 120]
         [--families procedural,ecrins,monaco] [--profiles calm,sporty,novice]
         [--workers 2 | --scheduler ADDRESS] [--out warning_eval] [--speedup SECONDS] [--solver NAME]
+        [--rider-profiles rider_profile]
 """
 
 from __future__ import annotations
@@ -80,6 +81,27 @@ def simulate(out: Path, family: str, profile: str, seed: int, seconds: float) ->
     return out / "map.osm", None
 
 
+def rider_weights(name: str) -> dict[str, float]:
+    """Each rider profile's q_a from a ``bench_rider_profile.py`` result: its estimated comfortable
+    lateral acceleration (the mean over the result's families) through
+    ``planning.comfort.comfort_weights``, as ``RiderProfile.cost_weights`` does for ``analyze --rider``."""
+    import json
+
+    from curveguard.params import CostWeights, Vehicle
+    from curveguard.planning.comfort import comfort_weights
+
+    path = RESULTS / f"{name}.json"
+    if not path.is_file():
+        raise SystemExit(f"eval_warnings.py: no rider profile result {path}")
+    lateral: dict[str, list[float]] = {}
+    for key, cell in json.loads(path.read_text())["cells"].items():
+        lateral.setdefault(key.split("/")[1], []).append(cell["estimate"]["lateral_mps2"])
+    out = {}
+    for profile, values in lateral.items():
+        out[profile] = comfort_weights(float(np.mean(values)), Vehicle(), CostWeights()).accel
+    return out
+
+
 def run_ride(
     family: str,
     profile: str,
@@ -89,10 +111,11 @@ def run_ride(
     root: str,
     warning: dict[str, Any],
     solver: str | None = None,
+    accel_weight: float | None = None,
 ) -> dict[str, Any]:
     """One task: the ride's folder of results under ``root`` (kept if it is already there), run with
-    the warning settings ``warning`` over the defaults and the plans' ``solver`` (None: the
-    default)."""
+    the warning settings ``warning`` over the defaults, the plans' ``solver`` and their price on g-g
+    usage q_a, ``accel_weight`` (None: the defaults)."""
     name = ride_name(family, profile, k)
     final = Path(root) / name
     if final.is_dir():
@@ -114,7 +137,11 @@ def run_ride(
             ride = Path(tmp) / "ride"
             map_path, dem = simulate(ride, family, profile, SPLIT_SEED[split] + k, seconds)
             config = WarningConfig.from_dict(warning, base=Variant().warning_config())
-            variant = Variant() if solver is None else Variant(solver=solver)
+            variant = Variant()
+            if solver is not None:
+                variant = replace(variant, solver=solver)
+            if accel_weight is not None:
+                variant = replace(variant, accel_weight=accel_weight)
             results = oracle_results(ride, map_path, dem, seconds, variant, config)
             part = Path(root) / f".{name}.part"
             shutil.rmtree(part, ignore_errors=True)
@@ -279,6 +306,11 @@ def main() -> None:
     ap.add_argument("--no-run", action="store_true", help="Summarise the rides already stored; run none.")
     ap.add_argument("--solver", default=None, help="The plans' solver (default: analyze's).")
     ap.add_argument(
+        "--rider-profiles", metavar="NAME",
+        help="A bench_rider_profile.py result under benchmarks/results/: plan each ride with its rider "
+        "profile's comfort weights (RiderProfile.cost_weights of the estimate), as analyze --rider does.",
+    )  # fmt: skip
+    ap.add_argument(
         "--warning", action="append", metavar="KEY=VALUE",
         help="A warning setting the rides are run with (e.g. min_speed_kmh=20, to plan slower frames "
         "for replays); the summary is of the default configuration.",
@@ -299,8 +331,9 @@ def main() -> None:
     root.mkdir(parents=True, exist_ok=True)
     run_warning = overrides_from_text(args.warning)
     WarningConfig.from_dict(run_warning)  # bad settings fail here
+    weights = rider_weights(args.rider_profiles) if args.rider_profiles else {}
     jobs = [
-        (f, p, args.split, k, args.seconds, str(root), run_warning, args.solver)
+        (f, p, args.split, k, args.seconds, str(root), run_warning, args.solver, weights.get(p))
         for k in range(args.rides)
         for f in families
         for p in profiles
@@ -316,6 +349,8 @@ def main() -> None:
         "workers": args.workers,
         "solver": args.solver or default_solver(),
     }
+    if weights:
+        result["rider_accel_weights"] = {"from": args.rider_profiles, **weights}
     try:
         result.update(summary(root, names, WarningConfig()))
     except InputError as exc:  # a store logged before today's default cannot be replayed under it

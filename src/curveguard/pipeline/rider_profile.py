@@ -36,7 +36,7 @@ from numpy.typing import NDArray
 
 from curveguard._io import atomic_open
 from curveguard.errors import InputError
-from curveguard.params import Vehicle
+from curveguard.params import CostWeights, Vehicle
 from curveguard.road.curves import Curve, curves_along
 
 SLOWED_SHARE = 0.93
@@ -77,6 +77,14 @@ class RiderProfile:
     def brake_floor_mps2(self, share: float = BRAKE_FLOOR_SHARE) -> float:
         """The warning's brake floor for this rider, m/s²: ``share`` × his comfortable braking."""
         return share * self.brake_mps2
+
+    def cost_weights(self, vehicle: Vehicle, weights: CostWeights) -> CostWeights:
+        """The planner's cost weights for this rider: ``weights`` with the price on g-g usage q_a that
+        makes the plan take a steady 100 m curve at his comfortable lateral acceleration
+        (:func:`curveguard.planning.comfort.comfort_weights`); the vehicle's limits stay its own."""
+        from curveguard.planning.comfort import comfort_weights
+
+        return comfort_weights(self.lateral_mps2, vehicle, weights)
 
     def to_toml(self) -> str:
         lines = [

@@ -41,10 +41,10 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
 
 from curveguard.errors import InputError
-from curveguard.params import GRAVITY_MPS2, CostWeights, Vehicle
+from curveguard.params import GRAVITY_MPS2
+from curveguard.planning.comfort import steady_speed_mps
 from curveguard.planning.ocp import PlanProblem
 from curveguard.warning.rule import WarningConfig
 
@@ -110,29 +110,6 @@ class ScreenFacts:
     """The lowest grade within the window."""
     brake_demand_mps2: float
     """The most braking the road asks for after the window (module docstring), m/s² (0: none)."""
-
-
-def steady_speed_mps(curvature: ArrayLike, vehicle: Vehicle, weights: CostWeights) -> NDArray[np.float64]:
-    """The speed at which the plan's cost per metre on a steady curve is least (module docstring),
-    ``(q_t·a_y,max² / (4·q_a·κ²))^(1/5)``, capped at the grip speed √(a_y,max/|κ|); inf where κ = 0.
-
-    At q_t = 1, q_a = 0.1, a_y,max = 7 m/s²: a 100 m radius is taken at (49/(0.4·10⁻⁴))^(1/5) ≈ 16.5 m/s,
-    a lateral acceleration of 2.7 m/s²; without a price on usage the plan rides at grip:
-
-    >>> [round(float(u), 1) for u in steady_speed_mps([0.01, 0.0], Vehicle(), CostWeights())]
-    [16.5, inf]
-    >>> round(float(steady_speed_mps(0.01, Vehicle(), CostWeights(accel=0.0))), 2)  # √(7·100)
-    26.46
-    """
-    kappa = np.abs(np.asarray(curvature, dtype=np.float64))
-    with np.errstate(divide="ignore"):
-        grip = np.sqrt(vehicle.ay_max / kappa)
-        if weights.accel <= 0.0:
-            return grip
-        if weights.time <= 0.0:  # nothing asks the plan to move on: it keeps no speed anywhere
-            return np.zeros_like(kappa)
-        steady = (weights.time * vehicle.ay_max**2 / (4.0 * weights.accel * kappa**2)) ** 0.2
-    return np.minimum(steady, grip)
 
 
 def screens_under(config: WarningConfig) -> bool:

@@ -1,5 +1,6 @@
-"""The screen (``curveguard.warning.screen``): the steady speed is the cost's own minimum, the facts
-are read right off the road, and a problem it calls clear is planned safe by the solver itself."""
+"""The screen (``curveguard.warning.screen``): the facts are read right off the road (the steady
+speed, the cost's own minimum, is tested in ``tests/planning/test_comfort.py``), and a problem it
+calls clear is planned safe by the solver itself."""
 
 from __future__ import annotations
 
@@ -7,7 +8,6 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from scipy.optimize import minimize_scalar
 
 from curveguard.errors import InputError
 from curveguard.params import CostWeights, Vehicle
@@ -38,20 +38,6 @@ def road(
 
 def problem(r: RoadProfile, speed: float = 18.0, accel: float = 0.3, **state: float) -> PlanProblem:
     return PlanProblem(r, RiderState(n=1.75, speed=speed, accel=accel, **state), Vehicle(), CostWeights())
-
-
-@pytest.mark.parametrize("kappa", [1 / 30, 1 / 150, 1 / 600])
-@pytest.mark.parametrize("weights", [CostWeights(), CostWeights(accel=0.5, time=2.0)])
-def test_the_steady_speed_is_where_the_cost_per_metre_is_least(kappa: float, weights: CostWeights) -> None:
-    veh = Vehicle()
-
-    def cost(u: float) -> float:  # the OCP's stage cost per metre on a steady curve (DESIGN §3)
-        return weights.time / u + weights.accel * (u * u * kappa / veh.ay_max) ** 2
-
-    best = minimize_scalar(
-        cost, bounds=(0.5, np.sqrt(veh.ay_max / kappa)), method="bounded", options={"xatol": 1e-6}
-    )
-    assert float(steady_speed_mps(kappa, veh, weights)) == pytest.approx(best.x, rel=1e-4)
 
 
 def test_the_braking_asked_for_after_the_window_is_read_off_the_road() -> None:

@@ -51,7 +51,7 @@ from curveguard.live.frames import (
 )
 from curveguard.live.imu import ImuSample
 from curveguard.live.road import HORIZON, LiveRoad, heading_deg, horizon_road, off_map_message
-from curveguard.params import Camera, Vehicle
+from curveguard.params import Camera, CostWeights, Vehicle
 from curveguard.pipeline.lean import TrackLean
 from curveguard.pipeline.stream import FrameResult, QueuedFeed, RideStream, StreamOptions
 from curveguard.road.curves import Curve, find_curves
@@ -92,6 +92,7 @@ class LiveEngine:
         *,
         dem: Dem | None = None,
         vehicle: Vehicle = Vehicle(),
+        weights: CostWeights = CostWeights(),
         camera: Camera = Camera(),
         stream: StreamOptions = StreamOptions(),
         options: LiveOptions = LiveOptions(),
@@ -102,6 +103,7 @@ class LiveEngine:
     ) -> None:
         self.net, self.planner, self.dem = net, planner, dem
         self.vehicle, self.camera, self.stream_options, self.options = vehicle, camera, stream, options
+        self.weights = weights
         self.clock_rate = clock_rate
         self.imu_expected = imu
         self.vision = vision
@@ -346,7 +348,9 @@ class LiveEngine:
 
     def _stream(self, road: LiveRoad) -> RideStream:
         opts, camera = self.stream_options, self.camera
-        return RideStream(road.route, self.net.to_xy, self.planner, self.vehicle, options=opts, camera=camera)
+        return RideStream(
+            road.route, self.net.to_xy, self.planner, self.vehicle, self.weights, options=opts, camera=camera
+        )
 
     def _frame(self, t: float, utc: dt.datetime, since: float, result: FrameResult) -> LiveFrame:
         plan = result.plan

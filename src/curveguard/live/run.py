@@ -24,6 +24,7 @@ import numpy as np
 
 from curveguard.live.engine import GPS_LOST, LiveEngine, LiveFrame, LiveOptions, warm_up
 from curveguard.live.sound import Sound, onset
+from curveguard.params import CostWeights
 from curveguard.warning import UNKNOWN
 
 if TYPE_CHECKING:
@@ -51,6 +52,8 @@ class LiveConfig:
     """A planned route (any GPS file); None: the most probable path."""
     warning: dict[str, Any] = field(default_factory=dict)
     """Warning settings (:meth:`~curveguard.warning.WarningConfig.from_dict` fields)."""
+    weights: CostWeights = field(default_factory=CostWeights)
+    """The planner's cost weights (``--rider``: the rider's own price on g-g usage)."""
     deadline_s: float = 0.3
     """Wall-clock bound of each plan, s: a plan that misses it is not judged (never safe)."""
     solver: str = "rti"
@@ -183,7 +186,7 @@ def run_live(
     options = LiveOptions(rate_hz=config.rate_hz, wait_s=config.wait_s, catch_up=config.catch_up)
     camera = _camera(config, replay)
     engine = LiveEngine(
-        net, planner, dem=dem, stream=stream, planned=planned, options=options,
+        net, planner, dem=dem, weights=config.weights, stream=stream, planned=planned, options=options,
         imu=imu_spec is not None, clock_rate=config.clock_rate,
         vision=_vision(camera, config.onnx) if camera is not None else None,
     )  # fmt: skip

@@ -23,7 +23,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from curveguard.errors import InputError, VideoError
-from curveguard.params import GRAVITY_MPS2, Vehicle
+from curveguard.params import GRAVITY_MPS2, CostWeights, Vehicle
 from curveguard.perception.protocol import FramePerception
 from curveguard.pipeline.coverage import Coverage, ride_coverage
 from curveguard.pipeline.lean import LANE_CENTRE
@@ -93,6 +93,9 @@ class AnalyzeOptions:
     warning: dict[str, Any] = field(default_factory=dict)
     """Warning settings given for this run (the command line's), over ``ride.toml``'s ``[warning]``
     and ``stream.warning``: :meth:`~curveguard.warning.WarningConfig.from_dict` fields."""
+    weights: CostWeights = field(default_factory=CostWeights)
+    """The planner's cost weights (DESIGN §3); ``analyze --rider`` sets the rider's own price on
+    g-g usage (:meth:`~curveguard.pipeline.rider_profile.RiderProfile.cost_weights`)."""
     solver: str = "ipopt"
     """The planner's solver, by name (:func:`curveguard.planning.backends.names`), where no planner
     is passed in."""
@@ -287,7 +290,9 @@ def analyze_ride(
     stream_opts = replace(options.stream, warning=warning, screen=options.screen)
     if ride.config.lane_width_m is not None:
         stream_opts = replace(stream_opts, lane_width_m=ride.config.lane_width_m)
-    stream = RideStream(route, net.to_xy, planner, vehicle, options=stream_opts, camera=ride.config.camera)
+    stream = RideStream(
+        route, net.to_xy, planner, vehicle, options.weights, options=stream_opts, camera=ride.config.camera
+    )
     feed = SensorFeed(trace.time_s - offset, trace.lat, trace.lon, trace.speed_mps, *means)
     results: list[FrameResult] = []
     plans: dict[int, Any] = {}

@@ -90,6 +90,29 @@ def test_every_package_declares_its_surface() -> None:
     assert sorted(set(packages) - set(PUBLIC)) == []
 
 
+@pytest.mark.parametrize("package", sorted(PUBLIC))
+def test_what_mypy_sees_is_what_is_imported_on_first_use(package: str) -> None:
+    """A lazy package's ``if TYPE_CHECKING:`` imports name each exported name from the module its
+    ``_WHERE`` imports it from at run time, no more and no fewer."""
+    import ast
+    from pathlib import Path
+
+    module = importlib.import_module(package)
+    where = getattr(module, "_WHERE", None)
+    if where is None:  # not lazy: mypy reads its imports themselves
+        return
+    tree = ast.parse(Path(module.__file__ or "").read_text(encoding="utf-8"))
+    seen: dict[str, str] = {}
+    for node in tree.body:
+        if isinstance(node, ast.If) and getattr(node.test, "id", None) == "TYPE_CHECKING":
+            for imp in node.body:
+                assert isinstance(imp, ast.ImportFrom) and imp.module, ast.dump(imp)
+                for alias in imp.names:
+                    assert alias.asname == alias.name, f"{alias.name}: an explicit re-export"
+                    seen[alias.name] = imp.module.removeprefix(f"{package}.")
+    assert seen == where
+
+
 def test_the_camera_geometry_and_the_road_load_without_torch_or_matplotlib() -> None:
     code = (
         "import sys, curveguard.perception.camera, curveguard.road, curveguard.pipeline, curveguard.sim;"

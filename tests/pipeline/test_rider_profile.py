@@ -15,6 +15,7 @@ from curveguard.params import Vehicle
 from curveguard.pipeline.rider_profile import RiderProfile, density_mode, profile_from_timelines
 from curveguard.sim.rider import RIDER_PROFILES, ride_motion
 from curveguard.sim.roads import random_road
+from tests.conftest import DATA
 from tests.planning.test_scenario import run_cli
 
 
@@ -101,3 +102,17 @@ def test_analyze_refuses_a_bad_rider_profile_before_any_work(tmp_path: Path) -> 
     assert res.returncode == 2
     said = f"{tmp_path / 'rider.toml'}: [rider] brake_mps2 must be a number in (0, 20) m/s², not None"
     assert res.stderr.strip().splitlines() == [f"curveguard: error: {said}"]
+
+
+def test_analyze_refuses_a_comfort_beyond_the_vehicles_grip_in_one_line(tmp_path: Path) -> None:
+    (tmp_path / "rider.toml").write_text("[rider]\nlateral_mps2 = 7.5\nbrake_mps2 = 2\naccel_mps2 = 1\n")
+    ride = tmp_path / "ride.gpx"
+    ride.write_bytes((DATA / "gps" / "around-visnjan-with-car.gpx").read_bytes())
+    res = run_cli(
+        "analyze", str(ride), "--map", str(DATA / "monaco.osm.pbf"), "--rider", str(tmp_path / "rider.toml"),
+        "--out", str(tmp_path / "out"),
+    )  # fmt: skip
+    assert res.returncode == 2
+    said = "the rider's profile: a comfortable lateral acceleration of 7.5 m/s² is not below the vehicle's"
+    assert res.stderr.strip().splitlines() == [f"curveguard: error: {said} grip (a_y,max = 7 m/s²)"]
+    assert not (tmp_path / "out").exists()

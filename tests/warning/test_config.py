@@ -10,7 +10,10 @@ from pathlib import Path
 import pytest
 
 from curveguard.errors import InputError, RideError
-from curveguard.pipeline.analyze import AnalyzeOptions, warning_config
+from curveguard.params import CostWeights
+from curveguard.pipeline.analyze import AnalyzeOptions, run_config
+from curveguard.pipeline.rider_profile import RiderProfile
+from curveguard.planning.comfort import comfort_weights
 from curveguard.sources.ride import RideConfig, RideFolder, read_config
 from curveguard.warning import WarningConfig
 from curveguard.warning.rule import overrides_from_text
@@ -54,12 +57,21 @@ def test_the_command_line_goes_over_the_ride_toml_which_goes_over_the_defaults(t
     (tmp_path / "ride.toml").write_text("[warning]\ndanger_mps3 = -0.8\nrefractory_s = 8\n")
     folder = RideFolder(tmp_path, tmp_path / "v.mp4", tmp_path / "r.gpx", read_config(tmp_path / "ride.toml"))
     given = overrides_from_text(["refractory_s=3", "limits=lane_left,lane_right"])
-    c = warning_config(folder, AnalyzeOptions(warning=given))
+    c, weights = run_config(folder, AnalyzeOptions(warning=given))
     assert c.thresholds.danger_mps3 == -0.8 and c.policy.refractory_s == 3.0
-    assert c.limits == ("lane_left", "lane_right")
+    assert c.limits == ("lane_left", "lane_right") and c.brake_floor_mps2 == 0.0
+    assert weights == CostWeights()
+    # a rider's profile: his brake floor where nothing sets one, his price on g-g usage for the
+    # ride's vehicle; a floor given on the command line stays
+    rider = RiderProfile(lateral_mps2=4.5, brake_mps2=2.0, accel_mps2=1.5)
+    c, weights = run_config(folder, AnalyzeOptions(warning=given, rider=rider))
+    assert c.brake_floor_mps2 == pytest.approx(0.25 * 2.0) and c.policy.refractory_s == 3.0
+    assert weights == comfort_weights(4.5, folder.config.vehicle, CostWeights())
+    c, _ = run_config(folder, AnalyzeOptions(warning={"brake_floor_mps2": 1.0}, rider=rider))
+    assert c.brake_floor_mps2 == 1.0
     bad = RideFolder(tmp_path, tmp_path / "v.mp4", tmp_path / "r.gpx", RideConfig(warning={"x": 1}))
     with pytest.raises(RideError, match=r"ride.toml: unknown warning field\(s\) x"):
-        warning_config(bad, AnalyzeOptions())
+        run_config(bad, AnalyzeOptions())
     with pytest.raises(InputError, match="KEY=VALUE"):
         overrides_from_text(["danger_mps3"])
 

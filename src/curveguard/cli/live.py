@@ -44,7 +44,11 @@ def live_cmd(
         typer.Option(help="A planned route (a GPS file) to plan along; default: the most probable path."),
     ] = None,
     rider: Annotated[
-        Path | None, typer.Option(help="rider.toml (curveguard rider-profile): the warning's brake floor.")
+        Path | None,
+        typer.Option(
+            help="rider.toml (curveguard rider-profile): the warning's brake floor and the planner's price "
+            "on g-g usage, his own."
+        ),
     ] = None,
     warning: Annotated[list[str] | None, typer.Option("--warning", help=WARNING_HELP)] = None,
     dashboard: Annotated[
@@ -96,10 +100,13 @@ def live_cmd(
         if path is not None and not path.exists():
             raise InputError(f"{what} not found: {path}")
     given = overrides_from_text(warning)
+    profile = None
     if rider is not None:
-        from curveguard.pipeline.rider_profile import RiderProfile
+        from curveguard.params import CostWeights, Vehicle
+        from curveguard.pipeline.rider_profile import RiderProfile, rider_settings
 
-        given.setdefault("brake_floor_mps2", RiderProfile.read(rider).brake_floor_mps2())
+        profile = RiderProfile.read(rider)
+        rider_settings(profile, given, Vehicle(), CostWeights())  # a comfort beyond grip fails here
     WarningConfig.from_dict(given)  # bad settings fail here, before any source is opened
     server = None
     if replay is not None:
@@ -113,7 +120,8 @@ def live_cmd(
             camera = str(server.video)
     assert gps is not None
     config = LiveConfig(
-        map_path, gps, dem_path=dem, imu=imu, route=route, warning=given, deadline_s=deadline_ms / 1000.0,
+        map_path, gps, dem_path=dem, imu=imu, route=route, warning=given, rider=profile,
+        deadline_s=deadline_ms / 1000.0,
         horizon_m=horizon_m, plan_hz=plan_hz, dashboard_port=dashboard, host=host, sound=sound,
         record=record, seconds=seconds,
         clock_rate=speed if server is not None else 1.0, status_line=not no_status, camera=camera,

@@ -88,7 +88,8 @@ def analyze_cmd(
         Path | None,
         typer.Option(
             help="rider.toml (curveguard rider-profile): the warning's brake floor from his comfortable "
-            "braking, unless --warning sets brake_floor_mps2."
+            "braking (unless --warning sets brake_floor_mps2) and the planner's price on g-g usage from "
+            "his comfortable lateral acceleration."
         ),
     ] = None,
     scheduler: Annotated[
@@ -123,10 +124,11 @@ def analyze_cmd(
     for key, value in (("refractory_s", refractory_s), ("act_within_s", act_within_s)):
         if value is not None:
             given[key] = value
-    if rider is not None:
+    profile = None
+    if rider is not None:  # read now; its comfort is checked against each ride's vehicle
         from curveguard.pipeline.rider_profile import RiderProfile
 
-        given.setdefault("brake_floor_mps2", RiderProfile.read(rider).brake_floor_mps2())
+        profile = RiderProfile.read(rider)
     WarningConfig.from_dict(given)  # bad settings fail here, before any work
     stream = replace(StreamOptions(), horizon_m=horizon_m, plan_period_s=1.0 / plan_hz)
     opts = AnalyzeOptions(
@@ -135,6 +137,7 @@ def analyze_cmd(
         align_by_roll=not no_align,
         use_video=not no_camera,
         warning=given,
+        rider=profile,
         solver=backend(solver).name,
     )
     if workers is not None and workers < 1:

@@ -24,7 +24,8 @@ import numpy as np
 
 from curveguard.live.engine import GPS_LOST, LiveEngine, LiveFrame, LiveOptions, warm_up
 from curveguard.live.sound import Sound, onset
-from curveguard.params import CostWeights
+from curveguard.params import CostWeights, Vehicle
+from curveguard.pipeline.rider_profile import RiderProfile, rider_settings
 from curveguard.warning import UNKNOWN
 
 if TYPE_CHECKING:
@@ -52,8 +53,9 @@ class LiveConfig:
     """A planned route (any GPS file); None: the most probable path."""
     warning: dict[str, Any] = field(default_factory=dict)
     """Warning settings (:meth:`~curveguard.warning.WarningConfig.from_dict` fields)."""
-    weights: CostWeights = field(default_factory=CostWeights)
-    """The planner's cost weights (``--rider``: the rider's own price on g-g usage)."""
+    rider: RiderProfile | None = None
+    """The rider's profile (``--rider``): his brake floor where ``warning`` gives none and his price
+    on g-g usage (:func:`~curveguard.pipeline.rider_profile.rider_settings`)."""
     deadline_s: float = 0.3
     """Wall-clock bound of each plan, s: a plan that misses it is not judged (never safe)."""
     solver: str = "rti"
@@ -174,7 +176,8 @@ def run_live(
 
     gps_spec = parse_source(config.gps)
     imu_spec = parse_source(config.imu) if config.imu else None
-    warning = WarningConfig.from_dict(config.warning)
+    given, weights = rider_settings(config.rider, config.warning, Vehicle(), CostWeights())
+    warning = WarningConfig.from_dict(given)
     net = load_map(config.map_path)
     dem = Dem.read(config.dem_path) if config.dem_path is not None else None
     planned = planned_road(net, clean(read_gps(config.route))[0], dem) if config.route else None
@@ -186,7 +189,7 @@ def run_live(
     options = LiveOptions(rate_hz=config.rate_hz, wait_s=config.wait_s, catch_up=config.catch_up)
     camera = _camera(config, replay)
     engine = LiveEngine(
-        net, planner, dem=dem, weights=config.weights, stream=stream, planned=planned, options=options,
+        net, planner, dem=dem, weights=weights, stream=stream, planned=planned, options=options,
         imu=imu_spec is not None, clock_rate=config.clock_rate,
         vision=_vision(camera, config.onnx) if camera is not None else None,
     )  # fmt: skip

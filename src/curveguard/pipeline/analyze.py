@@ -27,6 +27,7 @@ from curveguard.params import GRAVITY_MPS2, CostWeights, Vehicle
 from curveguard.perception.protocol import FramePerception
 from curveguard.pipeline.coverage import Coverage, ride_coverage
 from curveguard.pipeline.lean import LANE_CENTRE
+from curveguard.pipeline.rider_profile import RiderProfile, rider_settings
 from curveguard.pipeline.sensors import ImuMeans, imu_feed, track_lean
 from curveguard.pipeline.stream import (
     TOO_SLOW,
@@ -94,8 +95,11 @@ class AnalyzeOptions:
     """Warning settings given for this run (the command line's), over ``ride.toml``'s ``[warning]``
     and ``stream.warning``: :meth:`~curveguard.warning.WarningConfig.from_dict` fields."""
     weights: CostWeights = field(default_factory=CostWeights)
-    """The planner's cost weights (DESIGN §3); ``analyze --rider`` sets the rider's own price on
-    g-g usage (:meth:`~curveguard.pipeline.rider_profile.RiderProfile.cost_weights`)."""
+    """The planner's cost weights (DESIGN §3)."""
+    rider: RiderProfile | None = None
+    """The rider's profile (``rider.toml``, ``analyze --rider``): his brake floor where no warning
+    setting gives one, and his price on g-g usage over ``weights`` for the ride's vehicle
+    (:func:`~curveguard.pipeline.rider_profile.rider_settings`); None: neither."""
     solver: str = "ipopt"
     """The planner's solver, by name (:func:`curveguard.planning.backends.names`), where no planner
     is passed in."""
@@ -251,7 +255,7 @@ def analyze_ride(
     if not options.use_video and ride.video is not None:
         ride = replace(ride, video=None)
         notes.append("video left out (--no-camera): the ride analysed from its GPS and IMU")
-    warning = warning_config(ride, options)
+    warning, weights = run_config(ride, options)
     info = video_info(ride.video) if ride.video is not None else None
     t0 = time.perf_counter()
     trace, report = clean(read_gps(ride.gps))
@@ -291,7 +295,7 @@ def analyze_ride(
     if ride.config.lane_width_m is not None:
         stream_opts = replace(stream_opts, lane_width_m=ride.config.lane_width_m)
     stream = RideStream(
-        route, net.to_xy, planner, vehicle, options.weights, options=stream_opts, camera=ride.config.camera
+        route, net.to_xy, planner, vehicle, weights, options=stream_opts, camera=ride.config.camera
     )
     feed = SensorFeed(trace.time_s - offset, trace.lat, trace.lon, trace.speed_mps, *means)
     results: list[FrameResult] = []
@@ -399,16 +403,18 @@ def analyze_ride(
     )
 
 
-def warning_config(ride: RideFolder, options: AnalyzeOptions) -> WarningConfig:
+def run_config(ride: RideFolder, options: AnalyzeOptions) -> tuple[WarningConfig, CostWeights]:
     """The run's warning configuration: ``options.stream.warning``, then the ride's ``[warning]``,
-    then ``options.warning`` (the command line's) over both."""
+    then ``options.warning`` (the command line's, with the rider's brake floor where it sets none)
+    over both; and the plans' cost weights (the rider's, where there is a profile)."""
     from curveguard.errors import RideError
 
     try:
         base = WarningConfig.from_dict(ride.config.warning, base=options.stream.warning)
     except InputError as exc:
         raise RideError(f"{ride.root / 'ride.toml'}: {exc}") from None
-    return WarningConfig.from_dict(options.warning, base=base)
+    given, weights = rider_settings(options.rider, options.warning, ride.config.vehicle, options.weights)
+    return WarningConfig.from_dict(given, base=base), weights
 
 
 JUDGED_ALL = "every frame judged"

@@ -84,7 +84,10 @@ class RiderProfile:
         (:func:`curveguard.planning.comfort.comfort_weights`); the vehicle's limits stay its own."""
         from curveguard.planning.comfort import comfort_weights
 
-        return comfort_weights(self.lateral_mps2, vehicle, weights)
+        try:
+            return comfort_weights(self.lateral_mps2, vehicle, weights)
+        except InputError as exc:
+            raise InputError(f"the rider's profile: {exc}") from None
 
     def to_toml(self) -> str:
         lines = [
@@ -134,6 +137,20 @@ class RiderProfile:
             braking_runs=int(evidence["braking_runs"]), accel_runs=int(evidence["accel_runs"]),
             minutes=float(evidence["minutes"]),
         )  # fmt: skip
+
+
+def rider_settings(
+    rider: RiderProfile | None, warning: Mapping[str, Any], vehicle: Vehicle, weights: CostWeights
+) -> tuple[dict[str, Any], CostWeights]:
+    """What a rider's profile changes (``analyze --rider``, ``live --rider``): the warning settings
+    ``warning`` with his brake floor where they set none (:meth:`RiderProfile.brake_floor_mps2`),
+    and the planner's ``weights`` with his price on g-g usage (:meth:`RiderProfile.cost_weights`,
+    for ``vehicle``); without a profile, both as given. The vehicle's limits stay its own."""
+    given = dict(warning)
+    if rider is None:
+        return given, weights
+    given.setdefault("brake_floor_mps2", rider.brake_floor_mps2())
+    return given, rider.cost_weights(vehicle, weights)
 
 
 def density_mode(values: NDArray[np.float64]) -> float:

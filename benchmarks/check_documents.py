@@ -25,6 +25,7 @@ HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 sys.path.insert(0, str(HERE))
 
+import compare_warnings  # noqa: E402
 import tables_warnings  # noqa: E402
 
 RESULTS = HERE / "results"
@@ -191,6 +192,8 @@ TABLES: dict[str, tuple[str, Callable[[dict[str, Any]], list[str]]]] = {
     "rider_recovery": ("rider_profile", rider_recovery),
     "rider_tuning": ("warning_rider_tuning", tables_warnings.tuning_table),
     "rider_test": ("warning_rider_test", tables_warnings.tuning_table),
+    "rider_weights_tuning": ("warning_rider_weights_compare_tuning", compare_warnings.compare_table),
+    "rider_full_tuning": ("warning_rider_full_tuning", tables_warnings.tuning_table),
     "warning_tuning": ("warning_tuning", tables_warnings.tuning_table),
     "warning_act_grid": ("warning_pnr_tuning_grid", tables_warnings.act_grid_table),
     "warning_test": ("warning_pnr_test", tables_warnings.test_table),

@@ -73,7 +73,7 @@ def compare(a: Path, b: Path) -> dict[str, Any]:
 def compare_table(data: dict[str, Any]) -> list[str]:
     """In time, floor, nuisance per 100 km and clearly safe approaches warned, a against b."""
     out = [
-        f"| rides | n | in time: {data['a_label']} · {data['b_label']} | floor | nuisance / 100 km | "
+        f"| rides | count | in time: {data['a_label']} · {data['b_label']} | floor | nuisance / 100 km | "
         "clearly safe warned |",
         "| --- | ---: | --- | --- | --- | --- |",
     ]

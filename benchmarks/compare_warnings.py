@@ -84,8 +84,13 @@ def compare_table(data: dict[str, Any]) -> list[str]:
         def pair(key: str, fmt: str, x: dict[str, Any] = a, y: dict[str, Any] = b) -> str:
             return " · ".join("–" if v[key] is None else format(v[key], fmt) for v in (x, y))
 
+        n = (
+            a["warnable_dangerous"]
+            if a["warnable_dangerous"] == b["warnable_dangerous"]
+            else (f"{a['warnable_dangerous']} · {b['warnable_dangerous']}")
+        )
         out.append(
-            f"| {name} | {r['rides']} | {a['in_time']} · {b['in_time']} of {a['warnable_dangerous']} | "
+            f"| {name} | {r['rides']} | {a['in_time']} · {b['in_time']} of {n} | "
             f"{pair('floor', 'd')} | {pair('nuisance_per_100km', '.1f')} | {pair('safe_warned_share', '.1%')} |"
         )
     return out

@@ -241,3 +241,20 @@ def test_over_the_sockets_a_rider_off_the_map_is_told_so(live_ride: Path) -> Non
         server.close()
     assert summary.frames and set(summary.levels) == {"unknown"}
     assert any(f.status.startswith("off the map") for f in summary.results)
+
+
+def test_a_comfort_beyond_grip_is_refused_before_any_source_opens(live_ride: Path, tmp_path: Path) -> None:
+    import subprocess
+    import sys
+
+    rider = tmp_path / "rider.toml"
+    rider.write_text("[rider]\nlateral_mps2 = 7.5\nbrake_mps2 = 2\naccel_mps2 = 1\n")
+    args = ["--map", str(live_ride / "map.osm"), "--gps", "tcp://127.0.0.1:1", "--rider", str(rider)]
+    run = subprocess.run(
+        [sys.executable, "-m", "curveguard.cli", "live", *args, "--sound", "off", "--no-status"],
+        capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    assert run.returncode == 2, run.stderr
+    said = f"{rider}: the rider's profile: a comfortable lateral acceleration of 7.5 m/s² is not below"
+    assert run.stderr.strip().splitlines()[0].startswith(f"curveguard: error: {said}")
+    assert len(run.stderr.strip().splitlines()) == 1

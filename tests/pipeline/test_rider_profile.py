@@ -116,3 +116,33 @@ def test_analyze_refuses_a_comfort_beyond_the_vehicles_grip_in_one_line(tmp_path
     said = "the rider's profile: a comfortable lateral acceleration of 7.5 m/s² is not below the vehicle's"
     assert res.stderr.strip().splitlines() == [f"curveguard: error: {said} grip (a_y,max = 7 m/s²)"]
     assert not (tmp_path / "out").exists()
+
+
+def test_analyze_plans_with_the_riders_comfort(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A short camera-less ride analysed with a rider's profile: the live path is given his price on
+    g-g usage, and his plans differ from the paper's weights' where the road curves."""
+    from curveguard.params import CostWeights
+    from curveguard.pipeline import analyze as analyze_module
+    from curveguard.pipeline.analyze import AnalyzeOptions, analyze_ride
+    from curveguard.planning.comfort import comfort_weights
+    from curveguard.sim.ride import RideOptions, write_ride
+
+    ride = tmp_path / "ride"
+    write_ride(ride, RideOptions(seconds=12.0, video=False), 4, progress=False)
+    seen: list[CostWeights] = []
+    real = analyze_module.RideStream
+
+    def recording(*args: object, **kwargs: object) -> object:
+        seen.append(args[4])  # type: ignore[arg-type]  # (route, to_xy, planner, vehicle, weights)
+        return real(*args, **kwargs)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(analyze_module, "RideStream", recording)
+    rider = RiderProfile(lateral_mps2=4.5, brake_mps2=3.0, accel_mps2=2.5)
+    jerks = []
+    for profile in (None, rider):
+        opts = AnalyzeOptions(rider=profile, overlay=False)
+        analysis = analyze_ride(ride, ride / "map.osm", options=opts, progress=False)
+        jerks.append(np.asarray(analysis.timeline()["jerk_now"], float))
+    assert seen == [CostWeights(), comfort_weights(4.5, Vehicle(), CostWeights())]
+    both = np.isfinite(jerks[0]) & np.isfinite(jerks[1])
+    assert both.sum() > 20 and np.max(np.abs(jerks[0][both] - jerks[1][both])) > 1e-3

@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from curveguard.errors import InputError, RideError
-from curveguard.params import CostWeights
+from curveguard.params import CostWeights, Vehicle
 from curveguard.pipeline.analyze import AnalyzeOptions, run_config
 from curveguard.pipeline.rider_profile import RiderProfile
 from curveguard.planning.comfort import comfort_weights
@@ -54,7 +54,8 @@ def test_a_bad_setting_is_refused_in_one_line(table: dict, message: str) -> None
 
 
 def test_the_command_line_goes_over_the_ride_toml_which_goes_over_the_defaults(tmp_path: Path) -> None:
-    (tmp_path / "ride.toml").write_text("[warning]\ndanger_mps3 = -0.8\nrefractory_s = 8\n")
+    toml = "[warning]\ndanger_mps3 = -0.8\nrefractory_s = 8\n[vehicle]\nay_max = 8\n"
+    (tmp_path / "ride.toml").write_text(toml)
     folder = RideFolder(tmp_path, tmp_path / "v.mp4", tmp_path / "r.gpx", read_config(tmp_path / "ride.toml"))
     given = overrides_from_text(["refractory_s=3", "limits=lane_left,lane_right"])
     c, weights = run_config(folder, AnalyzeOptions(warning=given))
@@ -66,7 +67,8 @@ def test_the_command_line_goes_over_the_ride_toml_which_goes_over_the_defaults(t
     rider = RiderProfile(lateral_mps2=4.5, brake_mps2=2.0, accel_mps2=1.5)
     c, weights = run_config(folder, AnalyzeOptions(warning=given, rider=rider))
     assert c.brake_floor_mps2 == pytest.approx(0.25 * 2.0) and c.policy.refractory_s == 3.0
-    assert weights == comfort_weights(4.5, folder.config.vehicle, CostWeights())
+    assert weights == comfort_weights(4.5, Vehicle(ay_max=8.0), CostWeights())  # the ride's vehicle
+    assert weights != comfort_weights(4.5, Vehicle(), CostWeights())
     c, _ = run_config(folder, AnalyzeOptions(warning={"brake_floor_mps2": 1.0}, rider=rider))
     assert c.brake_floor_mps2 == 1.0
     bad = RideFolder(tmp_path, tmp_path / "v.mp4", tmp_path / "r.gpx", RideConfig(warning={"x": 1}))

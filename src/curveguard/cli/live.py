@@ -106,7 +106,10 @@ def live_cmd(
         from curveguard.pipeline.rider_profile import RiderProfile, rider_settings
 
         profile = RiderProfile.read(rider)
-        rider_settings(profile, given, Vehicle(), CostWeights())  # a comfort beyond grip fails here
+        try:  # a comfort beyond the vehicle's grip fails here, before any source is opened
+            rider_settings(profile, given, Vehicle(), CostWeights())
+        except InputError as exc:
+            raise InputError(f"{rider}: {exc}") from None
     WarningConfig.from_dict(given)  # bad settings fail here, before any source is opened
     server = None
     if replay is not None:

@@ -23,9 +23,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from curveguard.errors import InputError, VideoError
-from curveguard.params import GRAVITY_MPS2, CostWeights, Vehicle
+from curveguard.params import GRAVITY_MPS2, CostWeights
 from curveguard.perception.protocol import FramePerception
 from curveguard.pipeline.coverage import Coverage, ride_coverage
+from curveguard.pipeline.events import warning_events
 from curveguard.pipeline.lean import LANE_CENTRE
 from curveguard.pipeline.rider_profile import RiderProfile, rider_settings
 from curveguard.pipeline.sensors import ImuMeans, imu_feed, track_lean
@@ -38,7 +39,6 @@ from curveguard.pipeline.stream import (
     offline_planner,
 )
 from curveguard.planning import Planner
-from curveguard.road.curves import find_curves
 from curveguard.road.route import RouteProfile
 from curveguard.warning import UNKNOWN, Screen, WarningConfig
 
@@ -97,17 +97,19 @@ class AnalyzeOptions:
     weights: CostWeights = field(default_factory=CostWeights)
     """The planner's cost weights (DESIGN §3)."""
     rider: RiderProfile | None = None
-    """The rider's profile (``rider.toml``, ``analyze --rider``): his brake floor where no warning
-    setting gives one, and his price on g-g usage over ``weights`` for the ride's vehicle
-    (:func:`~curveguard.pipeline.rider_profile.rider_settings`); None: neither."""
+    """The rider's profile (``rider.toml``, ``analyze --rider``): his brake floor where ``warning``
+    (the command line's) sets none, over ``ride.toml``'s, and his price on g-g usage over ``weights``
+    for the ride's vehicle (:func:`~curveguard.pipeline.rider_profile.rider_settings`); None:
+    neither."""
     solver: str = "ipopt"
     """The planner's solver, by name (:func:`curveguard.planning.backends.names`), where no planner
     is passed in."""
     screen: Screen | None = None
     """Frames whose road ahead cannot ask the plan to brake are safe without a solve
     (:mod:`curveguard.warning.screen`, over ``stream.screen``; fewer solves, but on held-out rides
-    3 of 1,487 plans it called clear were caution when solved: BENCHMARKS.md); None (the default):
-    every due plan is solved."""
+    3 of 1,487 plans it called clear were caution when solved: BENCHMARKS.md; its thresholds were
+    chosen under the paper's cost weights, not a rider's); None (the default): every due plan is
+    solved."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -153,44 +155,6 @@ class Analysis:
         out["lean_source"] = np.full(seconds.size, self.sources[0])
         out["lane_source"] = np.full(seconds.size, self.sources[1])
         return out
-
-
-def warning_events(results: list[FrameResult], route: RouteProfile, vehicle: Vehicle) -> list[dict[str, Any]]:
-    """Each onset of a caution or danger warning: time, place, level, the curve ahead and the lead
-    time to its entry (from the frame at which the rider reached it; NaN if the ride ended first)."""
-    curves = find_curves(route.profile, vehicle)
-    starts = np.array([c.start_m for c in curves])
-    times = np.array([r.time_s for r in results])
-    s = np.array([r.s_m for r in results])
-    events = []
-    order = {"safe": 0, "unknown": 0, "caution": 1, "danger": 2}
-    prev = "safe"
-    for i, r in enumerate(results):
-        if order[r.level] > order[prev]:
-            ahead = np.nonzero(starts >= r.s_m - 5.0)[0] if math.isfinite(r.s_m) else np.array([], int)
-            entry_t, curve = math.nan, None
-            if ahead.size:
-                curve = curves[int(ahead[0])]
-                reached = np.nonzero(np.nan_to_num(s, nan=-1e9) >= curve.start_m)[0]
-                if reached.size:
-                    entry_t = float(times[reached[0]])
-            events.append(
-                {
-                    "frame": i,
-                    "time": r.time_s,
-                    "lat": r.lat,
-                    "lon": r.lon,
-                    "s": r.s_m,
-                    "level": r.level,
-                    "jerk_now": r.jerk_now_mps3,
-                    "speed_kmh": r.speed_mps * 3.6,
-                    "curve_start_s": curve.start_m if curve else math.nan,
-                    "curve_radius_m": 1 / abs(curve.peak_curvature) if curve else math.nan,
-                    "lead_time_s": entry_t - r.time_s if math.isfinite(entry_t) else math.nan,
-                }
-            )
-        prev = r.level
-    return events
 
 
 def _offset_by_roll(

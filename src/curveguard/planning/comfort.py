@@ -23,6 +23,7 @@ and accelerate harder (the simulated and estimated riders' braking grows with th
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -95,7 +96,9 @@ def comfort_weights(
     """
     if not (math.isfinite(radius_m) and radius_m > 0):
         raise InputError(f"a curve radius must be a positive finite number of metres, not {radius_m!r}")
-    if not (isinstance(lateral_mps2, int | float) and math.isfinite(lateral_mps2) and lateral_mps2 > 0):
+    if isinstance(lateral_mps2, bool) or not (
+        isinstance(lateral_mps2, int | float) and math.isfinite(lateral_mps2) and lateral_mps2 > 0
+    ):
         raise InputError(
             f"a comfortable lateral acceleration must be a positive number of m/s², not {lateral_mps2!r}"
         )
@@ -107,4 +110,4 @@ def comfort_weights(
     if weights.time <= 0.0:
         raise InputError("the plan's comfort needs a positive time weight q_t (nothing else moves it on)")
     q_a = weights.time * vehicle.ay_max**2 / (4.0 * lateral_mps2**2.5 * math.sqrt(radius_m))
-    return CostWeights(time=weights.time, accel=q_a, jerk_x=weights.jerk_x, jerk_yaw=weights.jerk_yaw)
+    return replace(weights, accel=q_a)

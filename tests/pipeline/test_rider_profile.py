@@ -143,6 +143,9 @@ def test_analyze_plans_with_the_riders_comfort(tmp_path: Path, monkeypatch: pyte
         opts = AnalyzeOptions(rider=profile, overlay=False)
         analysis = analyze_ride(ride, ride / "map.osm", options=opts, progress=False)
         jerks.append(np.asarray(analysis.timeline()["jerk_now"], float))
+        said = [n for n in analysis.notes if n.startswith("rider's profile")]
+        assert said == ([] if profile is None else [said[0]])
+        assert profile is None or "brake floor 0.75 m/s², price on g-g usage q_a = 0.029" in said[0]
     assert seen == [CostWeights(), comfort_weights(4.5, Vehicle(), CostWeights())]
     both = np.isfinite(jerks[0]) & np.isfinite(jerks[1])
     assert both.sum() > 20 and np.max(np.abs(jerks[0][both] - jerks[1][both])) > 1e-3

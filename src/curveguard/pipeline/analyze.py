@@ -220,6 +220,11 @@ def analyze_ride(
         ride = replace(ride, video=None)
         notes.append("video left out (--no-camera): the ride analysed from its GPS and IMU")
     warning, weights = run_config(ride, options)
+    if options.rider is not None:
+        notes.append(
+            f"rider's profile: brake floor {warning.brake_floor_mps2:.2f} m/s², price on g-g usage "
+            f"q_a = {weights.accel:.3f} (a steady 100 m curve at {options.rider.lateral_mps2:.2f} m/s²)"
+        )
     info = video_info(ride.video) if ride.video is not None else None
     t0 = time.perf_counter()
     trace, report = clean(read_gps(ride.gps))

@@ -194,6 +194,8 @@ TABLES: dict[str, tuple[str, Callable[[dict[str, Any]], list[str]]]] = {
     "rider_test": ("warning_rider_test", tables_warnings.tuning_table),
     "rider_weights_tuning": ("warning_rider_weights_compare_tuning", compare_warnings.compare_table),
     "rider_full_tuning": ("warning_rider_full_tuning", tables_warnings.tuning_table),
+    "rider_weights_test": ("warning_rider_weights_compare_test", compare_warnings.compare_table),
+    "rider_full_test": ("warning_rider_full_test", tables_warnings.tuning_table),
     "warning_tuning": ("warning_tuning", tables_warnings.tuning_table),
     "warning_act_grid": ("warning_pnr_tuning_grid", tables_warnings.act_grid_table),
     "warning_test": ("warning_pnr_test", tables_warnings.test_table),

@@ -186,6 +186,7 @@ TABLES: dict[str, tuple[str, Callable[[dict[str, Any]], list[str]]]] = {
     "cameraless": ("cameraless", cameraless),
     "pipeline": ("pipeline", pipeline_stages),
     "season": ("season", season_runs),
+    "season_8": ("season_8", season_runs),
     "match_cli": ("match_cli", match_cli),
     "commands": ("commands", commands),
     "live": ("live", live_runs),

@@ -81,25 +81,29 @@ def simulate(out: Path, family: str, profile: str, seed: int, seconds: float) ->
     return out / "map.osm", None
 
 
-def rider_weights(name: str) -> dict[str, float]:
-    """Each rider profile's q_a from a ``bench_rider_profile.py`` result: its estimated comfortable
-    lateral acceleration (the mean over the result's families) through
-    ``planning.comfort.comfort_weights``, as ``RiderProfile.cost_weights`` does for ``analyze --rider``."""
+def rider_estimates(name: str, key: str) -> dict[str, float]:
+    """Each rider profile's estimate ``key`` (``lateral_mps2``, ``brake_mps2``, …) in a
+    ``bench_rider_profile.py`` result, the mean over the result's families."""
     import json
-
-    from curveguard.params import CostWeights, Vehicle
-    from curveguard.planning.comfort import comfort_weights
 
     path = RESULTS / f"{name}.json"
     if not path.is_file():
-        raise SystemExit(f"eval_warnings.py: no rider profile result {path}")
-    lateral: dict[str, list[float]] = {}
-    for key, cell in json.loads(path.read_text())["cells"].items():
-        lateral.setdefault(key.split("/")[1], []).append(cell["estimate"]["lateral_mps2"])
-    out = {}
-    for profile, values in lateral.items():
-        out[profile] = comfort_weights(float(np.mean(values)), Vehicle(), CostWeights()).accel
-    return out
+        raise SystemExit(f"no rider profile result {path}")
+    values: dict[str, list[float]] = {}
+    for cell_name, cell in json.loads(path.read_text())["cells"].items():
+        values.setdefault(cell_name.split("/")[1], []).append(cell["estimate"][key])
+    return {profile: float(np.mean(v)) for profile, v in values.items()}
+
+
+def rider_weights(name: str) -> dict[str, float]:
+    """Each rider profile's q_a from its estimated comfortable lateral acceleration
+    (:func:`rider_estimates`) through ``planning.comfort.comfort_weights``, as
+    ``RiderProfile.cost_weights`` does for ``analyze --rider``."""
+    from curveguard.params import CostWeights, Vehicle
+    from curveguard.planning.comfort import comfort_weights
+
+    lateral = rider_estimates(name, "lateral_mps2")
+    return {p: comfort_weights(a, Vehicle(), CostWeights()).accel for p, a in lateral.items()}
 
 
 def run_ride(

@@ -25,7 +25,7 @@ sys.path.insert(0, str(HERE))
 
 from _common import RESULTS, machine, write_result  # noqa: E402
 from curveguard.errors import InputError  # noqa: E402
-from eval_warnings import summary  # noqa: E402
+from eval_warnings import rider_estimates, summary  # noqa: E402
 
 PREVIOUS = "act_brake_mps2=inf,act_within_s=8"
 """The defaults before the time to act was read at the point of no return for 2 m/s² (6 s)."""
@@ -59,15 +59,9 @@ def config_of(text: str) -> Any:
 
 def rider_configs(name: str, shares: list[float]) -> list[tuple[str, Any]]:
     """Per share k: the personal brake floors (a mapping profile → configuration) and one for all."""
-    import json
-
     from curveguard.warning import WarningConfig
 
-    cells = json.loads((RESULTS / f"{name}.json").read_text())["cells"]
-    brake: dict[str, list[float]] = {}
-    for key, cell in cells.items():
-        brake.setdefault(key.split("/")[1], []).append(cell["estimate"]["brake_mps2"])
-    own = {profile: sum(v) / len(v) for profile, v in brake.items()}
+    own = rider_estimates(name, "brake_mps2")
     mean = sum(own.values()) / len(own)
     out: list[tuple[str, Any]] = []
     for k in shares:

@@ -59,14 +59,18 @@ def steady_speed_mps(curvature: ArrayLike, vehicle: Vehicle, weights: CostWeight
     return np.minimum(steady, grip)
 
 
+def _check_radius(radius_m: float) -> None:
+    if not (math.isfinite(radius_m) and radius_m > 0):
+        raise InputError(f"a curve radius must be a positive finite number of metres, not {radius_m!r}")
+
+
 def steady_lateral_mps2(radius_m: float, vehicle: Vehicle, weights: CostWeights) -> float:
     """The plan's lateral acceleration on a steady curve of ``radius_m`` (m > 0), u_c²/R, m/s².
 
     >>> round(steady_lateral_mps2(100.0, Vehicle(), CostWeights()), 2)
     2.72
     """
-    if not (math.isfinite(radius_m) and radius_m > 0):
-        raise InputError(f"a curve radius must be a positive finite number of metres, not {radius_m!r}")
+    _check_radius(radius_m)
     return float(steady_speed_mps(1.0 / radius_m, vehicle, weights)) ** 2 / radius_m
 
 
@@ -94,8 +98,7 @@ def comfort_weights(
     ...
     curveguard.errors.InputError: a comfortable lateral acceleration of 7.5 m/s² is not below ...
     """
-    if not (math.isfinite(radius_m) and radius_m > 0):
-        raise InputError(f"a curve radius must be a positive finite number of metres, not {radius_m!r}")
+    _check_radius(radius_m)
     if isinstance(lateral_mps2, bool) or not (
         isinstance(lateral_mps2, int | float) and math.isfinite(lateral_mps2) and lateral_mps2 > 0
     ):

@@ -7,11 +7,10 @@ metre q_t/u + q_a·gg + jerk terms, gg the g-g usage) decelerates where somethin
 lower speed than it has: a speed limit, or a curve. The screen reads both off the road and the start
 state alone:
 
-- **the speed a curve lets the plan keep**: where the per-metre cost at a steady speed on a curve of
-  curvature κ, ``f(u) = q_t/u + q_a·(u²κ/a_y,max)²``, is least, ``f'(u) = 0`` gives
-  ``u_c(κ) = (q_t·a_y,max² / (4·q_a·κ²))^(1/5)``, never above the grip speed √(a_y,max/|κ|): the plan
-  slows towards this for a curve (well below grip: q_a prices lateral usage), and gently, from far
-  before it;
+- **the speed a curve lets the plan keep**: its steady curve speed u_c(κ), where the cost per metre
+  on a steady curve is least (:func:`curveguard.planning.comfort.steady_speed_mps`), never above the
+  grip speed: the plan slows towards this for a curve (well below grip: q_a prices lateral usage),
+  and gently, from far before it;
 - **the braking the road asks for after the window**: with the present acceleration u̇ kept over the
   window, the speed there is ``u_W = √(u² + 2·max(u̇, 0)·W)``; meeting each station s beyond W at
   ``A(s) = min(limit(s), u_c(κ(s)))`` from u_W asks for ``(u_W² − A(s)²)⁺ / (2·(s − W))`` (a station
